@@ -1,0 +1,108 @@
+"""Scalar math that works on floats and on ``pydrake.symbolic`` expressions alike.
+
+Every LeafSystem of yaw_drake writes its equations with these functions, so the
+same readable Python code can run as a Python LeafSystem (floats) or be traced
+once into symbolic expressions that Drake evaluates in C++ (see
+``yaw_drake.blocks.Wiring.build_fused``). Use only these for anything
+nonlinear: a plain Python ``if`` on a state value breaks symbolic tracing.
+
+The transitions offered here are smooth (C1 or better): error-controlled
+integrators step over a smooth transition at the step size the physics allows,
+whereas a kink makes them shrink the step and retry.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pydrake.math as _pm
+import pydrake.symbolic as _sym
+
+_SYM_TYPES = (_sym.Expression, _sym.Variable)
+
+
+def is_symbolic(*values) -> bool:
+    """True if any value (scalar or array) holds a symbolic expression."""
+    for v in values:
+        if isinstance(v, _SYM_TYPES):
+            return True
+        if isinstance(v, np.ndarray) and v.dtype == object:
+            return any(isinstance(e, _SYM_TYPES) for e in v.flat)
+    return False
+
+
+tanh = _pm.tanh
+exp = _pm.exp
+sqrt = _pm.sqrt
+sin = _pm.sin
+cos = _pm.cos
+atan = _pm.atan
+
+
+def abs(x):  # noqa: A001 - deliberately shadows the builtin inside this module's API
+    return _pm.abs(x)
+
+
+def max(a, b):  # noqa: A001
+    return _pm.max(a, b)
+
+
+def min(a, b):  # noqa: A001
+    return _pm.min(a, b)
+
+
+def where(cond, a, b):
+    """``a if cond else b`` for a bool or a symbolic Formula."""
+    if isinstance(cond, (bool, np.bool_)):
+        return a if cond else b
+    return _sym.if_then_else(cond, a, b)
+
+
+def clamp(x, lo, hi):
+    return min(max(x, lo), hi)
+
+
+def step(x, x0, h0, x1, h1):
+    """ADAMS STEP (App. B, Eqn. B.10-B.12): cubic from (x0, h0) to (x1, h1), C1."""
+    a = (x - x0) / (x1 - x0)
+    a = clamp(a, 0.0, 1.0)
+    return h0 + (h1 - h0) * a * a * (3.0 - 2.0 * a)
+
+
+def smooth_sign(v, v_eps):
+    """tanh(v / v_eps): a sign function regularized over the velocity scale v_eps."""
+    return tanh(v / v_eps)
+
+
+def dead_zone(x, half_gap):
+    """Signed penetration beyond +-half_gap (0 inside the gap); continuous, kinked at the edges."""
+    return max(x - half_gap, 0.0) + min(x + half_gap, 0.0)
+
+
+def soft_plus(x, width):
+    """Smooth max(x, 0): width * log(1 + exp(x / width)), numerically safe for floats."""
+    if not is_symbolic(x):
+        z = x / width
+        return width * (np.logaddexp(0.0, z))
+    return width * _pm.log(1.0 + exp(x / width))
+
+
+def signed_sqrt(x, x_lin):
+    """sign(x) * sqrt(|x|), made linear for |x| < x_lin so its slope stays finite at 0.
+
+    Used for turbulent orifice flow Q ~ sqrt(dp): the infinite slope of sqrt at
+    dp = 0 would make the Jacobian singular and stall implicit integrators.
+    The two branches meet with equal value and slope at |x| = x_lin.
+    """
+    # odd cubic a*x + b*x**3 with f(x_lin) = sqrt(x_lin), f'(x_lin) = 1/(2 sqrt(x_lin))
+    s = np.sqrt(x_lin)
+    lin = x / (4.0 * s) * (5.0 - (x * x) / (x_lin * x_lin))
+    ax = abs(x)
+    big = where(x >= 0.0, 1.0, -1.0) * sqrt(max(ax, x_lin))
+    return where(ax < x_lin, lin, big)
+
+
+def vector(*items):
+    """Stack scalars (float or symbolic) into a numpy vector of the right dtype."""
+    if is_symbolic(*items):
+        return np.array([_sym.Expression(i) if not isinstance(i, _sym.Expression) else i
+                         for i in items], dtype=object)
+    return np.array(items, dtype=float)
