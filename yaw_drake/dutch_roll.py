@@ -1,0 +1,115 @@
+"""Dutch-roll analysis helpers: modes of a linear(ized) system, log decrement, yaw-damper gain sweep.
+
+* ``lateral_modes(A)``: heading, spiral, roll and Dutch-roll eigenvalues of the 5-state
+  aircraft matrix (state order of ``yaw_drake.systems.aircraft``).
+* ``dutch_roll_mode(A)``: the Dutch-roll eigenvalue of any augmented system whose first
+  five states are the aircraft's (the complex mode with the largest sideslip share).
+* ``zeta_wn(lam)``: damping ratio and natural frequency of a complex eigenvalue.
+* ``log_decrement(t, y)``: zeta and wn estimated from a simulated oscillation.
+* ``yaw_damper_loop`` / ``gain_sweep``: the yaw-damper loop closed around the aircraft with
+  an ideal rudder actuator, rudder = ratio4 * x_yd / horn_radius (the integrator's kinematics).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+RATIO4 = 0.532855          # m/m, PCU command per yaw-damper input (App. E, Table E.1)
+HORN_RADIUS_M = 0.10437    # m, PCU command to rudder kinematic gain 1/0.10437 rad/m (integrator)
+RUDDER_PER_YD = RATIO4 / HORN_RADIUS_M   # rad of rudder per m of yaw-damper actuator
+
+
+def zeta_wn(lam: complex):
+    """(damping ratio, natural frequency rad/s) of an eigenvalue."""
+    wn = abs(lam)
+    return (-lam.real / wn if wn > 0 else 1.0), wn
+
+
+def lateral_modes(A):
+    """Dict heading, spiral, roll (floats) and dutch_roll (complex, imag > 0) of a 5x5 A."""
+    ev = np.linalg.eigvals(np.asarray(A, dtype=float))
+    cplx = [e for e in ev if e.imag > 1e-9]
+    real = sorted((e.real for e in ev if abs(e.imag) <= 1e-9), key=abs)
+    if len(cplx) != 1 or len(real) != 3:
+        raise ValueError(f"expected 3 real and one complex pair of eigenvalues, got {ev}")
+    heading, spiral, roll = real[0], real[1], real[2]
+    return {"heading": heading, "spiral": spiral, "roll": roll, "dutch_roll": complex(cplx[0])}
+
+
+def dutch_roll_mode(A, beta_index: int = 0) -> complex:
+    """The oscillatory eigenvalue (imag > 0) whose eigenvector has the largest sideslip share."""
+    ev, vec = np.linalg.eig(np.asarray(A, dtype=float))
+    best, score = None, -1.0
+    for i, lam in enumerate(ev):
+        if lam.imag <= 1e-6:
+            continue
+        v = vec[:, i]
+        s = abs(v[beta_index]) / np.linalg.norm(v[:5])
+        if s > score:
+            best, score = lam, s
+    if best is None:
+        raise ValueError("no oscillatory mode")
+    return complex(best)
+
+
+def log_decrement(t, y, skip_s: float = 0.0):
+    """(zeta, wn) from successive extrema of an oscillation y(t).
+
+    Uses peak-to-peak amplitudes of consecutive half cycles, h_k = |y_{k+1} - y_k| at the
+    extrema, which decay as exp(-zeta wn T_d / 2) per half period; a slow drift
+    (spiral, washout) affects them little. Needs at least 3 extrema after ``skip_s``.
+    """
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    keep = t >= skip_s
+    t, y = t[keep], y[keep]
+    dy = np.diff(y)
+    idx = np.where(np.sign(dy[:-1]) * np.sign(dy[1:]) < 0)[0] + 1
+    if len(idx) < 4:
+        raise ValueError(f"only {len(idx)} extrema found; need a longer oscillation")
+    te, ye = t[idx], y[idx]
+    h = np.abs(np.diff(ye))
+    ratios = h[:-1] / h[1:]
+    delta_half = float(np.mean(np.log(ratios)))      # per half period
+    half_period = float(np.mean(np.diff(te)))
+    delta = 2.0 * delta_half
+    zeta = delta / np.sqrt(4.0 * np.pi ** 2 + delta ** 2)
+    wd = np.pi / half_period
+    return zeta, wd / np.sqrt(1.0 - zeta ** 2)
+
+
+def yaw_damper_loop(A, B, yd_abc, rudder_per_yd: float = RUDDER_PER_YD, rudder_col: int = 1,
+                    r_index: int = 4):
+    """Closed-loop matrix [aircraft; yaw damper] with rudder = rudder_per_yd * yd output.
+
+    ``yd_abc`` = (Ay, By, Cy) of the linearized yaw damper (input yaw rate, output x_yd).
+    """
+    Ay, By, Cy = (np.atleast_2d(np.asarray(a, float)) for a in yd_abc)
+    n, k = A.shape[0], Ay.shape[0]
+    Acl = np.zeros((n + k, n + k))
+    Acl[:n, :n] = A
+    Acl[:n, n:] = rudder_per_yd * np.outer(B[:, rudder_col], Cy.reshape(-1))
+    Acl[n:, n:] = Ay
+    Acl[n:, r_index] = By.reshape(-1)
+    return Acl
+
+
+def closed_loop_dutch_roll(case_name: str, yaw_damper, rudder_per_yd: float = RUDDER_PER_YD):
+    """(zeta, wn, eigenvalues) of the Dutch roll with the yaw damper (engaged channels) closed."""
+    from .systems.aircraft import dimensional_matrices, flight_case
+    from .systems.yaw_damper import linearize_yaw_damper
+    A, B, _, _ = dimensional_matrices(flight_case(case_name))
+    Acl = yaw_damper_loop(A, B, linearize_yaw_damper(yaw_damper), rudder_per_yd)
+    lam = dutch_roll_mode(Acl)
+    z, w = zeta_wn(lam)
+    return z, w, np.linalg.eigvals(Acl)
+
+
+def gain_sweep(case_name: str, yaw_damper, gain_factors):
+    """Root-locus data: for each factor, scale every channel's gain; returns list of dicts."""
+    import dataclasses as dc
+    rows = []
+    for f in gain_factors:
+        chans = [dc.replace(c, gain_m_per_rad_s=c.gain_m_per_rad_s * f) for c in yaw_damper.channels]
+        yd = dc.replace(yaw_damper, channels=chans)
+        z, w, ev = closed_loop_dutch_roll(case_name, yd)
+        rows.append({"factor": float(f), "zeta": z, "wn": w, "eigenvalues": ev})
+    return rows
