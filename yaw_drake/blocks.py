@@ -274,9 +274,10 @@ class Wiring:
         u_all = [v for n in in_names for v in in_vars[n]]
         out_names = list(outs)
         y_all = [e for n in out_names for e in outs[n]]
-        kwargs = dict(time=t, input=u_all, output=y_all)
-        if states:
-            kwargs.update(state=states, dynamics=xdot)
+        if not states:   # SymbolicVectorSystem needs a state to be integrated; a constant one
+            states, xdot = [sym.Variable(f"{name}.unused")], [sym.Expression(0.0)]
+            x0 = np.zeros(1)
+        kwargs = dict(time=t, input=u_all, output=y_all, state=states, dynamics=xdot)
         svs = builder.AddNamedSystem(name, SymbolicVectorSystem(**kwargs))
         svs._yaw_default_state = x0
         inputs = {}

@@ -106,3 +106,23 @@ def vector(*items):
         return np.array([_sym.Expression(i) if not isinstance(i, _sym.Expression) else i
                          for i in items], dtype=object)
     return np.array(items, dtype=float)
+
+
+def piecewise_linear(t, knots_t, knots_y):
+    """Linear interpolation of (knots_t, knots_y) at t, held constant outside; and its slope.
+
+    Returns (value, slope). Works for symbolic t (a chain of if_then_else).
+    """
+    ts = [float(v) for v in knots_t]
+    ys = [float(v) for v in knots_y]
+    value, slope = ys[0], 0.0
+    for i in range(len(ts) - 1):
+        t0, t1, y0, y1 = ts[i], ts[i + 1], ys[i], ys[i + 1]
+        if t1 <= t0:
+            continue
+        k = (y1 - y0) / (t1 - t0)
+        value = where(t >= t0, y0 + k * (t - t0), value)
+        slope = where(t >= t0, k, slope)
+    value = where(t >= ts[-1], ys[-1], value)
+    slope = where(t >= ts[-1], 0.0, slope)
+    return value, slope

@@ -1,0 +1,147 @@
+"""The factory: one Scenario in, one Drake Diagram out.
+
+Pedal input -> linkage plant (rods, cables, feel, stops, friction, clearance) -> PCU ->
+rudder. The force Blocks are held in one ``Wiring`` and added either readable (one Python
+LeafSystem each) or fused (one C++ SymbolicVectorSystem); ``scenario.simulation.fused`` chooses.
+"""
+import dataclasses as dc
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+from .blocks import Wiring
+from .config import Scenario
+from .linkage import JointIndex, LinkageGeometry, add_linkage_plant
+from .systems.cable import CableRuns
+from .systems.feel import FeelUnit
+from .systems.pilot import PilotInput
+from .systems.plant_io import GeneralizedForces, JointStates
+from .systems.rod import JointSpring, Lever, PushPullRod, Scale
+from .systems.servo import IdealServoBlock
+from .systems.stops import EndStop
+
+# Signals every run logs, by name (SI; names as in the measured-data CSV where they exist).
+LOGGED = ("pedal_force_N", "cable_tensions_N", "piston_force_N", "pcu_pressures_Pa")
+
+
+@dc.dataclass
+class Model:
+    diagram: object
+    plant: object
+    joint_index: JointIndex
+    geometry: LinkageGeometry
+    loggers: dict            # signal name -> VectorLogSink
+    scenario: Scenario
+    wiring: Wiring
+
+
+def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
+    """All force elements of the linkage as one Wiring (plant state in, generalized force out)."""
+    g = sc.linkage
+    gains = g.gains_per_pedal_m()
+    w = Wiring()
+    joints = w.add("joint_states", JointStates(ji))
+    w.export_input("linkage_state", ji.nq + ji.nv, "joint_states.linkage_state")
+    forces = {}   # generalized-force contributions: "block.port" -> joint
+
+    def joint(name):
+        return f"joint_states.{name}"
+
+    def on(blockport, jname):
+        forces[blockport] = jname
+
+    w.add("pilot", PilotInput(sc.pilot, g.pedal_arm_m))
+    w.connect(joint("pedal_pivot"), "pilot.pedal")
+    on("pilot.pedal_torque", "pedal_pivot")
+
+    rods = [("front_rod", g.pedal_rod_arm_m, g.forward_rod_radius_m, sc.rods.front,
+             "pedal_pivot", "forward_quadrant_pivot", False),
+            ("summing_rod", g.aft_rod_radius_m, g.summing_lever_m, sc.rods.summing,
+             "aft_quadrant_pivot", "torque_tube_pivot", False),
+            ("input_rod", g.ratio2_m_per_rad, g.input_link_arm_m, sc.rods.input,
+             "torque_tube_pivot", "pcu_input_link_pivot", True),
+            ("pcu_attachment", 1.0, g.horn_radius_m, sc.rods.pcu_attachment,
+             "pcu_piston_slide", "rudder_hinge", False)]
+    for name, arm_a, arm_b, conn, ja, jb, offset in rods:
+        w.add(name, PushPullRod(arm_a, arm_b, conn, with_offset=offset))
+        w.connect(joint(ja), f"{name}.end_a")
+        w.connect(joint(jb), f"{name}.end_b")
+        on(f"{name}.force_a", ja)
+        on(f"{name}.force_b", jb)
+    w.export_input("mixer_offset", 2, "input_rod.offset")
+
+    w.add("cables", CableRuns(sc.cables, g.forward_groove_radius_m, g.aft_groove_radius_m))
+    w.connect(joint("forward_quadrant_pivot"), "cables.forward_quadrant")
+    w.connect(joint("aft_quadrant_pivot"), "cables.aft_quadrant")
+    on("cables.forward_quadrant_torque", "forward_quadrant_pivot")
+    on("cables.aft_quadrant_torque", "aft_quadrant_pivot")
+
+    feel = sc.feel
+    for name, jname, share in (("primary_feel", "forward_quadrant_pivot", feel.primary_share),
+                               ("secondary_feel", "torque_tube_pivot", 1.0 - feel.primary_share)):
+        w.add(name, FeelUnit(feel, share, gains[jname]))
+        w.connect(joint(jname), f"{name}.motion")
+        on(f"{name}.force", jname)
+
+    for name, jname, travel in (("pedal_stops", "pedal_pivot", sc.stops.pedal_travel_m),
+                                ("torque_tube_stops", "torque_tube_pivot",
+                                 sc.stops.torque_tube_travel_m)):
+        w.add(name, EndStop(sc.stops, travel, gains[jname]))
+        w.connect(joint(jname), f"{name}.motion")
+        on(f"{name}.force", jname)
+
+    r_i = g.input_link_arm_m
+    c = sc.pcu_centering
+    w.add("pcu_centering", JointSpring(c.stiffness_N_per_m * r_i ** 2, c.damping_N_s_per_m * r_i ** 2))
+    w.connect(joint("pcu_input_link_pivot"), "pcu_centering.motion")
+    on("pcu_centering.force", "pcu_input_link_pivot")
+
+    w.add("pcu_command", Scale(r_i))
+    w.connect(joint("pcu_input_link_pivot"), "pcu_command.motion")
+    w.add("actuator", IdealServoBlock(sc.actuator))
+    w.connect("pcu_command.scaled", "actuator.command")
+    w.connect(joint("pcu_piston_slide"), "actuator.piston")
+    on("actuator.piston_force", "pcu_piston_slide")
+    w.add("input_reaction", Lever(r_i))   # reaction at the command point -> input-link torque
+    w.connect("actuator.input_reaction", "input_reaction.force")
+    on("input_reaction.torque", "pcu_input_link_pivot")
+
+    contributions = {}
+    for i, (bp, jname) in enumerate(forces.items()):
+        contributions[f"f{i}_{bp.replace('.', '_')}"] = jname
+    gf = w.add("generalized_forces", GeneralizedForces(ji, contributions))
+    for (bp, _), port in zip(forces.items(), contributions):
+        w.connect(bp, f"generalized_forces.{port}")
+    w.export_output("generalized_force", "generalized_forces.generalized_force")
+    w.export_output("pedal_force_N", "pilot.pedal_force")
+    w.export_output("cable_tensions_N", "cables.tensions")
+    w.export_output("piston_force_N", "actuator.piston_force")
+    w.export_output("pcu_pressures_Pa", "actuator.pressures")
+    del gf
+    return w
+
+
+def build(sc: Scenario, fused: bool = None) -> Model:
+    fused = sc.simulation.fused if fused is None else fused
+    builder = DiagramBuilder()
+    plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage)
+    ji = JointIndex(plant)
+    w = linkage_wiring(sc, ji)
+    if fused:
+        ins, outs, _ = w.build_fused(builder)
+    else:
+        ins, outs = w.build_readable(builder)
+    builder.Connect(plant.get_state_output_port(), ins["linkage_state"])
+    builder.Connect(outs["generalized_force"], plant.get_applied_generalized_force_input_port())
+    zero2 = builder.AddNamedSystem("no_yaw_damper", ConstantVectorSource(np.zeros(2)))
+    builder.Connect(zero2.get_output_port(), ins["mixer_offset"])
+    period = sc.simulation.log_period_s
+    loggers = {"linkage_state": LogVectorOutput(plant.get_state_output_port(), builder, period)}
+    for name in LOGGED:
+        loggers[name] = LogVectorOutput(outs[name], builder, period)
+    for name, lg in loggers.items():
+        lg.set_name(f"log:{name}")
+    diagram = builder.Build()
+    diagram.set_name("yaw_drake")
+    return Model(diagram, plant, ji, sc.linkage, loggers, sc, w)

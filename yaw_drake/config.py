@@ -1,0 +1,242 @@
+"""Scenarios: every parameter and every switchable effect of a run, loaded from YAML.
+
+A scenario file maps scenario names to partial ``Scenario`` mappings; what a scenario does not
+say keeps the defaults below. Effects are YAML-tagged variants with a null variant
+(``front: !RodEndClearance {clearance_m: 8e-4}``). Files are checked key by key before Drake's
+``yaml_load_typed`` loads them, so a typo names the file, the path of the key and the closest
+valid name; then each parameters dataclass checks its values (``check(path)``).
+"""
+
+import dataclasses as dc
+import difflib
+import typing
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
+
+from .errors import InputError, require, require_positive
+from .linkage import LinkageGeometry
+from .systems.cable import CableParams
+from .systems.clearance import Connection, RigidConnection, RodEndClearance
+from .systems.feel import FeelParams
+from .systems.pilot import PedalForceProfile, PedalPositionProfile, PilotProfile
+from .systems.servo import IdealServo
+from .systems.stops import StopParams
+
+DATA_DIR = Path(__file__).resolve().parent / "data"
+SCENARIOS_FILE = DATA_DIR / "scenarios.yaml"
+
+
+@dc.dataclass
+class RodsConfig:
+    """The push-pull connections, at the clearance locations of thesis Fig. 4.24."""
+    front: Connection = dc.field(default_factory=RigidConnection)    # pedal / forward quadrant rod
+    summing: Connection = dc.field(default_factory=RigidConnection)  # aft quadrant / summing (lumped)
+    input: Connection = dc.field(default_factory=RigidConnection)    # torque tube / PCU input link
+    pcu_attachment: Connection = dc.field(default_factory=lambda: RigidConnection(
+        stiffness_N_per_m=5.0e7, damping_N_s_per_m=2.0e4))
+    # assumed: piston rod to rudder horn through the PCU support structure, three PCUs in parallel;
+    # `pcu_support_compliance` softens it
+
+    def check(self, path):
+        for f in dc.fields(self):
+            getattr(self, f.name).check(f"{path}.{f.name}")
+
+
+@dc.dataclass
+class PcuCentering:
+    """PCU centering spring on the input link (sec. 3.2.2.7), at the command point."""
+    stiffness_N_per_m: float = 2.0e3   # assumed: a light spring that recentres a disconnected input
+    damping_N_s_per_m: float = 20.0    # assumed: light damping of the input link
+
+    def check(self, path):
+        require_positive(self, path, "stiffness_N_per_m", "damping_N_s_per_m", allow_zero=True)
+
+
+@dc.dataclass
+class Simulation:
+    duration_s: float = 10.0
+    integrator: SimulatorConfig = dc.field(default_factory=lambda: SimulatorConfig(
+        integration_scheme="runge_kutta3", accuracy=1e-4, max_step_size=0.01,
+        use_error_control=True))
+    fused: bool = True          # run the force Blocks as one C++ SymbolicVectorSystem (same math)
+    log_period_s: float = 0.0   # 0: log every integrator step (no step-size constraint)
+
+    def check(self, path):
+        require_positive(self, path, "duration_s")
+        require_positive(self, path, "log_period_s", allow_zero=True)
+        require(self.integrator.accuracy > 0, f"{path}.integrator.accuracy",
+                f"must be > 0, got {self.integrator.accuracy}")
+
+
+@dc.dataclass
+class Scenario:
+    description: str = ""
+    linkage: LinkageGeometry = dc.field(default_factory=LinkageGeometry)
+    cables: CableParams = dc.field(default_factory=CableParams)
+    feel: FeelParams = dc.field(default_factory=FeelParams)
+    stops: StopParams = dc.field(default_factory=StopParams)
+    rods: RodsConfig = dc.field(default_factory=RodsConfig)
+    pcu_centering: PcuCentering = dc.field(default_factory=PcuCentering)
+    actuator: IdealServo = dc.field(default_factory=lambda: IdealServo(servo_damping_N_s_per_m=2.0e4))
+    # assumed: 2e4 N*s/m keeps the servo pole -c/m_piston near -4.4e3 1/s; static stiffness c/tau 5e5 N/m
+    pilot: PilotProfile = dc.field(default_factory=PedalPositionProfile)
+    simulation: Simulation = dc.field(default_factory=Simulation)
+
+    def check(self, path="scenario"):
+        for f in dc.fields(self):
+            v = getattr(self, f.name)
+            if hasattr(v, "check"):
+                v.check(f"{path}.{f.name}")
+
+
+# ---------------------------------------------------------------------------
+# YAML with tags, checked key by key
+class _Tagged(dict):
+    def __init__(self, tag, data):
+        super().__init__(data or {})
+        self.tag = tag
+
+
+class _Loader(yaml.SafeLoader):
+    pass
+
+
+def _construct_tagged(loader, suffix, node):
+    return _Tagged(suffix, loader.construct_mapping(node, deep=True)
+                   if isinstance(node, yaml.MappingNode) else {})
+
+
+_Loader.add_multi_constructor("!", _construct_tagged)
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+_Dumper.add_representer(_Tagged, lambda d, data: d.represent_mapping("!" + data.tag, dict(data)))
+
+
+def _variants(tp):
+    if typing.get_origin(tp) is typing.Union:
+        return [a for a in typing.get_args(tp) if a is not type(None)]
+    return None
+
+
+def _hints(cls):
+    return typing.get_type_hints(cls)
+
+
+def check_keys(schema, data, where: str, path: str):
+    """Raise InputError for unknown keys or tags anywhere in ``data`` against ``schema``."""
+    variants = _variants(schema)
+    if variants is not None:
+        if isinstance(data, _Tagged):
+            names = {v.__name__: v for v in variants}
+            if data.tag not in names:
+                raise InputError(f"{where}: {path}", f"unknown variant !{data.tag}; "
+                                 f"choose one of {', '.join('!' + n for n in names)}")
+            return check_keys(names[data.tag], dict(data), where, path)
+        if isinstance(data, dict):
+            return check_keys(variants[0], data, where, path)
+        return None
+    if dc.is_dataclass(schema):
+        if data is None:
+            return None
+        if not isinstance(data, dict):
+            raise InputError(f"{where}: {path}", f"expected a mapping, got {data!r}")
+        if isinstance(data, _Tagged) and data.tag != schema.__name__:
+            raise InputError(f"{where}: {path}", f"tag !{data.tag} where !{schema.__name__} belongs")
+        hints = _hints(schema)
+        fields = {f.name for f in dc.fields(schema)}
+        for key, value in data.items():
+            if key not in fields:
+                close = difflib.get_close_matches(str(key), sorted(fields), n=1)
+                hint = f"; did you mean '{close[0]}'?" if close else ""
+                raise InputError(f"{where}: {path}.{key}", f"unknown key for {schema.__name__}{hint}")
+            check_keys(hints[key], value, where, f"{path}.{key}")
+    return None
+
+
+def parse_yaml(text: str, where: str):
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        line = f" line {mark.line + 1}" if mark else ""
+        raise InputError(f"{where}{line}", f"malformed YAML: {getattr(e, 'problem', e)}") from None
+
+
+def scenario_from_mapping(data: dict, where: str, path: str = "scenario") -> Scenario:
+    """A Scenario from a (tagged) mapping: keys checked, loaded by yaml_load_typed, values checked."""
+    check_keys(Scenario, data or {}, where, path)
+    text = yaml.dump(data or {}, Dumper=_Dumper)
+    try:
+        sc = yaml_load_typed(schema=Scenario, data=text, defaults=Scenario())
+    except (RuntimeError, ValueError, TypeError) as e:
+        raise InputError(f"{where}: {path}", str(e).splitlines()[0]) from None
+    try:
+        sc.check(path)
+    except InputError as e:
+        raise InputError(f"{where}: {e.where}", e.what) from None
+    return sc
+
+
+def scenario_names(file: Path = SCENARIOS_FILE):
+    return list(_scenario_file(file))
+
+
+def _scenario_file(file: Path):
+    file = Path(file)
+    if not file.is_file():
+        raise InputError(str(file), "scenario file not found")
+    data = parse_yaml(file.read_text(), str(file))
+    if not isinstance(data, dict):
+        raise InputError(str(file), "expected a mapping of scenario names")
+    return data
+
+
+def load_scenario(name: str, file: typing.Optional[Path] = None, overrides: typing.Sequence[str] = ()) \
+        -> Scenario:
+    """Scenario ``name`` from ``file`` (default: the package's scenarios.yaml).
+
+    ``name`` may also be a path to a YAML file holding one scenario mapping.
+    ``overrides``: strings ``key.path=value`` (YAML value, tags allowed) applied on top.
+    """
+    if file is None and Path(name).suffix in (".yaml", ".yml"):
+        path = Path(name)
+        if not path.is_file():
+            raise InputError(str(path), "scenario file not found")
+        data, where = parse_yaml(path.read_text(), str(path)) or {}, str(path)
+    else:
+        file = Path(file) if file else SCENARIOS_FILE
+        scenarios = _scenario_file(file)
+        if name not in scenarios:
+            close = difflib.get_close_matches(name, list(scenarios), n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise InputError(str(file), f"no scenario '{name}'{hint} (known: {', '.join(scenarios)})")
+        data, where = scenarios[name] or {}, f"{file} [{name}]"
+    for ov in overrides:
+        data = apply_override(data, ov, where)
+    return scenario_from_mapping(data, where)
+
+
+def apply_override(data: dict, override: str, where: str = "--set") -> dict:
+    key, sep, value = override.partition("=")
+    if not sep or not key:
+        raise InputError("--set", f"expected key.path=value, got {override!r}")
+    parsed = parse_yaml(value, f"--set {key}")
+    data = dict(data or {})
+    node = data
+    parts = key.split(".")
+    for p in parts[:-1]:
+        child = node.get(p)
+        if not isinstance(child, dict):
+            child = {} if child is None else child
+        child = _Tagged(child.tag, child) if isinstance(child, _Tagged) else dict(child)
+        node[p] = child
+        node = child
+    node[parts[-1]] = parsed
+    return data

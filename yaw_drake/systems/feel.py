@@ -1,0 +1,56 @@
+"""Primary and secondary feel units: cam and spring-loaded roller (thesis sec. 3.2.2.1, 4.2.6.1).
+
+The cam makes a centering force with a breakout and a higher gradient near neutral. Written as a
+force at the pedal (N) against the pedal-equivalent displacement x (m) of the unit's joint:
+
+    F(x) = F_breakout * tanh(x / x_b) + k(x) * x,   k(x) = k_pull..k_push blended by tanh(x / x_b)
+
+so F rises steeply (F_breakout / x_b) within +-x_b of neutral, then with the push (x > 0) or pull
+(x < 0) gradient. A unit on a joint whose coordinate moves ``g`` (rad per m of pedal) gives the
+generalized force -F / g on that joint (virtual work).
+The thesis' absolute values are illegible (thesis-figures.md); the defaults are assumed so that
+the pedal force at 3 in lies within the 105-130 N pilot-effort band of Table 3.1.
+"""
+
+import dataclasses as dc
+
+from .. import mathfn as m
+from ..blocks import Block
+from ..errors import require, require_positive
+from ..units import INCH, LBF
+
+
+@dc.dataclass
+class FeelParams:
+    breakout_N: float = 8.0 * LBF             # assumed: total breakout at the pedal (typical 5-10 lbf)
+    push_gradient_N_per_m: float = 7.0 * LBF / INCH   # assumed: push gradient at the pedal
+    pull_gradient_N_per_m: float = 6.4 * LBF / INCH   # assumed: pull gradient (Table 4.10 lists both)
+    breakout_width_m: float = 0.08 * INCH     # assumed: pedal travel over which the cam's steep part acts
+    primary_share: float = 0.7                # assumed: fraction carried by the primary (front) unit; the
+                                              # secondary (aft) unit carries the rest
+
+    def check(self, path):
+        require_positive(self, path, "breakout_width_m")
+        require_positive(self, path, "breakout_N", "push_gradient_N_per_m", "pull_gradient_N_per_m",
+                         allow_zero=True)
+        require(0.0 <= self.primary_share <= 1.0, f"{path}.primary_share",
+                f"must be within 0..1, got {self.primary_share}")
+
+    def force(self, x, share=1.0):
+        """Centering force (N at the pedal, opposing x) of a unit carrying `share` of the total."""
+        s = m.tanh(x / self.breakout_width_m)
+        k_mean = 0.5 * (self.push_gradient_N_per_m + self.pull_gradient_N_per_m)
+        k_half = 0.5 * (self.push_gradient_N_per_m - self.pull_gradient_N_per_m)
+        return share * (self.breakout_N * s + (k_mean + k_half * s) * x)
+
+
+class FeelUnit(Block):
+    """Input ``motion`` (2: [q, qdot] of the joint). Output ``force`` (1: generalized force)."""
+
+    def __init__(self, params: FeelParams, share: float, joint_per_pedal_m: float):
+        super().__init__(inputs={"motion": 2}, outputs={"force": (1, True)})
+        self.params, self.share, self.g = params, float(share), float(joint_per_pedal_m)
+
+    def output(self, name, t, x, u):
+        q = u["motion"][0]
+        return m.vector(-self.params.force(q / self.g, self.share) / self.g)
