@@ -113,3 +113,52 @@ def gain_sweep(case_name: str, yaw_damper, gain_factors):
         z, w, ev = closed_loop_dutch_roll(case_name, yd)
         rows.append({"factor": float(f), "zeta": z, "wn": w, "eigenvalues": ev})
     return rows
+
+
+
+def simulate_rudder_step(case_name: str, step_rad: float, t_final: float, yaw_damper=None,
+                         dt_log: float = 0.01):
+    """Aircraft (+ optional YawDamperBlock, ideal rudder actuator) after a pilot rudder step at t = 0.
+
+    Rudder = step_rad + RUDDER_PER_YD * yd_command. Returns (t, y, yd): y the aircraft
+    outputs (7 x N), yd the yaw-damper command (m, N; zeros without a yaw damper).
+    """
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import (Adder, ConstantVectorSource, Demultiplexer, Gain,
+                                            LogVectorOutput, Multiplexer)
+    from .systems.aircraft import make_aircraft
+    from .systems.yaw_damper import YawDamperBlock
+    b = DiagramBuilder()
+    ac = b.AddSystem(make_aircraft(case_name))
+    mux = b.AddSystem(Multiplexer([1, 1, 1]))
+    zero = b.AddSystem(ConstantVectorSource([0.0]))
+    pilot = b.AddSystem(ConstantVectorSource([float(step_rad)]))
+    b.Connect(zero.get_output_port(), mux.get_input_port(0))
+    b.Connect(zero.get_output_port(), mux.get_input_port(2))
+    b.Connect(mux.get_output_port(), ac.get_input_port())
+    log = LogVectorOutput(ac.get_output_port(), b, dt_log)
+    yd_log = None
+    if yaw_damper is None:
+        b.Connect(pilot.get_output_port(), mux.get_input_port(1))
+    else:
+        yd = b.AddSystem(YawDamperBlock(yaw_damper))
+        demux = b.AddSystem(Demultiplexer(7, 1))
+        b.Connect(ac.get_output_port(), demux.get_input_port())
+        b.Connect(demux.get_output_port(4), yd.input("yaw_rate"))
+        gain = b.AddSystem(Gain(RUDDER_PER_YD, 1))
+        add = b.AddSystem(Adder(2, 1))
+        b.Connect(yd.GetOutputPort("yd_command"), gain.get_input_port())
+        b.Connect(gain.get_output_port(), add.get_input_port(0))
+        b.Connect(pilot.get_output_port(), add.get_input_port(1))
+        b.Connect(add.get_output_port(), mux.get_input_port(1))
+        yd_log = LogVectorOutput(yd.GetOutputPort("yd_command"), b, dt_log)
+    d = b.Build()
+    sim = Simulator(d)
+    sim.get_mutable_integrator().set_target_accuracy(1e-6)
+    sim.AdvanceTo(t_final)
+    ctx = sim.get_context()
+    lg = log.FindLog(ctx)
+    t, y = lg.sample_times(), lg.data()
+    yd_data = yd_log.FindLog(ctx).data()[0] if yd_log is not None else np.zeros_like(t)
+    return t, y, yd_data
