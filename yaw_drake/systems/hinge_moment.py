@@ -51,6 +51,9 @@ class LinearHingeMoment:
                 f"must be <= 0 (a positive value drives the rudder hard over), got {self.C_h_delta_per_rad}")
         require(len(self.rudder_table_rad) == len(self.C_h_table), f"{path}.C_h_table",
                 "needs as many values as rudder_table_rad")
+        if self.flight_case:
+            from .aircraft import flight_case
+            flight_case(self.flight_case)      # unknown names raise, listing the known ones
         if self.rudder_table_rad:
             require(len(self.rudder_table_rad) >= 3, f"{path}.rudder_table_rad", "needs >= 3 points")
             require(bool(np.all(np.diff(self.rudder_table_rad) > 0)), f"{path}.rudder_table_rad",
