@@ -122,7 +122,7 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
     return w
 
 
-def build(sc: Scenario, fused: bool = None) -> Model:
+def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
     fused = sc.simulation.fused if fused is None else fused
     builder = DiagramBuilder()
     plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage)
@@ -142,6 +142,10 @@ def build(sc: Scenario, fused: bool = None) -> Model:
         loggers[name] = LogVectorOutput(outs[name], builder, period)
     for name, lg in loggers.items():
         lg.set_name(f"log:{name}")
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
+        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
+                                       MeshcatVisualizerParams(publish_period=1 / 60))
     diagram = builder.Build()
     diagram.set_name("yaw_drake")
     return Model(diagram, plant, ji, sc.linkage, loggers, sc, w)

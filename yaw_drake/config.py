@@ -48,7 +48,7 @@ class RodsConfig:
 @dc.dataclass
 class PcuCentering:
     """PCU centering spring on the input link (sec. 3.2.2.7), at the command point."""
-    stiffness_N_per_m: float = 2.0e3   # assumed: a light spring that recentres a disconnected input
+    stiffness_N_per_m: float = 500.0   # assumed: a light spring that recentres a disconnected input
     damping_N_s_per_m: float = 20.0    # assumed: light damping of the input link
 
     def check(self, path):

@@ -1,0 +1,129 @@
+"""The ``yaw-drake`` command line (interfaces.md).
+
+Every subcommand takes ``--json`` and then prints exactly one JSON object on stdout; progress
+goes to stderr. Exit codes: 0 success, 2 bad input (one line naming file/field), 1 failed run.
+"""
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from .errors import InputError, RunError
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {k: _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if hasattr(obj, "item"):
+        return obj.item()
+    return obj
+
+
+def cmd_validate(args):
+    from . import plots
+    from .validate import TARGETS, validate
+    figures, runs = validate(args.set, progress=not args.json)
+    if args.out:
+        out = Path(args.out)
+        sweep = runs["static_sweep"]
+        plots.static_sweep(sweep, figures["static_sweep"], out / "static_sweep.png")
+        plots.kinematics(sweep, figures["kinematics"], TARGETS["kinematic_gradient_deg_per_in"],
+                         out / "kinematics.png")
+        (out / "validation.json").write_text(json.dumps(_jsonable(figures), indent=2))
+    return figures
+
+
+def cmd_simulate(args):
+    from . import plots
+    from .config import load_scenario
+    from .simulate import run
+    sc = load_scenario(args.scenario, overrides=args.set)
+    if args.replay:
+        from .render import replay_html
+        res = replay_html(sc, Path(args.replay))
+    else:
+        res = run(sc, progress=not args.json)
+    summary = {"scenario": args.scenario, "duration_s": float(res.t[-1]), "steps": res.steps,
+               "derivative_evals": res.derivative_evals, "wall_s": res.wall_s,
+               "rudder_deg_max": float(abs(res["rudder_deg"]).max()),
+               "pedal_force_N_max": float(abs(res["pedal_force_N"]).max())}
+    if args.replay:
+        summary["replay"] = str(args.replay)
+    if args.out:
+        out = Path(args.out)
+        plots.time_histories(res, ["pedal_force_N", "pedal_pos_m", "rudder_deg", "pcu_xa_m"],
+                             out / f"{args.scenario}.png", title=args.scenario)
+        summary["plot"] = str(out / f"{args.scenario}.png")
+    return summary
+
+
+def cmd_diagram(args):
+    from .config import load_scenario
+    from .render import render_diagram
+    sc = load_scenario(args.scenario, overrides=args.set)
+    files = render_diagram(sc, Path(args.out), "linkage_readable", fused=False)
+    files += render_diagram(sc, Path(args.out), "linkage_fused", fused=True)
+    return {"files": [str(f) for f in files]}
+
+
+def cmd_run(args):
+    """The main job (make run): the validation with its plots, into --out."""
+    args.set = getattr(args, "set", [])
+    figures = cmd_validate(args)
+    print(f"validation figures and plots written to {args.out}", file=sys.stderr)
+    return figures
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="yaw-drake", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    def add(name, func, help_):
+        p = sub.add_parser(name, help=help_)
+        p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+        p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a scenario field, e.g. rods.front=!RodEndClearance{}")
+        p.set_defaults(func=func)
+        return p
+
+    p = add("validate", cmd_validate, "thesis validation tests with the targets beside")
+    p.add_argument("--out", default=None, help="directory for plots and validation.json")
+    p = add("simulate", cmd_simulate, "run one named scenario (or a YAML file)")
+    p.add_argument("scenario")
+    p.add_argument("--replay", default=None, metavar="FILE.html",
+                   help="write a self-contained Meshcat replay")
+    p.add_argument("--out", default=None, help="directory for a time-history plot")
+    p = add("diagram", cmd_diagram, "render the Drake diagrams (Graphviz)")
+    p.add_argument("--out", default="diagrams")
+    p.add_argument("--scenario", default="default")
+    p = add("run", cmd_run, "the main job: validation and studies, plots and summary to --out")
+    p.add_argument("--out", default="out")
+
+    args = ap.parse_args(argv)
+    try:
+        result = args.func(args)
+    except InputError as e:
+        return _fail(args, 2, f"error: {e}")
+    except RunError as e:
+        return _fail(args, 1, f"run failed: {e}")
+    if args.json:
+        print(json.dumps(_jsonable(result)))
+    else:
+        print(json.dumps(_jsonable(result), indent=2))
+    return 0
+
+
+def _fail(args, code, message):
+    print(message, file=sys.stderr)
+    if getattr(args, "json", False):
+        print(json.dumps({"error": message, "exit_code": code}))
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""Run a scenario: build, integrate with the scenario's error-controlled integrator, collect signals."""
+import dataclasses as dc
+import sys
+import time
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from .blocks import set_fused_default_state
+from .build import Model, build
+from .config import Scenario
+from .errors import RunError
+from .linkage import JOINTS, apply_inertia_overrides
+from .units import DEG
+
+
+@dc.dataclass
+class Result:
+    t: np.ndarray                 # s, integrator step times (strictly increasing)
+    signals: dict                 # name -> array (len(t),) or (len(t), k), SI
+    steps: int
+    derivative_evals: int
+    wall_s: float
+    scenario: Scenario
+
+    def __getitem__(self, name):
+        return self.signals[name]
+
+    def resample(self, dt: float) -> "Result":
+        """The same signals linearly interpolated on a uniform grid of step dt (s)."""
+        t = np.arange(self.t[0], self.t[-1] + 0.5 * dt, dt)
+        sig = {}
+        for k, v in self.signals.items():
+            v = np.asarray(v)
+            sig[k] = (np.interp(t, self.t, v) if v.ndim == 1 else
+                      np.stack([np.interp(t, self.t, v[:, i]) for i in range(v.shape[1])], 1))
+        return dc.replace(self, t=t, signals=sig)
+
+
+def make_simulator(model: Model):
+    sim = Simulator(model.diagram)
+    ApplySimulatorConfig(model.scenario.simulation.integrator, sim)
+    ctx = sim.get_mutable_context()
+    set_fused_default_state(model.diagram, ctx)
+    apply_inertia_overrides(model.plant, model.plant.GetMyMutableContextFromRoot(ctx),
+                            model.geometry)
+    return sim
+
+
+def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bool = False) \
+        -> Result:
+    model = build(sc, fused=fused)
+    sim = make_simulator(model)
+    t_end = sc.simulation.duration_s if duration_s is None else duration_s
+    wall0 = time.perf_counter()
+    ctx = sim.get_mutable_context()
+    try:
+        sim.Initialize()
+        if progress:
+            chunk = max(t_end / 20.0, 0.5)
+            t = 0.0
+            while t < t_end:
+                t = min(t + chunk, t_end)
+                sim.AdvanceTo(t)
+                print(f"  simulated {t:6.1f} / {t_end:.1f} s", file=sys.stderr, flush=True)
+        else:
+            sim.AdvanceTo(t_end)
+    except RuntimeError as e:
+        raise RunError(_failure_message(model, ctx, e)) from None
+    wall = time.perf_counter() - wall0
+    ig = sim.get_integrator()
+    return collect(model, ctx, ig.get_num_steps_taken(), ig.get_num_derivative_evaluations(), wall)
+
+
+def _failure_message(model, ctx, err):
+    x = model.plant.GetMyContextFromRoot(ctx).get_continuous_state_vector().CopyToVector()
+    nq = model.joint_index.nq
+    state = ", ".join(f"{j}={x[model.joint_index.q[j]]:.4g}" for j in JOINTS)
+    first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+    bad = [j for j in JOINTS if not np.isfinite(x[model.joint_index.q[j]]) or
+           not np.isfinite(x[nq + model.joint_index.v[j]])]
+    nan = f"; non-finite: {', '.join(bad)}" if bad else ""
+    return (f"integrator gave up at t = {ctx.get_time():.6g} s ({first}); "
+            f"linkage state: {state}{nan}")
+
+
+def collect(model: Model, root_context, steps=0, evals=0, wall=0.0) -> Result:
+    logs = {k: lg.FindLog(root_context) for k, lg in model.loggers.items()}
+    t = logs["linkage_state"].sample_times()
+    keep = np.concatenate([[True], np.diff(t) > 0])    # drop repeated sample times
+    t = t[keep]
+    ji, g = model.joint_index, model.geometry
+    x = logs["linkage_state"].data()[:, keep]
+    sig = {}
+    for j in JOINTS:
+        sig[f"q:{j}"] = x[ji.q[j]]
+        sig[f"v:{j}"] = x[ji.nq + ji.v[j]]
+    sig["pedal_pos_m"] = g.pedal_arm_m * sig["q:pedal_pivot"]
+    sig["rudder_deg"] = sig["q:rudder_hinge"] / DEG
+    sig["rudder_rate_degps"] = sig["v:rudder_hinge"] / DEG
+    sig["pcu_xa_m"] = sig["q:pcu_piston_slide"]
+    sig["pcu_command_m"] = g.input_link_arm_m * sig["q:pcu_input_link_pivot"]
+    for k, log in logs.items():
+        if k == "linkage_state":
+            continue
+        d = log.data()[:, keep]
+        sig[k] = d[0] if d.shape[0] == 1 else d.T
+    return Result(t, sig, steps, evals, wall, model.scenario)

@@ -1,0 +1,85 @@
+"""The thesis' ground validation tests (sec. 4.4) run on the model, with the thesis figures beside.
+
+Each ``*_figures`` function takes a finished ``Result`` and computes the figure the way the test
+defines it; ``validate`` runs the scenarios and assembles the JSON of interfaces.md.
+"""
+import numpy as np
+
+from .config import load_scenario
+from .simulate import Result, run
+from .units import INCH
+
+# Thesis targets (thesis-figures.md). The static-sweep absolute values are illegible; only the
+# thesis model's errors against the test survive (Table 4.10).
+TARGETS = {
+    "kinematic_gradient_deg_per_in": 6.3,             # sec. 4.4.4, ground test
+    "kinematic_gradient_thesis_model_deg_per_in": 6.8,
+    "static_sweep": {"friction_at_pedal_N_max": 22.2,  # sec. 4.2.5.6: total below 5 lbf
+                     "absolute_values": "illegible in the thesis (Table 4.10 gives only errors)"},
+}
+
+
+def kinematic_figures(res: Result, rudder_window_deg: float = 1.0) -> dict:
+    """Rudder per pedal displacement (deg/in) near neutral and the linearity over the travel."""
+    x_in = res["pedal_pos_m"] / INCH
+    r = res["rudder_deg"]
+    near = np.abs(r) <= rudder_window_deg
+    if near.sum() < 10:
+        raise ValueError("too few samples within the rudder window for a gradient")
+    g_near = np.polyfit(x_in[near], r[near], 1)[0]
+    g_full, c_full = np.polyfit(x_in, r, 1)
+    span = r.max() - r.min()
+    nonlin = np.max(np.abs(r - (g_full * x_in + c_full))) / span
+    return {"gradient_deg_per_in": float(g_near), "full_travel_gradient_deg_per_in": float(g_full),
+            "nonlinearity_fraction_of_span": float(nonlin),
+            "rudder_span_deg": float(span)}
+
+
+def static_sweep_figures(res: Result) -> dict:
+    """Fig. 4.38 characteristics of a slow full sweep: breakout, gradients, force at 3 in, friction.
+
+    The breakout force is the zero-displacement intercept of the straight line fitted to the
+    push branch between 1 and 3 in (outgoing stroke); the gradients are those fits' slopes. The
+    friction at the pedal is half the force gap between the outgoing and returning strokes,
+    averaged over 1..3 in on both sides.
+    """
+    x = res["pedal_pos_m"]
+    f = res["pedal_force_N"]
+    v = np.gradient(x, res.t)
+    lo, hi = 1 * INCH, 3 * INCH
+    push_out = (x > lo) & (x < hi) & (v > 0)
+    push_back = (x > lo) & (x < hi) & (v < 0)
+    pull_out = (x < -lo) & (x > -hi) & (v < 0)
+    pull_back = (x < -lo) & (x > -hi) & (v > 0)
+    for name, sel in (("push outgoing", push_out), ("push returning", push_back),
+                      ("pull outgoing", pull_out), ("pull returning", pull_back)):
+        if sel.sum() < 10:
+            raise ValueError(f"static sweep has too few samples on the {name} stroke")
+    kp, bp = np.polyfit(x[push_out], f[push_out], 1)
+    kn, bn = np.polyfit(x[pull_out], f[pull_out], 1)
+    kpb, bpb = np.polyfit(x[push_back], f[push_back], 1)
+    knb, bnb = np.polyfit(x[pull_back], f[pull_back], 1)
+    grid_p = np.linspace(lo, hi, 20)
+    gap_push = (kp * grid_p + bp) - (kpb * grid_p + bpb)
+    gap_pull = (knb * -grid_p + bnb) - (kn * -grid_p + bn)
+    friction = 0.25 * (gap_push.mean() + gap_pull.mean())
+    return {"breakout_force_N": float(0.5 * (bp - bn)),
+            "push_gradient_N_per_m": float(kp), "pull_gradient_N_per_m": float(kn),
+            "push_force_at_3in_N": float(kp * hi + bp),
+            "pull_force_at_3in_N": float(-(kn * -hi + bn)),
+            "friction_at_pedal_N": float(max(friction, 0.0))}
+
+
+def run_static_sweep(overrides=()):
+    sc = load_scenario("static_sweep", overrides=overrides)
+    return run(sc).resample(0.01)
+
+
+def validate(overrides=(), progress=False) -> dict:
+    sweep = run_static_sweep(overrides)
+    kin = kinematic_figures(sweep)
+    out = {"kinematic_gradient_deg_per_in": kin["gradient_deg_per_in"],
+           "kinematics": kin,
+           "static_sweep": static_sweep_figures(sweep),
+           "targets": TARGETS}
+    return out, {"static_sweep": sweep}
