@@ -18,6 +18,7 @@ kinematics of the push-pull rods, cable grooves and rudder horn).
 
 import dataclasses as dc
 import math
+import typing
 import os
 from pathlib import Path
 
@@ -52,7 +53,7 @@ class LinkageGeometry:
     ratio4: float = 0.532855                    # PCU command per yaw-damper actuator displacement, m/m (Table E.1)
     input_link_arm_m: float = 0.05              # assumed: PCU input-link arm at the command rod
     horn_radius_m: float = 1.0 / (13.94451 * DEG / INCH)  # from ratio3 = 13.94451 deg of rudder per in of piston
-    inertia_overrides_kg_m2: dict = dc.field(default_factory=dict)
+    inertia_overrides_kg_m2: typing.Dict[str, float] = dc.field(default_factory=dict)
     # body name -> rotational inertia about its joint (kg m^2; the piston: mass in kg), replacing the SDF value
 
     def check(self, path):

@@ -1,0 +1,57 @@
+"""The command line: JSON on stdout, exit codes 0/1/2 (interfaces.md)."""
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def cli(*args):
+    p = subprocess.run([sys.executable, "-m", "yaw_drake", *args], capture_output=True, text=True)
+    return p.returncode, p.stdout, p.stderr
+
+
+def test_simulate_json_is_one_object():
+    rc, out, err = cli("simulate", "default", "--json", "--set", "simulation.duration_s=0.2")
+    assert rc == 0, err
+    data = json.loads(out)
+    assert data["steps"] > 0 and data["duration_s"] == pytest.approx(0.2)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("simulate", "default", "--set", "feel.breakout_n=3"), "feel.breakout_n"),
+    (("simulate", "default", "--set", "cables.pretension_N=-5"), "cables.pretension_N"),
+    (("simulate", "no_such"), "no scenario 'no_such'"),
+])
+def test_bad_input_exit_2_one_line(args, needle):
+    rc, out, err = cli(*args)
+    assert rc == 2
+    lines = [ln for ln in err.strip().splitlines() if ln]
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in err
+
+
+def test_missing_sdf_exit_2(tmp_path):
+    import os
+    env = dict(os.environ, YAW_DRAKE_SDF_DIR=str(tmp_path))
+    p = subprocess.run([sys.executable, "-m", "yaw_drake", "simulate", "default"],
+                       capture_output=True, text=True, env=env)
+    assert p.returncode == 2 and "package.xml" in p.stderr and "Traceback" not in p.stderr
+
+
+def test_integrator_failure_exit_1_names_time_and_state():
+    # a clearance stiffness of 1e30 makes the integrator give up
+    rc, out, err = cli("simulate", "rate_sweep", "--json", "--set",
+                       "rods.front=!RodEndClearance {stiffness_N_per_m: 1e30, clearance_m: 0}",
+                       "--set", "simulation.integrator.max_step_size=0.01")
+    assert rc == 1, err
+    assert "t =" in err and "pedal_pivot=" in err
+    assert json.loads(out)["exit_code"] == 1
+
+
+def test_replay_html(tmp_path):
+    html = tmp_path / "replay.html"
+    rc, out, err = cli("simulate", "default", "--json", "--set", "simulation.duration_s=0.3",
+                       "--replay", str(html))
+    assert rc == 0, err
+    text = html.read_text()
+    assert len(text) > 100_000 and "<html" in text.lower()

@@ -1,0 +1,34 @@
+"""EndStop (BISTOP law of App. B)."""
+import pytest
+
+from conftest import eval_block, fused_equals_readable
+from yaw_drake.systems.stops import EndStop, StopParams, bistop
+
+
+def stop():
+    return EndStop(StopParams(), 0.09, 1 / 0.4064)
+
+
+def test_free_inside_the_slot():
+    for q in (-0.2, 0.0, 0.2):
+        outs, _ = eval_block(stop(), {"motion": [q, 1.0]})
+        assert outs["force"][0] == 0.0
+
+
+def test_pushes_back_beyond_the_stop():
+    p = StopParams()
+    g = 1 / 0.4064
+    x_over = 0.09 + 1e-3
+    outs, _ = eval_block(stop(), {"motion": [x_over * g, 0.0]})
+    assert outs["force"][0] == pytest.approx(-p.stiffness_N_per_m * 1e-3 / g, rel=1e-9)
+    outs, _ = eval_block(stop(), {"motion": [-x_over * g, 0.0]})
+    assert outs["force"][0] == pytest.approx(p.stiffness_N_per_m * 1e-3 / g, rel=1e-9)
+
+
+def test_never_pulls_when_leaving_fast():
+    # leaving the stop quickly: damping would pull, BISTOP clamps at zero
+    assert bistop(1.0 + 1e-6, -10.0, -1, 1, 1e6, 1.0, 1e4, 1e-4) == 0.0
+
+
+def test_fused_equals_readable():
+    fused_equals_readable(stop, {"motion": [0.25, -0.3]})

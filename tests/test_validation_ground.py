@@ -1,0 +1,41 @@
+"""Ground validation against the thesis (sec. 4.4.4, 4.4.5) on the full linkage, 60 s sweep.
+
+Tolerances: kinematic gradient within 3 % of the 6.3 deg/in test over rudder -1..+1 deg
+(the thesis' own model was 7.3 % off); linear over the full travel within 1 % of the span.
+"""
+import pytest
+
+from yaw_drake.units import INCH, LBF
+from yaw_drake.validate import kinematic_figures, static_sweep_figures
+
+
+def test_kinematic_gradient_near_neutral(static_sweep_result):
+    k = kinematic_figures(static_sweep_result)
+    assert k["gradient_deg_per_in"] == pytest.approx(6.3, rel=0.03)
+
+
+def test_kinematics_linear_over_full_travel(static_sweep_result):
+    k = kinematic_figures(static_sweep_result)
+    assert k["full_travel_gradient_deg_per_in"] == pytest.approx(6.3, rel=0.03)
+    assert k["nonlinearity_fraction_of_span"] < 0.01
+    assert k["rudder_span_deg"] > 35      # the sweep really covers the travel
+
+
+def test_static_sweep_has_breakout_and_two_gradients(static_sweep_result):
+    f = static_sweep_figures(static_sweep_result)
+    assert 20 < f["breakout_force_N"] < 60
+    assert f["push_gradient_N_per_m"] > 0 and f["pull_gradient_N_per_m"] > 0
+    assert f["push_gradient_N_per_m"] != pytest.approx(f["pull_gradient_N_per_m"], rel=0.02)
+    # the pedal force at 3 in within the pilot-effort band of Table 3.1 (105-130 N)
+    assert 105 <= f["push_force_at_3in_N"] <= 130
+    assert 100 <= f["pull_force_at_3in_N"] <= 130
+
+
+def test_friction_below_thesis_limit(static_sweep_result):
+    f = static_sweep_figures(static_sweep_result)
+    assert 0 <= f["friction_at_pedal_N"] < 5 * LBF
+
+
+def test_sweep_stays_inside_the_pedal_stops(static_sweep_result):
+    x = static_sweep_result["pedal_pos_m"]
+    assert abs(x).max() < 3.6 * INCH
