@@ -25,7 +25,7 @@ def eval_block(block, x, q, v):
     return f, d
 
 
-@pytest.mark.parametrize("params,states", zip(VARIANTS, [0, 1, 1]))
+@pytest.mark.parametrize("params,states", list(zip(VARIANTS, [0, 1, 1])))
 def test_ports_and_states(params, states):
     b = make_friction_block(params)
     assert b.num_input_ports() == 1 and b.get_input_port(0).get_name() == "motion"
@@ -95,7 +95,7 @@ def test_lugre_steady_state_matches_g(v):
     p = LuGreFriction()
     b = make_friction_block(p)
     z_ss = lugre_g(p, v) * np.sign(v) / p.sigma0
-    f, d = eval_block(b, z_ss, 0.0, v)
+    f, d = eval_block(b, z_ss / b.z_ref, 0.0, v)      # the state is scaled: w = z / z_ref
     assert d[0] == pytest.approx(0.0, abs=1e-9 * abs(v))
     assert -f == pytest.approx(lugre_steady_force(p, v), rel=1e-12)
     assert lugre_g(p, 0.0) == pytest.approx(p.a0 + p.a1)
@@ -130,7 +130,7 @@ def test_fused_form_matches_readable(params):
     t, states, ins, xdot, outs, x0 = w.trace()
     rng = np.random.default_rng(3)
     for _ in range(6):
-        x = rng.uniform(-1.2, 1.2, len(states)) * (1e-5 if isinstance(params, LuGreFriction) else 1)
+        x = rng.uniform(-1.2, 1.2, len(states))
         q, v = rng.uniform(-1, 1), rng.choice([1e-5, 1.2e-4, 3e-3, -0.2])
         env = {ins["motion"][0]: q, ins["motion"][1]: v}
         env.update(dict(zip(states, x)))

@@ -187,9 +187,13 @@ def _stick_slip_result(res, friction, v_slip, v_stick):
 
 
 def stick_slip_simple(friction: AdamsFriction = None, mass=WEIGHT_1N_KG, stiffness=1.0,
-                      pull_speed=0.1, duration=30.0, accuracy=1e-4, fused=True,
+                      pull_speed=0.1, duration=30.0, accuracy=None, fused=True,
                       integrator="runge_kutta3"):
     """Sec. 4.4.2 stick-slip rig (static 1 N, dynamic 0.9 N, 0.1 mm/s, 0.01 mm by default).
+
+    ``accuracy`` defaults to min(1e-4, v_s / 2): Drake's error control weighs every state
+    alike and the velocity must be resolved below the stiction transition velocity v_s, or
+    the integrator steps through the stiction regime and breaks away early.
 
     Returns time histories (t, x, v, spring, friction), ``cycles`` (slip events),
     ``kinetic_energy_max`` (J) and the integrator counts.
@@ -197,9 +201,11 @@ def stick_slip_simple(friction: AdamsFriction = None, mass=WEIGHT_1N_KG, stiffne
     if friction is None:
         friction = AdamsFriction()
         friction.stiction_damping = critical_stiction_damping(friction, mass)
+    v_stick = 1.5 * getattr(friction, "transition_velocity", 1e-4)
+    if accuracy is None:
+        accuracy = min(1e-4, v_stick / 3.0)
     w = _mass_friction_rig(friction, mass, stiffness, pull_speed=pull_speed)
     res = simulate(w, duration, accuracy, integrator, fused=fused)
-    v_stick = 1.5 * getattr(friction, "transition_velocity", 1e-4)
     res = _stick_slip_result(res, friction, max(pull_speed, 2 * v_stick), v_stick)
     res["kinetic_energy_max"] = float(np.max(0.5 * mass * res["v"] ** 2))
     return res
@@ -309,7 +315,7 @@ def main_effects(rows, factors, objective):
 
 
 def table_5_2_factorial(f_dynamic=0.9, ratios=(1.1, 1.5), presliding=(1e-6, 5e-6),
-                        transition=(1e-5, 1e-2), pull_speed=0.1, duration=20.0, accuracy=1e-3,
+                        transition=(1e-5, 1e-2), pull_speed=0.1, duration=16.0, accuracy=None,
                         fused=True):
     """Sec. 5.3.2.1 / Table 5.2: 2^3 full factorial on the simple rig (dynamic friction
     ``f_dynamic`` N; static = ratio * dynamic). Objective: max kinetic energy (reported in N*mm

@@ -40,7 +40,6 @@ Variants (YAML tags ``!NullFriction``, ``!AdamsFriction``, ``!LuGreFriction``):
   steady state F = g(v) sgn(v) + sigma2 v (the Stribeck curve). The thesis
   writes g as a deflection; with g in force units the deflection is g/sigma0.
 """
-from __future__ import annotations
 
 import dataclasses as dc
 import math
@@ -202,27 +201,30 @@ class AdamsFrictionBlock(Block):
 
 
 class LuGreFrictionBlock(Block):
-    """LuGre friction with bristle state ``z`` (m or rad).
+    """LuGre friction with the scaled bristle state ``w`` = sigma0 z / (a0 + a1) (-).
 
     Input ``motion`` [q, qdot]; output ``force`` [-F] (opposing qdot). See module doc.
+    The scaling makes w of order 1 (|w| <= 1 in steady state) so that error control sees it.
     """
 
     def __init__(self, params: LuGreFriction):
         super().__init__(inputs={"motion": 2}, outputs={"force": (1, True)}, num_states=1,
-                         initial_state=[0.0], state_names=["z"])
+                         initial_state=[0.0], state_names=["w"])
         self.params = params
+        self.z_ref = (params.a0 + params.a1) / params.sigma0    # m (rad) per unit w
 
-    def bristle_rate(self, z, v):
+    def bristle_rate(self, w, v):
+        """dz/dt (m/s or rad/s) at scaled state w."""
         p = self.params
-        return v - p.sigma0 * m.abs(v) * z / lugre_g(p, v)
+        return v - p.sigma0 * m.abs(v) * w * self.z_ref / lugre_g(p, v)
 
     def derivatives(self, t, x, u):
-        return m.vector(self.bristle_rate(x[0], u["motion"][1]))
+        return m.vector(self.bristle_rate(x[0], u["motion"][1]) / self.z_ref)
 
     def output(self, name, t, x, u):
         p = self.params
         v = u["motion"][1]
-        f = p.sigma0 * x[0] + p.sigma1 * self.bristle_rate(x[0], v) + p.sigma2 * v
+        f = p.sigma0 * self.z_ref * x[0] + p.sigma1 * self.bristle_rate(x[0], v) + p.sigma2 * v
         return m.vector(-f)
 
 
