@@ -30,7 +30,6 @@ Healthy units take their input point rigidly at x_cmd: their load limiters
 carry only the spool friction, far below the preload. States: chamber
 pressures / supply pressure (2 per unit).
 """
-from __future__ import annotations
 
 import dataclasses as dc
 import typing
