@@ -39,3 +39,20 @@ def test_friction_below_thesis_limit(static_sweep_result):
 def test_sweep_stays_inside_the_pedal_stops(static_sweep_result):
     x = static_sweep_result["pedal_pos_m"]
     assert abs(x).max() < 3.6 * INCH
+
+
+@pytest.fixture(scope="module")
+def friction_sweep():
+    from yaw_drake.validate import run_static_sweep_friction
+    return run_static_sweep_friction()
+
+
+def test_friction_band_in_full_linkage(friction_sweep, static_sweep_result):
+    """Fig. 4.11 friction distributed: total at the pedal below the 5 lbf of sec. 4.2.5.6, and
+    clearly more than the frictionless sweep's (viscous-only) band."""
+    f = static_sweep_figures(friction_sweep)
+    f0 = static_sweep_figures(static_sweep_result)
+    assert 10.0 < f["friction_at_pedal_N"] < 5 * LBF
+    assert f["friction_at_pedal_N"] > 50 * f0["friction_at_pedal_N"]
+    # friction raises the apparent breakout (force to start moving) above the feel breakout
+    assert f["breakout_force_N"] > f0["breakout_force_N"] + 5

@@ -15,9 +15,10 @@ from .config import Scenario
 from .linkage import JointIndex, LinkageGeometry, add_linkage_plant
 from .systems.cable import CableRuns
 from .systems.feel import FeelUnit
+from .systems.friction import NullFriction, make_friction_block
 from .systems.pilot import PilotInput
 from .systems.plant_io import GeneralizedForces, JointStates
-from .systems.rod import JointSpring, Lever, PushPullRod, Scale
+from .systems.rod import Difference, JointSpring, Lever, PushPullRod, Scale
 from .systems.servo import IdealServoBlock
 from .systems.stops import EndStop
 
@@ -106,6 +107,35 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
     w.add("input_reaction", Lever(r_i))   # reaction at the command point -> input-link torque
     w.connect("actuator.input_reaction", "input_reaction.force")
     on("input_reaction.torque", "pcu_input_link_pivot")
+
+    locations = (("forward_cable", "forward_quadrant_pivot"), ("aft_cable", "aft_quadrant_pivot"),
+                 ("pedal", "pedal_pivot"), ("summing", "torque_tube_pivot"),
+                 ("input_link", "pcu_input_link_pivot"))
+    for loc, jname in locations:
+        params = getattr(sc.friction, loc)
+        if isinstance(params, NullFriction):
+            continue      # the null variant adds nothing; leaving it out keeps the loop cheap
+        name = f"friction_{loc}"
+        gj = gains[jname]
+        w.add(f"{name}_motion", Scale(1.0 / gj))
+        w.connect(joint(jname), f"{name}_motion.motion")
+        w.add(name, make_friction_block(params, f"friction.{loc}"))
+        w.connect(f"{name}_motion.scaled", f"{name}.motion")
+        w.add(f"{name}_torque", Lever(1.0 / gj))
+        w.connect(f"{name}.force", f"{name}_torque.force")
+        on(f"{name}_torque.torque", jname)
+    if not isinstance(sc.friction.pcu_valve, NullFriction):
+        w.add("valve_error", Difference())
+        w.connect("pcu_command.scaled", "valve_error.a")
+        w.connect(joint("pcu_piston_slide"), "valve_error.b")
+        w.add("friction_pcu_valve", make_friction_block(sc.friction.pcu_valve, "friction.pcu_valve"))
+        w.connect("valve_error.difference", "friction_pcu_valve.motion")
+        w.add("valve_friction_on_input", Lever(r_i))
+        w.add("valve_friction_on_piston", Lever(-1.0))
+        w.connect("friction_pcu_valve.force", "valve_friction_on_input.force")
+        w.connect("friction_pcu_valve.force", "valve_friction_on_piston.force")
+        on("valve_friction_on_input.torque", "pcu_input_link_pivot")
+        on("valve_friction_on_piston.torque", "pcu_piston_slide")
 
     contributions = {}
     for i, (bp, jname) in enumerate(forces.items()):

@@ -31,7 +31,8 @@ def cmd_validate(args):
     if args.out:
         out = Path(args.out)
         sweep = runs["static_sweep"]
-        plots.static_sweep(sweep, figures["static_sweep"], out / "static_sweep.png")
+        plots.static_sweep(runs["static_sweep_friction"], figures["static_sweep"],
+                           out / "static_sweep.png")
         plots.kinematics(sweep, figures["kinematics"], TARGETS["kinematic_gradient_deg_per_in"],
                          out / "kinematics.png")
         (out / "validation.json").write_text(json.dumps(_jsonable(figures), indent=2))

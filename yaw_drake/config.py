@@ -21,6 +21,7 @@ from .linkage import LinkageGeometry
 from .systems.cable import CableParams
 from .systems.clearance import Connection, RigidConnection, RodEndClearance
 from .systems.feel import FeelParams
+from .systems.friction import Friction, NullFriction
 from .systems.pilot import PedalForceProfile, PedalPositionProfile, PilotProfile
 from .systems.servo import IdealServo
 from .systems.stops import StopParams
@@ -39,6 +40,25 @@ class RodsConfig:
         stiffness_N_per_m=5.0e7, damping_N_s_per_m=2.0e4))
     # assumed: piston rod to rudder horn through the PCU support structure, three PCUs in parallel;
     # `pcu_support_compliance` softens it
+
+    def check(self, path):
+        for f in dc.fields(self):
+            getattr(self, f.name).check(f"{path}.{f.name}")
+
+
+@dc.dataclass
+class FrictionConfig:
+    """Friction at the locations of thesis Fig. 4.11, each referred to the pedal: forces in N at
+    the pedal, displacements in m of pedal travel, velocities in m/s of pedal travel (the
+    block sees the joint's motion divided by its gearing, and its torque is F / gearing)."""
+    forward_cable: Friction = dc.field(default_factory=NullFriction)  # cable/pulley friction as a
+    # constant preload at the forward quadrant (sec. 4.2.5.6: not tension dependent)
+    aft_cable: Friction = dc.field(default_factory=NullFriction)      # the same at the aft quadrant
+    pedal: Friction = dc.field(default_factory=NullFriction)          # pedal pivot and front rods
+    summing: Friction = dc.field(default_factory=NullFriction)        # summing mechanism/torque tube
+    input_link: Friction = dc.field(default_factory=NullFriction)     # PCU input mechanism
+    pcu_valve: Friction = dc.field(default_factory=NullFriction)      # spool in its sleeve: on the
+    # error between command and piston, NOT referred to the pedal (N, m, m/s at the valve input)
 
     def check(self, path):
         for f in dc.fields(self):
@@ -79,6 +99,7 @@ class Scenario:
     feel: FeelParams = dc.field(default_factory=FeelParams)
     stops: StopParams = dc.field(default_factory=StopParams)
     rods: RodsConfig = dc.field(default_factory=RodsConfig)
+    friction: FrictionConfig = dc.field(default_factory=FrictionConfig)
     pcu_centering: PcuCentering = dc.field(default_factory=PcuCentering)
     actuator: IdealServo = dc.field(default_factory=lambda: IdealServo(servo_damping_N_s_per_m=2.0e4))
     # assumed: 2e4 N*s/m keeps the servo pole -c/m_piston near -4.4e3 1/s; static stiffness c/tau 5e5 N/m

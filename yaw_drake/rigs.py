@@ -16,7 +16,6 @@ friction or clearance Block under test), built fused into one C++
 run with an error-controlled integrator; every result dict carries
 ``steps`` and ``derivative_evaluations`` of that integrator.
 """
-from __future__ import annotations
 
 import itertools
 import math

@@ -16,6 +16,8 @@ TARGETS = {
     "kinematic_gradient_thesis_model_deg_per_in": 6.8,
     "static_sweep": {"friction_at_pedal_N_max": 22.2,  # sec. 4.2.5.6: total below 5 lbf
                      "absolute_values": "illegible in the thesis (Table 4.10 gives only errors)"},
+    "stick_slip_simple": {"cycles": "stick-slip present (Fig. 4.33); closed-form Coulomb count "
+                                    "for 30 s of the sec. 4.4.2 rig: 7"},
 }
 
 
@@ -75,11 +77,25 @@ def run_static_sweep(overrides=()):
     return run(sc).resample(0.01)
 
 
+def run_static_sweep_friction(overrides=()):
+    sc = load_scenario("static_sweep_friction", overrides=overrides)
+    return run(sc).resample(0.01)
+
+
 def validate(overrides=(), progress=False) -> dict:
+    """Ground validation. The kinematics come from the frictionless sweep (the test's gearing);
+    the static sweep figures from the sweep with the friction of Fig. 4.11 distributed."""
+    from .rigs import stick_slip_simple
     sweep = run_static_sweep(overrides)
+    sweep_f = run_static_sweep_friction(overrides)
     kin = kinematic_figures(sweep)
+    rig = stick_slip_simple()
     out = {"kinematic_gradient_deg_per_in": kin["gradient_deg_per_in"],
            "kinematics": kin,
-           "static_sweep": static_sweep_figures(sweep),
+           "kinematics_with_friction": kinematic_figures(sweep_f),
+           "static_sweep": static_sweep_figures(sweep_f),
+           "static_sweep_frictionless": static_sweep_figures(sweep),
+           "stick_slip_simple": {"cycles": int(rig["cycles"]), "steps": int(rig["steps"]),
+                                 "derivative_evals": int(rig["derivative_evaluations"])},
            "targets": TARGETS}
-    return out, {"static_sweep": sweep}
+    return out, {"static_sweep": sweep, "static_sweep_friction": sweep_f}

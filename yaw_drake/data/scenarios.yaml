@@ -45,3 +45,20 @@ pedal_kick:
     times_s: [0.0, 0.2, 1.2, 1.4]
     forces_N: [0.0, 60.0, 60.0, 0.0]
   simulation: {duration_s: 4.0}
+
+static_sweep_friction:
+  description: >
+    The 60 s static sweep with the friction of Fig. 4.11 distributed at its locations, referred
+    to the pedal (assumed split of a total of about 3.8 lbf dynamic, below the 5 lbf of
+    sec. 4.2.5.6; static/dynamic 1.2, inside the 1.1-1.5 of ch. 5; pre-sliding 5 um, transition
+    velocity 1 mm/s of pedal travel, inside ch. 5's 1e-5..1e-2 m/s).
+  pilot: !PedalPositionProfile
+    times_s: [0.0, 15.0, 45.0, 60.0]
+    positions_m: [0.0, 0.08382, -0.08382, 0.0]
+  friction:
+    forward_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 6.67, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 1.0e4}
+    aft_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 4.45, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 8.0e3}
+    pedal: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
+    summing: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
+    input_link: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 1.33, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 4.0e3}
+  simulation: {duration_s: 60.0}

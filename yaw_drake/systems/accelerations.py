@@ -20,7 +20,6 @@ output [beta, phi, p, psi, r, ay_cg, ay_sensor]) and ``aircraft_input`` (3: [ail
 rudder, side_gust]); it recomputes p_dot, r_dot = rows of A x + B u of the flight case.
 Output ``station_acceleration`` (3 per station, stacked): g_app at each station, body axes.
 """
-from __future__ import annotations
 
 import dataclasses as dc
 import typing

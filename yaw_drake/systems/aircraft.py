@@ -34,7 +34,6 @@ C_l_r ~ 0.68, about twice a usual value. The thesis itself says its spiral
 instability "is exaggerated ... due to some approximations in the aerodynamic
 coefficients" (sec. 2.1.3.4); C_y_r = 1.86 (from the -0.99) is large for the same reason.
 """
-from __future__ import annotations
 
 import dataclasses as dc
 import math

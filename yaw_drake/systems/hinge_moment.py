@@ -9,7 +9,6 @@ rudder trailing edge to the left: C_h_beta > 0 (= -C_h_alpha of the fin).
 Dynamic pressure: from a named flight case (``flight_case``) or the ``dynamic_pressure_Pa``
 value (ground tests: 0; a take-off case ~3.2 kPa, 140 kt at sea level).
 """
-from __future__ import annotations
 
 import dataclasses as dc
 import typing

@@ -81,3 +81,14 @@ class Lever(Block):
 
     def output(self, name, t, x, u):
         return m.vector(self.arm * u["force"][0])
+
+
+class Difference(Block):
+    """Relative motion of two points: inputs ``a``, ``b`` (2 each), output ``difference`` = a - b."""
+
+    def __init__(self):
+        super().__init__(inputs={"a": 2, "b": 2}, outputs={"difference": (2, True)})
+
+    def output(self, name, t, x, u):
+        a, b = u["a"], u["b"]
+        return m.vector(a[0] - b[0], a[1] - b[1])

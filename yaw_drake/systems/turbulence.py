@@ -22,7 +22,6 @@ at h = 0.01 s); the Dutch roll (2 rad/s) and the aircraft modes lie far below.
 Seeding: RandomSource's seed lives in its context; call ``seed_turbulence(diagram,
 context)`` after creating the root context (it applies each source's ``seed``).
 """
-from __future__ import annotations
 
 import dataclasses as dc
 import typing

@@ -27,7 +27,6 @@ the ones that set a heading change or a sideslip, are not opposed. A shorter tau
 (1 s) would cost damping (phase lead 30 deg, gain 0.87 at 1.76 rad/s); a longer one
 (> 4 s) fights steady turns for longer.
 """
-from __future__ import annotations
 
 import dataclasses as dc
 import typing
