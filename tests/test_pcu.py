@@ -139,8 +139,9 @@ def test_pressure_derivative_matches_closed_form_on_a_grid():
         assert xdot[1] * PS == pytest.approx(beta / v_b * (q_b + area * va), rel=1e-6)
 
 
-def test_piston_force_and_spool_friction_reaction_closed_form():
-    pcu = HydraulicPcu()
+@pytest.mark.parametrize("location", ["input", "spool"])
+def test_piston_force_and_valve_friction_reaction_closed_form(location):
+    pcu = HydraulicPcu(friction=dc.replace(HydraulicPcu().friction, location=location))
     b = HydraulicPcuBlock(pcu)
     outs, _ = evaluate(b, [0.7, 0.2], [0.01, 0.0], [0.01, 0.0])       # valve centred, at rest
     assert outs["piston_force"][0] == pytest.approx(3 * H.piston_area_m2 * 0.5 * PS, rel=1e-9)
@@ -149,10 +150,11 @@ def test_piston_force_and_spool_friction_reaction_closed_form():
     v_cmd = 0.05                                                       # command moving, piston still
     outs, _ = evaluate(b, [0.5, 0.5], [0.0, v_cmd], [0.0, 0.0])
     k, f = H.feedback_gain, pcu.friction
-    v_sp = k * v_cmd
-    spool = f.coulomb_N * np.tanh(v_sp / f.transition_velocity_m_per_s) + f.viscous_N_s_per_m * v_sp
-    assert outs["input_reaction"][0] == pytest.approx(-3 * k * spool, rel=1e-6)
-    assert outs["piston_force"][0] == pytest.approx(3 * k * spool, rel=1e-6)
+    gain = k if location == "spool" else 1.0          # spool travel per valve-input travel
+    v = gain * v_cmd
+    fr = f.coulomb_N * np.tanh(v / f.transition_velocity_m_per_s) + f.viscous_N_s_per_m * v
+    assert outs["input_reaction"][0] == pytest.approx(-3 * gain * fr, rel=1e-6)   # opposes the command
+    assert outs["piston_force"][0] == pytest.approx(3 * gain * fr, rel=1e-6)      # and drags the piston
 
 
 # ---- chamber limits --------------------------------------------------------------------------
@@ -194,7 +196,8 @@ def test_stall_load_and_no_load_rate():
     assert stall == pytest.approx(3 * H.stall_force_N(), rel=0.01)
     r = simulate(HydraulicPcu(), Rig(), dict(kind="step", amplitude_m=0.04), 0.4, fused=True)
     late = r["t"] > 0.25
-    assert np.mean(r["piston"][1][late]) == pytest.approx(H.no_load_rate_m_per_s(), rel=0.03)
+    c_valve = HydraulicPcu().friction.viscous_N_s_per_m       # valve friction at the input drags too
+    assert np.mean(r["piston"][1][late]) == pytest.approx(H.no_load_rate_m_per_s(c_valve), rel=0.01)
 
 
 # ---- three PCUs and failures -------------------------------------------------------------------
@@ -287,5 +290,7 @@ def test_bad_unit_list_and_jam_beyond_travel_raise_input_error():
     with pytest.raises(InputError, match=r"units\[1\]\.valve_jammed_at_m"):
         make_actuator_block(ThreeHydraulicPcus(
             units=[PcuUnit(), PcuUnit(valve_jammed_at_m=1.0), PcuUnit()]))
+    with pytest.raises(InputError, match=r"friction\.location"):
+        make_actuator_block(HydraulicPcu(friction=dc.replace(HydraulicPcu().friction, location="pedal")))
     with pytest.raises(InputError, match=r"friction\.static_N"):
         make_actuator_block(HydraulicPcu(friction=dc.replace(HydraulicPcu().friction, static_N=0.1)))

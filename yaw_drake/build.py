@@ -19,7 +19,7 @@ from .systems.friction import NullFriction, make_friction_block
 from .systems.pilot import PilotInput
 from .systems.plant_io import GeneralizedForces, JointStates
 from .systems.rod import Difference, JointSpring, Lever, PushPullRod, Scale
-from .systems.servo import IdealServoBlock
+from .systems.pcu import make_actuator_block
 from .systems.stops import EndStop
 
 # Signals every run logs, by name (SI; names as in the measured-data CSV where they exist).
@@ -100,7 +100,7 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
 
     w.add("pcu_command", Scale(r_i))
     w.connect(joint("pcu_input_link_pivot"), "pcu_command.motion")
-    w.add("actuator", IdealServoBlock(sc.actuator))
+    w.add("actuator", make_actuator_block(sc.actuator, "actuator"))
     w.connect("pcu_command.scaled", "actuator.command")
     w.connect(joint("pcu_piston_slide"), "actuator.piston")
     on("actuator.piston_force", "pcu_piston_slide")

@@ -23,6 +23,7 @@ from .systems.clearance import Connection, RigidConnection, RodEndClearance
 from .systems.feel import FeelParams
 from .systems.friction import Friction, NullFriction
 from .systems.pilot import PedalForceProfile, PedalPositionProfile, PilotProfile
+from .systems.pcu import Actuator
 from .systems.servo import IdealServo
 from .systems.stops import StopParams
 
@@ -101,7 +102,7 @@ class Scenario:
     rods: RodsConfig = dc.field(default_factory=RodsConfig)
     friction: FrictionConfig = dc.field(default_factory=FrictionConfig)
     pcu_centering: PcuCentering = dc.field(default_factory=PcuCentering)
-    actuator: IdealServo = dc.field(default_factory=lambda: IdealServo(servo_damping_N_s_per_m=2.0e4))
+    actuator: Actuator = dc.field(default_factory=lambda: IdealServo(servo_damping_N_s_per_m=2.0e4))
     # assumed: 2e4 N*s/m keeps the servo pole -c/m_piston near -4.4e3 1/s; static stiffness c/tau 5e5 N/m
     pilot: PilotProfile = dc.field(default_factory=PedalPositionProfile)
     simulation: Simulation = dc.field(default_factory=Simulation)

@@ -166,6 +166,12 @@ def stall_load_N(actuator: Actuator, hold_s=0.3) -> float:
     return float(n * h.piston_area_m2 * (p[0] - p[1]))     # hydraulic part (rate stop excluded)
 
 
+def _input_damping(pcu):
+    """Viscous valve friction that acts on the piston at a held command (location "input")."""
+    f = pcu.friction
+    return f.viscous_N_s_per_m if f.location == "input" else 0.0
+
+
 def _hydraulics(actuator):
     if isinstance(actuator, HydraulicPcu):
         return actuator.hydraulics, actuator.count
@@ -239,7 +245,7 @@ def main(argv=None):
     v, rate = no_load_rate(pcu)
     out = {"stall_load_N": stall_load_N(pcu), "stall_load_closed_form_N": 3 * h.stall_force_N(),
            "no_load_rate_m_per_s": v, "no_load_rate_rudder_deg_per_s": rate,
-           "no_load_rate_closed_form_m_per_s": h.no_load_rate_m_per_s()}
+           "no_load_rate_closed_form_m_per_s": h.no_load_rate_m_per_s(_input_damping(pcu))}
     amp = 1.5 * DEG / RAD_PER_M
     r = simulate(pcu, Rig(hinge_stiffness_N_m_per_rad=3000.0), dict(kind="step", amplitude_m=amp), 0.5,
                  scheme="implicit_euler")

@@ -8,7 +8,6 @@
 * ``pcu_failures.png``: a 5 deg step with one system lost / one valve jammed;
 * ``pcu_integrators.png``: derivative evaluations per integrator (optional).
 """
-import os
 import sys
 
 import matplotlib
@@ -17,6 +16,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .plots_friction import _save  # noqa: E402  (shared PNG writer)
 from .pcu_bench import RAD_PER_M, SCENARIOS, Rig, integrator_table, simulate  # noqa: E402
 from .systems.pcu import HydraulicPcu, PcuUnit, ThreeHydraulicPcus  # noqa: E402
 from .units import DEG, PSI  # noqa: E402
@@ -97,15 +97,6 @@ def plot_integrators(out_dir, rows=None):
     ax.set_ylabel("derivative evaluations")
     ax.set_title("PCU rig, 4 s rudder sweep")
     return _save(fig, out_dir, "pcu_integrators.png")
-
-
-def _save(fig, out_dir, name):
-    os.makedirs(out_dir, exist_ok=True)
-    path = os.path.join(out_dir, name)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def plot_all(out_dir, integrators=False):

@@ -99,3 +99,20 @@ def validate(overrides=(), progress=False) -> dict:
                                  "derivative_evals": int(rig["derivative_evaluations"])},
            "targets": TARGETS}
     return out, {"static_sweep": sweep, "static_sweep_friction": sweep_f}
+
+
+def pedal_release_figures(res: Result, release_time_s: float, band: float = 0.05) -> dict:
+    """Sec. 4.4.6: after the pedal force is released, the time until the rudder stays within
+    ``band`` (fraction) of its held deflection around its final value, and the overshoot
+    (deg beyond the final value, on the far side)."""
+    t, r = res.t, res["rudder_deg"]
+    i0 = int(np.searchsorted(t, release_time_s))
+    held, final = r[i0 - 1], r[-1]
+    after = r[i0:] - final
+    outside = np.nonzero(np.abs(after) > band * abs(held - final))[0]
+    settle = float(t[i0 + outside[-1] + 1] - release_time_s) if len(outside) else 0.0
+    settled = bool(len(outside) == 0 or i0 + outside[-1] + 1 < len(t) - 1)
+    overshoot = float(max(0.0, -np.sign(held - final) * after.min()
+                          if held > final else after.max()))
+    return {"settle_time_s": settle, "overshoot_deg": overshoot, "held_rudder_deg": float(held),
+            "settled_within_run": settled}

@@ -62,3 +62,12 @@ static_sweep_friction:
     summing: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
     input_link: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 1.33, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 4.0e3}
   simulation: {duration_s: 60.0}
+
+pedal_release_one_third_hydraulic:
+  description: the 1/3 pedal release with the lumped hydraulic PCU (three PCUs as one tripled force)
+  pilot: !PedalPositionProfile
+    times_s: [0.0, 0.5]
+    positions_m: [0.0, 0.03048]
+    release_time_s: 1.5
+  actuator: !HydraulicPcu {}
+  simulation: {duration_s: 3.0}

@@ -123,9 +123,13 @@ def unit_terms(h: PcuHydraulics, f: ValveFriction, ll: LoadLimiter, unit: PcuUni
         lim, w = h.valve_travel_m, 0.02 * h.valve_travel_m
         slope = 1.0 - 0.5 * (1.0 + m.tanh(0.5 * (raw - lim) / w)) \
             - 0.5 * (1.0 + m.tanh(0.5 * (-raw - lim) / w))      # d x_v / d raw of the soft clamp
-        f_spool = pv.spool_friction(f, slope * k * (xd_cmd - v_a))
-        f_link = slope * f_spool + pv.rate_stop_force(h, x_cmd, x_a)   # on the link travel raw
-        reaction, force = k * f_link, -k * f_link
+        f_link = pv.rate_stop_force(h, x_cmd, x_a)              # on the link travel ``raw``
+        if f.location == "spool":
+            f_link = f_link + slope * pv.spool_friction(f, slope * k * (xd_cmd - v_a))
+            f_in = 0.0
+        else:                                                   # on the valve-input error rate
+            f_in = pv.spool_friction(f, xd_cmd - v_a)
+        reaction, force = k * f_link + f_in, -k * f_link - f_in
     else:
         x_v = unit.valve_jammed_at_m
         d = x_cmd - (x_a + x_v / k)           # load-limiter deflection: input link moves with the piston

@@ -97,23 +97,33 @@ class PcuHydraulics:
         """Force of one PCU with the valve wide open and the piston held (no flow)."""
         return self.piston_area_m2 * (self.supply_pressure_Pa - self.return_pressure_Pa)
 
-    def no_load_rate_m_per_s(self) -> float:
+    def no_load_rate_m_per_s(self, extra_damping_N_s_per_m: float = 0.0) -> float:
         """Piston speed at full valve opening and no external load (two orifices in series).
 
         Without damping v0 = Cd a sqrt((ps - pr) / rho) / A; the piston damping c takes
         the load pressure c v / A, so v^2 = v0^2 (1 - c v / F_stall): the positive root.
+        ``extra_damping_N_s_per_m``: more damping on the piston (valve friction at the input).
         """
         a = self.port_width_m * (self.valve_travel_m - self.overlap_m) + self.null_leak_area_m2
         v0 = self.discharge_coefficient * a * (
             (self.supply_pressure_Pa - self.return_pressure_Pa) / self.density_kg_per_m3) ** 0.5 \
             / self.piston_area_m2
-        b = v0 * v0 * self.piston_damping_N_s_per_m / self.stall_force_N()
+        b = v0 * v0 * (self.piston_damping_N_s_per_m + extra_damping_N_s_per_m) / self.stall_force_N()
         return 0.5 * (-b + (b * b + 4.0 * v0 * v0) ** 0.5)
 
 
 @dc.dataclass
 class ValveFriction:
-    """Friction on the control-valve spool (sec. 4.2.5.6: the PCU code's Coulomb and viscous terms)."""
+    """Control-valve friction of one PCU (sec. 4.2.5.6: the PCU code's Coulomb and viscous terms).
+
+    The thesis does not say where the PCU code applies it. ``location`` "input"
+    (default) applies it to the valve-input error rate (x_cmd_dot - v_a, piston
+    units), between the command point and the piston, the reading the linkage's
+    ``friction.pcu_valve`` also uses (use one of the two, not both); "spool"
+    applies it to the spool travel rate, reflected through the feedback gain
+    (so ~feedback_gain^2 smaller at the command point).
+    """
+    location: str = "input"                       # "input" or "spool" (see above)
     coulomb_N: float = 0.9 * LBF                  # sec. 4.2.5.6: 0.9 lbf
     static_N: float = 0.9 * LBF                   # sec. 4.2.5.6 gives no breakaway peak: = coulomb
     viscous_N_s_per_m: float = 25.2 * LBF_S_PER_IN   # sec. 4.2.5.6: 25.2 lbf*s/in
@@ -123,6 +133,8 @@ class ValveFriction:
     def check(self, path):
         require_positive(self, path, "coulomb_N", "static_N", "viscous_N_s_per_m", allow_zero=True)
         require_positive(self, path, "stribeck_velocity_m_per_s", "transition_velocity_m_per_s")
+        require(self.location in ("input", "spool"), f"{path}.location",
+                f"must be 'input' or 'spool', got {self.location!r}")
         require(self.static_N >= self.coulomb_N, f"{path}.static_N",
                 f"must be >= coulomb_N ({self.coulomb_N:g}), got {self.static_N:g}")
 
