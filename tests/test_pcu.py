@@ -196,8 +196,13 @@ def test_stall_load_and_no_load_rate():
     assert stall == pytest.approx(3 * H.stall_force_N(), rel=0.01)
     r = simulate(HydraulicPcu(), Rig(), dict(kind="step", amplitude_m=0.04), 0.4, fused=True)
     late = r["t"] > 0.25
-    c_valve = HydraulicPcu().friction.viscous_N_s_per_m       # valve friction at the input drags too
+    f = HydraulicPcu().friction                 # viscous valve friction drags the piston too
+    c_valve = f.viscous_N_s_per_m * (1.0 if f.location == "input" else H.feedback_gain ** 2)
     assert np.mean(r["piston"][1][late]) == pytest.approx(H.no_load_rate_m_per_s(c_valve), rel=0.01)
+    r2 = simulate(HydraulicPcu(friction=dc.replace(f, location="input")), Rig(),
+                  dict(kind="step", amplitude_m=0.04), 0.4, fused=True)
+    assert np.mean(r2["piston"][1][late]) == pytest.approx(
+        H.no_load_rate_m_per_s(f.viscous_N_s_per_m), rel=0.01)
 
 
 # ---- three PCUs and failures -------------------------------------------------------------------

@@ -7,21 +7,21 @@ error-controlled explicit and implicit integrators, readable vs fused.
 
     python -m yaw_drake.pcu_bench [--json] [--quick]
 
-Measured (defaults, HydraulicPcu x3, valve friction at the input, drake 1.51):
+Measured (defaults, HydraulicPcu x3, valve friction on the spool, drake 1.51):
 
 * stall load 38.6 kN (closed form 3 A (ps - pr) = 38.7 kN; ~4.0 kN*m at the horn);
-  no-load rate 0.0823 m/s = 45 deg/s (closed form with the dampings 0.0831 m/s);
-  1.5 deg step against 3 kN*m/rad: no overshoot, 10-90 % rise 0.108 s, 5 % settle
+  no-load rate 0.0837 m/s = 46 deg/s (closed form with the dampings 0.0843 m/s);
+  1.5 deg step against 3 kN*m/rad: no overshoot, 10-90 % rise 0.106 s, 5 % settle
   0.17 s, steady error 0.044 deg (overlap dead band under the hinge load).
-* Linearization: oil-column mode -101 +- 413j 1/s at full rate, -45 +- 388j at
-  null: not stiff while the relief/anti-cavitation valves are shut.
-* 4 s full sweep, error-controlled 1e-3, fused: RK3 940 steps / 3360 derivative
-  evaluations / 0.062 s, 9e-4 deg; implicit Euler 437 / 6262 / 0.11 s, 0.027 deg;
-  Radau3 455 / 7499 / 0.13 s, 4e-3 deg. Pressure states in Pa instead of p / p_supply:
-  RK3 40945 steps (44x); implicit Euler 361k steps on a 1 s step (2500x, 69 s).
-  Python (readable) blocks: same steps, ~9x the wall time.
-* Jammed-centred valve (relief valves working): RK3 2032 steps / 6744 evaluations,
-  Radau3 147 / 3288, implicit Euler 171 / 2463: the only case where implicit wins.
+* Linearization: oil-column mode -45 +- 388j 1/s at null, -80 +- 409j and -66 at
+  full rate: not stiff while the relief/anti-cavitation valves are shut.
+* 4 s full sweep, error-controlled 1e-3, fused: RK3 968 steps / 3426 derivative
+  evaluations / 0.065 s, 8e-4 deg; implicit Euler 430 / 6045 / 0.11 s, 0.027 deg;
+  Radau3 459 / 7525 / 0.14 s, 1e-3 deg. Pressure states in Pa instead of p / p_supply:
+  RK3 46252 steps (48x); implicit Euler 361k steps on a 1 s step (2500x, 69 s).
+  Python (readable) blocks: same steps, ~10x the wall time.
+* Jammed-centred valve (relief valves working): RK3 2040 steps / 6753 evaluations,
+  Radau3 138 / 2822, implicit Euler 149 / 2206: the only case where implicit wins.
 Default picked: RK3 error-controlled (accuracy 1e-3) with scaled pressure states;
 Radau3 error-controlled for valve-jam runs. Implicit Jacobians are finite
 differences (Drake 1.51's Python API does not expose the scheme): with the
@@ -167,9 +167,9 @@ def stall_load_N(actuator: Actuator, hold_s=0.3) -> float:
 
 
 def _input_damping(pcu):
-    """Viscous valve friction that acts on the piston at a held command (location "input")."""
+    """Viscous valve friction that acts on the piston at a held command (N*s/m per PCU)."""
     f = pcu.friction
-    return f.viscous_N_s_per_m if f.location == "input" else 0.0
+    return f.viscous_N_s_per_m * (1.0 if f.location == "input" else pcu.hydraulics.feedback_gain ** 2)
 
 
 def _hydraulics(actuator):

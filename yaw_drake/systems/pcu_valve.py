@@ -116,14 +116,17 @@ class PcuHydraulics:
 class ValveFriction:
     """Control-valve friction of one PCU (sec. 4.2.5.6: the PCU code's Coulomb and viscous terms).
 
-    The thesis does not say where the PCU code applies it. ``location`` "input"
-    (default) applies it to the valve-input error rate (x_cmd_dot - v_a, piston
-    units), between the command point and the piston, the reading the linkage's
-    ``friction.pcu_valve`` also uses (use one of the two, not both); "spool"
-    applies it to the spool travel rate, reflected through the feedback gain
-    (so ~feedback_gain^2 smaller at the command point).
+    The thesis does not say where the PCU code applies it. ``location`` "spool"
+    (default) applies it to the spool travel rate, between spool and sleeve,
+    reflected through the feedback gain (so ~feedback_gain^2 = 0.02 of it at the
+    command point: "very low", sec. 4.2.5.6). "input" applies it to the valve-input
+    error rate (x_cmd_dot - v_a, piston units), the reading of the linkage's
+    ``friction.pcu_valve`` (use one of the two, not both). Measured in the linkage
+    pedal release (3 s, RK3 1e-4): "spool" 10.3k steps, overshoot 1.0 deg; "input"
+    25.4k steps, overshoot 9.1 deg (the rudder inertia drags the light input link
+    through 3 x 4.4 kN*s/m); no valve friction 9.8k steps.
     """
-    location: str = "input"                       # "input" or "spool" (see above)
+    location: str = "spool"                       # "spool" or "input" (see above)
     coulomb_N: float = 0.9 * LBF                  # sec. 4.2.5.6: 0.9 lbf
     static_N: float = 0.9 * LBF                   # sec. 4.2.5.6 gives no breakaway peak: = coulomb
     viscous_N_s_per_m: float = 25.2 * LBF_S_PER_IN   # sec. 4.2.5.6: 25.2 lbf*s/in
