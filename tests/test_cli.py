@@ -22,6 +22,12 @@ def test_simulate_json_is_one_object():
     (("simulate", "default", "--set", "feel.breakout_n=3"), "feel.breakout_n"),
     (("simulate", "default", "--set", "cables.pretension_N=-5"), "cables.pretension_N"),
     (("simulate", "no_such"), "no scenario 'no_such'"),
+    (("simulate", "default", "--set", "friction.pedal=!AdamsFriction {mu_static: 0.5}"),
+     "below dynamic friction"),
+    (("simulate", "default", "--set", "friction.summing=!AdamsFriction {transition_velocity: 0}"),
+     "friction.summing.transition_velocity"),
+    (("simulate", "default", "--set", "rods.input=!RodEndClearance {clearance_m: -1e-4}"),
+     "rods.input.clearance_m"),
 ])
 def test_bad_input_exit_2_one_line(args, needle):
     rc, out, err = cli(*args)

@@ -75,7 +75,11 @@ def cmd_diagram(args):
 def cmd_run(args):
     """The main job (make run): the validation with its plots, into --out."""
     args.set = getattr(args, "set", [])
+    from .plots_friction import plot_all
     figures = cmd_validate(args)
+    print("running the friction and clearance test rigs (sec. 4.4.1, 4.4.2, Table 5.2)",
+          file=sys.stderr)
+    figures["rig_plots"] = [str(p) for p in plot_all(Path(args.out))]
     print(f"validation figures and plots written to {args.out}", file=sys.stderr)
     return figures
 
