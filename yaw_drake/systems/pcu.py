@@ -36,7 +36,7 @@ import typing
 
 from .. import mathfn as m
 from ..blocks import Block
-from ..errors import InputError, require, require_positive  # noqa: F401
+from ..errors import InputError, require, require_positive
 from ..units import LBF, LBF_PER_IN
 from . import pcu_valve as pv
 from .pcu_valve import PcuHydraulics, ValveFriction
