@@ -8,7 +8,8 @@ import dataclasses as dc
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, MatrixGain,
+                                        Multiplexer)
 
 from .blocks import Wiring
 from .config import Scenario
@@ -16,9 +17,12 @@ from .linkage import JointIndex, LinkageGeometry, add_linkage_plant
 from .systems.cable import CableRuns
 from .systems.feel import FeelUnit
 from .systems.friction import NullFriction, make_friction_block
+from .systems.hinge_moment import HingeMomentBlock, LinearHingeMoment, NullHingeMoment
+from .systems.turbulence import add_turbulence
+from .systems.yaw_damper import NoYawDamper, YawDamperBlock
 from .systems.pilot import PilotInput
 from .systems.plant_io import GeneralizedForces, JointStates
-from .systems.rod import Difference, JointSpring, Lever, PushPullRod, Scale
+from .systems.rod import Difference, JointSpring, Lever, Mixer, PushPullRod, Scale
 from .systems.pcu import make_actuator_block
 from .systems.stops import EndStop
 
@@ -70,7 +74,22 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
         w.connect(joint(jb), f"{name}.end_b")
         on(f"{name}.force_a", ja)
         on(f"{name}.force_b", jb)
-    w.export_input("mixer_offset", 2, "input_rod.offset")
+    if isinstance(sc.yaw_damper, NoYawDamper):
+        w.export_input("mixer_offset", 2, "input_rod.offset")
+    else:
+        w.add("yaw_damper", YawDamperBlock(sc.yaw_damper))
+        w.export_input("yaw_rate", 1, "yaw_damper.yaw_rate")
+        w.add("mixer", Mixer(g.ratio4))
+        w.connect("yaw_damper.yd_command", "mixer.yd_command")
+        w.connect("yaw_damper.yd_command_rate", "mixer.yd_command_rate")
+        w.connect("mixer.offset", "input_rod.offset")
+        w.export_output("yd_cmd_m", "yaw_damper.yd_command")
+
+    if not isinstance(sc.hinge_moment, NullHingeMoment):
+        w.add("hinge_moment", HingeMomentBlock(_hinge_for_case(sc)))
+        w.connect(joint("rudder_hinge"), "hinge_moment.rudder")
+        w.export_input("sideslip", 1, "hinge_moment.sideslip")
+        on("hinge_moment.hinge_moment", "rudder_hinge")
 
     w.add("cables", CableRuns(sc.cables, g.forward_groove_radius_m, g.aft_groove_radius_m))
     w.connect(joint("forward_quadrant_pivot"), "cables.forward_quadrant")
@@ -152,6 +171,46 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
     return w
 
 
+def _hinge_for_case(sc: Scenario):
+    """A linear hinge moment with no dynamic pressure of its own takes the scenario's flight case."""
+    hm = sc.hinge_moment
+    if (isinstance(hm, LinearHingeMoment) and not hm.flight_case and hm.dynamic_pressure_Pa == 0
+            and sc.flight_case != "ground"):
+        hm = dc.replace(hm, flight_case=sc.flight_case)
+    return hm
+
+
+def _selector(n, *rows):
+    s = np.zeros((len(rows), n))
+    for i, j in enumerate(rows):
+        s[i, j] = 1.0
+    return MatrixGain(s)
+
+
+def add_aircraft(builder, sc: Scenario, plant, ji, ins):
+    """The lateral aircraft in the loop: rudder from the plant state, gust from the turbulence,
+    sideslip to the hinge moment, yaw rate to the yaw damper. Returns the aircraft system."""
+    from .systems.aircraft import flight_case, make_aircraft
+    case = flight_case(sc.flight_case)
+    aircraft = builder.AddNamedSystem("aircraft", make_aircraft(sc.flight_case))
+    nx = ji.nq + ji.nv
+    rudder = builder.AddNamedSystem("rudder_to_aircraft", _selector(nx, ji.q["rudder_hinge"]))
+    builder.Connect(plant.get_state_output_port(), rudder.get_input_port())
+    u = builder.AddNamedSystem("aircraft_inputs", Multiplexer([1, 1, 1]))
+    aileron = builder.AddNamedSystem("aileron_neutral", ConstantVectorSource(np.zeros(1)))
+    builder.Connect(aileron.get_output_port(), u.get_input_port(0))
+    builder.Connect(rudder.get_output_port(), u.get_input_port(1))
+    gust = add_turbulence(builder, sc.turbulence, case.condition.true_airspeed_m_per_s)
+    builder.Connect(gust, u.get_input_port(2))
+    builder.Connect(u.get_output_port(), aircraft.get_input_port())
+    for name, row in (("sideslip", 0), ("yaw_rate", 4)):
+        if name in ins:
+            sel = builder.AddNamedSystem(f"aircraft_{name}", _selector(7, row))
+            builder.Connect(aircraft.get_output_port(), sel.get_input_port())
+            builder.Connect(sel.get_output_port(), ins[name])
+    return aircraft
+
+
 def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
     fused = sc.simulation.fused if fused is None else fused
     builder = DiagramBuilder()
@@ -164,11 +223,18 @@ def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
         ins, outs = w.build_readable(builder)
     builder.Connect(plant.get_state_output_port(), ins["linkage_state"])
     builder.Connect(outs["generalized_force"], plant.get_applied_generalized_force_input_port())
-    zero2 = builder.AddNamedSystem("no_yaw_damper", ConstantVectorSource(np.zeros(2)))
-    builder.Connect(zero2.get_output_port(), ins["mixer_offset"])
+    if "mixer_offset" in ins:
+        zero2 = builder.AddNamedSystem("no_yaw_damper", ConstantVectorSource(np.zeros(2)))
+        builder.Connect(zero2.get_output_port(), ins["mixer_offset"])
     period = sc.simulation.log_period_s
     loggers = {"linkage_state": LogVectorOutput(plant.get_state_output_port(), builder, period)}
-    for name in LOGGED:
+    if sc.flight_case != "ground":
+        aircraft = add_aircraft(builder, sc, plant, ji, ins)
+        loggers["aircraft"] = LogVectorOutput(aircraft.get_output_port(), builder, period)
+    elif "sideslip" in ins:
+        zero1 = builder.AddNamedSystem("no_sideslip", ConstantVectorSource(np.zeros(1)))
+        builder.Connect(zero1.get_output_port(), ins["sideslip"])
+    for name in list(LOGGED) + [n for n in ("yd_cmd_m",) if n in outs]:
         loggers[name] = LogVectorOutput(outs[name], builder, period)
     for name, lg in loggers.items():
         lg.set_name(f"log:{name}")

@@ -21,7 +21,11 @@ from .linkage import LinkageGeometry
 from .systems.cable import CableParams
 from .systems.clearance import Connection, RigidConnection, RodEndClearance
 from .systems.feel import FeelParams
+from .systems.accelerations import Accelerations, NoGravity
 from .systems.friction import Friction, NullFriction
+from .systems.hinge_moment import HingeMoment, NullHingeMoment
+from .systems.turbulence import NoTurbulence, Turbulence
+from .systems.yaw_damper import NoYawDamper, YawDamperParams
 from .systems.pilot import PedalForceProfile, PedalPositionProfile, PilotProfile
 from .systems.pcu import Actuator
 from .systems.servo import IdealServo
@@ -105,9 +109,23 @@ class Scenario:
     actuator: Actuator = dc.field(default_factory=lambda: IdealServo(servo_damping_N_s_per_m=2.0e4))
     # assumed: 2e4 N*s/m keeps the servo pole -c/m_piston near -4.4e3 1/s; static stiffness c/tau 5e5 N/m
     pilot: PilotProfile = dc.field(default_factory=PedalPositionProfile)
+    flight_case: str = "ground"   # "ground" (no aircraft loop) or a case of systems/aircraft.py
+    hinge_moment: HingeMoment = dc.field(default_factory=NullHingeMoment)
+    yaw_damper: YawDamperParams = dc.field(default_factory=NoYawDamper)
+    turbulence: Turbulence = dc.field(default_factory=NoTurbulence)
+    accelerations: Accelerations = dc.field(default_factory=NoGravity)
     simulation: Simulation = dc.field(default_factory=Simulation)
 
     def check(self, path="scenario"):
+        from .systems.aircraft import flight_case, known_cases
+        if self.flight_case != "ground":
+            flight_case(self.flight_case)    # unknown names -> InputError listing the known ones
+        else:
+            for name in ("yaw_damper", "turbulence"):
+                v = getattr(self, name)
+                require(isinstance(v, (NoYawDamper, NoTurbulence)), f"{path}.{name}",
+                        f"needs a flight case (flight_case is 'ground'; known: "
+                        f"{', '.join(known_cases())})")
         for f in dc.fields(self):
             v = getattr(self, f.name)
             if hasattr(v, "check"):

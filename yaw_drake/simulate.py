@@ -11,6 +11,7 @@ from .build import Model, build
 from .config import Scenario
 from .errors import RunError
 from .linkage import JOINTS, apply_inertia_overrides
+from .systems.turbulence import seed_turbulence
 from .units import DEG
 
 
@@ -42,6 +43,7 @@ def make_simulator(model: Model):
     ApplySimulatorConfig(model.scenario.simulation.integrator, sim)
     ctx = sim.get_mutable_context()
     set_fused_default_state(model.diagram, ctx)
+    seed_turbulence(model.diagram, ctx)
     apply_inertia_overrides(model.plant, model.plant.GetMyMutableContextFromRoot(ctx),
                             model.geometry)
     return sim
@@ -100,6 +102,11 @@ def collect(model: Model, root_context, steps=0, evals=0, wall=0.0) -> Result:
     sig["rudder_rate_degps"] = sig["v:rudder_hinge"] / DEG
     sig["pcu_xa_m"] = sig["q:pcu_piston_slide"]
     sig["pcu_command_m"] = g.input_link_arm_m * sig["q:pcu_input_link_pivot"]
+    if "aircraft" in logs:
+        y = logs.pop("aircraft").data()[:, keep]
+        for i, name in enumerate(("beta_rad", "phi_rad", "roll_rate_radps", "psi_rad",
+                                  "yaw_rate_radps", "ay_mps2", "ay_sensor_mps2")):
+            sig[name] = y[i]
     for k, log in logs.items():
         if k == "linkage_state":
             continue

@@ -71,3 +71,30 @@ pedal_release_one_third_hydraulic:
     release_time_s: 1.5
   actuator: !HydraulicPcu {}
   simulation: {duration_s: 3.0}
+
+kick_and_rest:
+  description: >
+    The yaw-kick conditions of thesis ch. 5 in one closed loop: 275 kt at 15,000 ft (yaw_kick
+    case), a medium pedal kick over the first 2 s (loads energy into the linkage), then a rest
+    to 60 s with light Von Karman turbulence and both yaw dampers on. Every effect on:
+    hydraulic PCUs, friction at the Fig. 4.11 locations, rod-end clearance at the Fig. 4.24
+    locations (0.0026 in, the top of sec. 4.3.3.1's range), cables, hinge moment.
+  flight_case: yaw_kick
+  pilot: !PedalForceProfile
+    times_s: [0.0, 0.3, 1.5, 2.0]
+    forces_N: [0.0, 50.0, 50.0, 0.0]
+  actuator: !HydraulicPcu {}
+  hinge_moment: !LinearHingeMoment {}
+  yaw_damper: !YawDamper {}
+  turbulence: !VonKarmanLateral {sigma_m_per_s: 0.5, seed: 1}
+  rods:
+    front: !RodEndClearance {clearance_m: 6.6e-5}
+    summing: !RodEndClearance {clearance_m: 6.6e-5}
+    input: !RodEndClearance {clearance_m: 6.6e-5}
+  friction:
+    forward_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 6.67, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 1.0e4}
+    aft_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 4.45, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 8.0e3}
+    pedal: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
+    summing: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
+    input_link: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 1.33, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 4.0e3}
+  simulation: {duration_s: 60.0}

@@ -92,3 +92,17 @@ class Difference(Block):
     def output(self, name, t, x, u):
         a, b = u["a"], u["b"]
         return m.vector(a[0] - b[0], a[1] - b[1])
+
+
+class Mixer(Block):
+    """Yaw-damper/trim mixer (sec. 3.2.2.6): the yaw-damper actuator displacement and rate
+    (inputs ``yd_command``, ``yd_command_rate``, m and m/s) times ratio4 (App. E) as the offset
+    [m, m/s] added to the PCU command rod (output ``offset``)."""
+
+    def __init__(self, ratio4: float):
+        super().__init__(inputs={"yd_command": 1, "yd_command_rate": 1},
+                         outputs={"offset": (2, True)})
+        self.ratio4 = float(ratio4)
+
+    def output(self, name, t, x, u):
+        return m.vector(self.ratio4 * u["yd_command"][0], self.ratio4 * u["yd_command_rate"][0])

@@ -122,7 +122,8 @@ class YawDamperBlock(Block):
         self.params = params
         self.chans = _active_channels(params)
         names = [f"yd{i + 1}_{s}" for i in range(len(self.chans)) for s in ("gyro", "washout", "x")]
-        super().__init__(inputs={"yaw_rate": 1}, outputs={"yd_command": (1, False)},
+        super().__init__(inputs={"yaw_rate": 1}, outputs={"yd_command": (1, False),
+                                                          "yd_command_rate": (1, False)},
                          num_states=3 * len(self.chans), state_names=names)
 
     def derivatives(self, t, x, u):
@@ -133,6 +134,12 @@ class YawDamperBlock(Block):
         return m.vector(*out)
 
     def output(self, name, t, x, u):
+        if name == "yd_command_rate":   # actuator rates depend on the channel states only
+            total = 0.0
+            for i, (c, on) in enumerate(self.chans):
+                total = total + channel_derivatives(c, on, t, 0.0, x[3 * i], x[3 * i + 1],
+                                                    x[3 * i + 2])[2]
+            return m.vector(total)
         total = x[2]
         for i in range(1, len(self.chans)):
             total = total + x[3 * i + 2]
