@@ -49,10 +49,10 @@ def friction_sweep():
 
 def test_friction_band_in_full_linkage(friction_sweep, static_sweep_result):
     """Fig. 4.11 friction distributed: total at the pedal below the 5 lbf of sec. 4.2.5.6, and
-    clearly more than the frictionless sweep's (viscous-only) band."""
+    clearly more than the frictionless sweep's band (feel-unit viscous damping only)."""
     f = static_sweep_figures(friction_sweep)
     f0 = static_sweep_figures(static_sweep_result)
     assert 10.0 < f["friction_at_pedal_N"] < 5 * LBF
-    assert f["friction_at_pedal_N"] > 50 * f0["friction_at_pedal_N"]
+    assert f["friction_at_pedal_N"] > 5 * f0["friction_at_pedal_N"]
     # friction raises the apparent breakout (force to start moving) above the feel breakout
     assert f["breakout_force_N"] > f0["breakout_force_N"] + 5

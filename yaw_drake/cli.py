@@ -63,12 +63,24 @@ def cmd_simulate(args):
     return summary
 
 
+def cmd_study(args):
+    if args.name != "yaw-damper":
+        raise InputError("study", f"unknown study {args.name!r}; known: yaw-damper")
+    from .study_yaw_damper import run_study
+    summary = run_study(Path(args.out), progress=True)
+    summary["out"] = str(args.out)
+    return summary
+
+
 def cmd_diagram(args):
     from .config import load_scenario
     from .render import render_diagram
     sc = load_scenario(args.scenario, overrides=args.set)
     files = render_diagram(sc, Path(args.out), "linkage_readable", fused=False)
     files += render_diagram(sc, Path(args.out), "linkage_fused", fused=True)
+    loop = load_scenario(args.closed_loop_scenario, overrides=args.set)
+    files += render_diagram(loop, Path(args.out), "closed_loop_readable", fused=False)
+    files += render_diagram(loop, Path(args.out), "closed_loop_fused", fused=True)
     return {"files": [str(f) for f in files]}
 
 
@@ -80,6 +92,10 @@ def cmd_run(args):
     print("running the friction and clearance test rigs (sec. 4.4.1, 4.4.2, Table 5.2)",
           file=sys.stderr)
     figures["rig_plots"] = [str(p) for p in plot_all(Path(args.out))]
+    print("running the yaw-damper on/off study (closed loop)", file=sys.stderr)
+    args.name = "yaw-damper"
+    args.out = str(Path(args.out) / "yaw_damper_study")
+    figures["yaw_damper_study"] = cmd_study(args)
     print(f"validation figures and plots written to {args.out}", file=sys.stderr)
     return figures
 
@@ -103,9 +119,13 @@ def main(argv=None):
     p.add_argument("--replay", default=None, metavar="FILE.html",
                    help="write a self-contained Meshcat replay")
     p.add_argument("--out", default=None, help="directory for a time-history plot")
+    p = add("study", cmd_study, "closed-loop studies: yaw-damper")
+    p.add_argument("name", help="yaw-damper")
+    p.add_argument("--out", required=True, help="directory for plots and summary.json")
     p = add("diagram", cmd_diagram, "render the Drake diagrams (Graphviz)")
     p.add_argument("--out", default="diagrams")
     p.add_argument("--scenario", default="default")
+    p.add_argument("--closed-loop-scenario", default="kick_and_rest")
     p = add("run", cmd_run, "the main job: validation and studies, plots and summary to --out")
     p.add_argument("--out", default="out")
 

@@ -257,10 +257,39 @@ def load_scenario(name: str, file: typing.Optional[Path] = None, overrides: typi
             close = difflib.get_close_matches(name, list(scenarios), n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
             raise InputError(str(file), f"no scenario '{name}'{hint} (known: {', '.join(scenarios)})")
-        data, where = scenarios[name] or {}, f"{file} [{name}]"
+        data, where = _resolve_base(scenarios, name, str(file)), f"{file} [{name}]"
     for ov in overrides:
         data = apply_override(data, ov, where)
     return scenario_from_mapping(data, where)
+
+
+def _resolve_base(scenarios: dict, name: str, where: str, seen=()) -> dict:
+    """A scenario's mapping with its ``base:`` scenarios (a name or a list, merged in order)
+    underneath it."""
+    data = dict(scenarios[name] or {})
+    bases = data.pop("base", None)
+    if bases is None:
+        return data
+    merged = {}
+    for base in [bases] if isinstance(bases, str) else list(bases):
+        if base not in scenarios:
+            raise InputError(f"{where} [{name}].base", f"no scenario '{base}' to inherit from")
+        if base in seen or base == name:
+            raise InputError(f"{where} [{name}].base", f"inheritance loop through '{base}'")
+        merged = deep_merge(merged, _resolve_base(scenarios, base, where, seen + (name,)))
+    return deep_merge(merged, data)
+
+
+def deep_merge(base: dict, top: dict) -> dict:
+    """``top`` over ``base``: mappings merge key by key; a tagged mapping with another tag, and
+    anything else, replaces."""
+    out = _Tagged(base.tag, base) if isinstance(base, _Tagged) else dict(base)
+    for k, v in top.items():
+        b = out.get(k)
+        same_kind = (isinstance(b, dict) and isinstance(v, dict) and
+                     getattr(b, "tag", None) == getattr(v, "tag", None))
+        out[k] = deep_merge(b, v) if same_kind else v
+    return out
 
 
 def apply_override(data: dict, override: str, where: str = "--set") -> dict:

@@ -12,10 +12,17 @@ from .units import INCH
 # Thesis targets (thesis-figures.md). The static-sweep absolute values are illegible; only the
 # thesis model's errors against the test survive (Table 4.10).
 TARGETS = {
+    "pedal_release": {"one_third": {"settle_time_s": 0.30, "overshoot_deg": 0.0,
+                                    "thesis_model_settle_time_s": 0.344},
+                      "two_thirds": {"settle_time_s": 0.35, "overshoot_deg": 0.0,
+                                     "thesis_model_settle_time_s": 0.40}},   # Table 4.11
     "kinematic_gradient_deg_per_in": 6.3,             # sec. 4.4.4, ground test
     "kinematic_gradient_thesis_model_deg_per_in": 6.8,
     "static_sweep": {"friction_at_pedal_N_max": 22.2,  # sec. 4.2.5.6: total below 5 lbf
                      "absolute_values": "illegible in the thesis (Table 4.10 gives only errors)"},
+    "dutch_roll": {"yd_off": {"zeta": 0.033, "wn_radps": 1.76},    # sec. 2.1.3.4, cruise
+                   "yd_on": {"zeta_min": 0.3}},                    # issue requirement
+    "rudder_step_0p5deg_peak_ay_g": 0.01,                           # sec. 1.2, Fig. 1.3
     "stick_slip_simple": {"cycles": "stick-slip present (Fig. 4.33); closed-form Coulomb count "
                                     "for 30 s of the sec. 4.4.2 rig: 7"},
 }
@@ -82,6 +89,42 @@ def run_static_sweep_friction(overrides=()):
     return run(sc).resample(0.01)
 
 
+def run_pedal_release(overrides=()) -> dict:
+    """Table 4.11: settle time and overshoot after release at 1/3 and 2/3 of full travel."""
+    out = {}
+    for key, name in (("one_third", "pedal_release_one_third"),
+                      ("two_thirds", "pedal_release_two_thirds")):
+        sc = load_scenario(name, overrides=overrides)
+        res = run(sc).resample(0.001)
+        out[key] = pedal_release_figures(res, sc.pilot.release_time_s)
+        out[key].update(steps=res.steps, derivative_evals=res.derivative_evals)
+    return out
+
+
+def dutch_roll_figures() -> dict:
+    """Dutch roll of the linearized closed loop, cruise and yaw-kick cases, damper off and on."""
+    from .study_yaw_damper import linearized_dutch_roll
+    out = {yd: linearized_dutch_roll("cruise", yd) for yd in ("off", "on")}
+    out = {"yd_off": out["off"], "yd_on": out["on"]}
+    out["yaw_kick_case"] = {f"yd_{yd}": linearized_dutch_roll("yaw_kick", yd)
+                            for yd in ("off", "on")}
+    return out
+
+
+def rudder_step_figures(step_deg: float = 0.5) -> dict:
+    """Peak lateral acceleration (g) at the c.g. after a rudder step, aircraft alone (sec. 1.2)."""
+    from .dutch_roll import simulate_rudder_step
+    from .units import DEG, G0
+    out = {}
+    for case in ("yaw_kick", "cruise"):
+        t, y, _ = simulate_rudder_step(case, step_deg * DEG, 10.0)
+        ay = np.abs(y[5])
+        out[case] = {"peak_ay_g": float(ay.max() / G0),
+                     "peak_ay_first_1s_g": float(ay[t <= 1.0].max() / G0),
+                     "time_of_peak_s": float(t[int(np.argmax(ay))])}
+    return out
+
+
 def validate(overrides=(), progress=False) -> dict:
     """Ground validation. The kinematics come from the frictionless sweep (the test's gearing);
     the static sweep figures from the sweep with the friction of Fig. 4.11 distributed."""
@@ -95,9 +138,14 @@ def validate(overrides=(), progress=False) -> dict:
            "kinematics_with_friction": kinematic_figures(sweep_f),
            "static_sweep": static_sweep_figures(sweep_f),
            "static_sweep_frictionless": static_sweep_figures(sweep),
+           "pedal_release": run_pedal_release(overrides),
+           "dutch_roll": dutch_roll_figures(),
            "stick_slip_simple": {"cycles": int(rig["cycles"]), "steps": int(rig["steps"]),
                                  "derivative_evals": int(rig["derivative_evaluations"])},
            "targets": TARGETS}
+    steps = rudder_step_figures()
+    out["rudder_step_0p5deg_peak_ay_g"] = steps["yaw_kick"]["peak_ay_g"]
+    out["rudder_step_0p5deg"] = steps
     return out, {"static_sweep": sweep, "static_sweep_friction": sweep_f}
 
 

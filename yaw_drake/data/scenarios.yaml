@@ -23,8 +23,11 @@ rate_sweep:
 
 pedal_release_one_third:
   description: >
-    Pedal release test (thesis 4.4.6): pedal pushed to 1/3 of full travel (1.2 in) in 0.5 s,
+    Pedal release test (thesis 4.4.6) on the validated ground model (nominal friction, hydraulic
+    PCUs as the thesis' tripled force): pedal pushed to 1/3 of full travel (1.2 in) in 0.5 s,
     held, force released at 1.5 s.
+  base: nominal_friction
+  actuator: !HydraulicPcu {}
   pilot: !PedalPositionProfile
     times_s: [0.0, 0.5]
     positions_m: [0.0, 0.03048]
@@ -32,12 +35,12 @@ pedal_release_one_third:
   simulation: {duration_s: 3.0}
 
 pedal_release_two_thirds:
-  description: pedal release test at 2/3 of full travel (2.4 in)
+  description: pedal release test at 2/3 of full travel (2.4 in), as pedal_release_one_third
+  base: pedal_release_one_third
   pilot: !PedalPositionProfile
     times_s: [0.0, 0.5]
     positions_m: [0.0, 0.06096]
     release_time_s: 1.5
-  simulation: {duration_s: 3.0}
 
 pedal_kick:
   description: a medium pedal force kick (60 N for 1 s), then feet off
@@ -46,31 +49,22 @@ pedal_kick:
     forces_N: [0.0, 60.0, 60.0, 0.0]
   simulation: {duration_s: 4.0}
 
-static_sweep_friction:
+nominal_friction:
   description: >
-    The 60 s static sweep with the friction of Fig. 4.11 distributed at its locations, referred
-    to the pedal (assumed split of a total of about 3.8 lbf dynamic, below the 5 lbf of
-    sec. 4.2.5.6; static/dynamic 1.2, inside the 1.1-1.5 of ch. 5; pre-sliding 5 um, transition
-    velocity 1 mm/s of pedal travel, inside ch. 5's 1e-5..1e-2 m/s).
-  pilot: !PedalPositionProfile
-    times_s: [0.0, 15.0, 45.0, 60.0]
-    positions_m: [0.0, 0.08382, -0.08382, 0.0]
+    The friction of Fig. 4.11 distributed at its locations, referred to the pedal (assumed
+    split of a total of about 3.8 lbf dynamic, below the 5 lbf of sec. 4.2.5.6; static/dynamic
+    1.2, inside the 1.1-1.5 of ch. 5; pre-sliding 5 um, transition velocity 1 mm/s of pedal
+    travel, inside ch. 5's 1e-5..1e-2 m/s). A base for the scenarios that want it.
   friction:
     forward_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 6.67, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 1.0e4}
     aft_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 4.45, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 8.0e3}
     pedal: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
     summing: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
     input_link: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 1.33, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 4.0e3}
-  simulation: {duration_s: 60.0}
 
-pedal_release_one_third_hydraulic:
-  description: the 1/3 pedal release with the lumped hydraulic PCU (three PCUs as one tripled force)
-  pilot: !PedalPositionProfile
-    times_s: [0.0, 0.5]
-    positions_m: [0.0, 0.03048]
-    release_time_s: 1.5
-  actuator: !HydraulicPcu {}
-  simulation: {duration_s: 3.0}
+static_sweep_friction:
+  description: the 60 s static sweep (thesis 4.4.5) with the nominal friction
+  base: [static_sweep, nominal_friction]
 
 kick_and_rest:
   description: >
@@ -79,6 +73,7 @@ kick_and_rest:
     to 60 s with light Von Karman turbulence and both yaw dampers on. Every effect on:
     hydraulic PCUs, friction at the Fig. 4.11 locations, rod-end clearance at the Fig. 4.24
     locations (0.0026 in, the top of sec. 4.3.3.1's range), cables, hinge moment.
+  base: nominal_friction
   flight_case: yaw_kick
   pilot: !PedalForceProfile
     times_s: [0.0, 0.3, 1.5, 2.0]
@@ -91,10 +86,31 @@ kick_and_rest:
     front: !RodEndClearance {clearance_m: 6.6e-5}
     summing: !RodEndClearance {clearance_m: 6.6e-5}
     input: !RodEndClearance {clearance_m: 6.6e-5}
-  friction:
-    forward_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 6.67, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 1.0e4}
-    aft_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 4.45, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 8.0e3}
-    pedal: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
-    summing: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
-    input_link: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 1.33, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 4.0e3}
   simulation: {duration_s: 60.0}
+
+rudder_doublet:
+  description: >
+    Closed-loop rudder doublet by the pedals (yaw_kick case unless flight_case is overridden):
+    +-45 N pedal force, 1 s each way, then feet off. Nominal linkage (no friction or
+    clearance), hydraulic PCU, hinge moment; the yaw damper is switched by the study.
+  base: nominal_friction
+  flight_case: yaw_kick
+  pilot: !PedalForceProfile
+    times_s: [0.0, 0.1, 1.0, 1.2, 2.0, 2.1]
+    forces_N: [0.0, 45.0, 45.0, -45.0, -45.0, 0.0]
+  actuator: !HydraulicPcu {}
+  hinge_moment: !LinearHingeMoment {}
+  yaw_damper: !YawDamper {}
+  simulation: {duration_s: 20.0}
+
+sustained_pedal:
+  description: a sustained pedal force (60 N from 0.5 s on) in flight, to show the washout lets it through
+  base: nominal_friction
+  flight_case: yaw_kick
+  pilot: !PedalForceProfile
+    times_s: [0.0, 0.5, 1.0]
+    forces_N: [0.0, 0.0, 60.0]
+  actuator: !HydraulicPcu {}
+  hinge_moment: !LinearHingeMoment {}
+  yaw_damper: !YawDamper {}
+  simulation: {duration_s: 30.0}

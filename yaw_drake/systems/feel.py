@@ -26,6 +26,11 @@ class FeelParams:
     push_gradient_N_per_m: float = 1000.0     # assumed: push gradient at the pedal (5.7 lbf/in)
     pull_gradient_N_per_m: float = 900.0      # assumed: pull gradient (Table 4.10 lists both)
     breakout_width_m: float = 0.2 * INCH      # assumed: pedal travel over which the cam's steep part acts
+    damping_N_s_per_m: float = 220.0          # assumed: viscous damping of the feel units at the pedal.
+                                              # The thesis gives none, but reports an overdamped pedal
+                                              # release (4.4.6); with friction alone the 1/3 release
+                                              # overshoots 2.3 deg. 220 N*s/m is 0.3 of critical for
+                                              # the 17 kg front mechanism on the steep breakout cam
     primary_share: float = 0.95               # assumed: fraction carried by the primary (front) unit; the
                                               # secondary (aft) unit carries the rest. A large aft share
                                               # loads the cables near neutral and stretches them: with 0.7
@@ -35,16 +40,17 @@ class FeelParams:
     def check(self, path):
         require_positive(self, path, "breakout_width_m")
         require_positive(self, path, "breakout_N", "push_gradient_N_per_m", "pull_gradient_N_per_m",
-                         allow_zero=True)
+                         "damping_N_s_per_m", allow_zero=True)
         require(0.0 <= self.primary_share <= 1.0, f"{path}.primary_share",
                 f"must be within 0..1, got {self.primary_share}")
 
-    def force(self, x, share=1.0):
-        """Centering force (N at the pedal, opposing x) of a unit carrying `share` of the total."""
+    def force(self, x, share=1.0, v=0.0):
+        """Centering force (N at the pedal, opposing x) of a unit carrying `share` of the total,
+        at pedal-equivalent displacement x (m) and rate v (m/s)."""
         s = m.tanh(x / self.breakout_width_m)
         k_mean = 0.5 * (self.push_gradient_N_per_m + self.pull_gradient_N_per_m)
         k_half = 0.5 * (self.push_gradient_N_per_m - self.pull_gradient_N_per_m)
-        return share * (self.breakout_N * s + (k_mean + k_half * s) * x)
+        return share * (self.breakout_N * s + (k_mean + k_half * s) * x + self.damping_N_s_per_m * v)
 
 
 class FeelUnit(Block):
@@ -55,5 +61,5 @@ class FeelUnit(Block):
         self.params, self.share, self.g = params, float(share), float(joint_per_pedal_m)
 
     def output(self, name, t, x, u):
-        q = u["motion"][0]
-        return m.vector(-self.params.force(q / self.g, self.share) / self.g)
+        q, qd = u["motion"]
+        return m.vector(-self.params.force(q / self.g, self.share, qd / self.g) / self.g)
