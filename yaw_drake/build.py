@@ -14,9 +14,12 @@ from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, M
 from .blocks import Wiring
 from .config import Scenario
 from .linkage import JointIndex, LinkageGeometry, add_linkage_plant
+from .units import G0
 from .systems.cable import CableRuns
 from .systems.feel import FeelUnit
+from .systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
 from .systems.friction import NullFriction, make_friction_block
+from .systems.inertial_loads import LinkageInertialLoads
 from .systems.hinge_moment import HingeMomentBlock, LinearHingeMoment, NullHingeMoment
 from .systems.turbulence import add_turbulence
 from .systems.yaw_damper import NoYawDamper, YawDamperBlock
@@ -25,6 +28,12 @@ from .systems.plant_io import GeneralizedForces, JointStates
 from .systems.rod import Difference, JointSpring, Lever, Mixer, PushPullRod, Scale
 from .systems.pcu import make_actuator_block
 from .systems.stops import EndStop
+
+# Body-axes stations (x fwd, y right, z down; m from the aircraft c.g.) of the bodies that feel
+# the aircraft's accelerations (assumed for a ~20 m business jet: pedals in the cockpit, the PCUs
+# and rudder at the top of the fin).
+BODY_STATIONS_M = {"pedal": (7.5, -0.4, 0.6), "pcu_piston": (-10.0, 0.0, -3.4),
+                   "rudder": (-10.6, 0.0, -3.6)}
 
 # Signals every run logs, by name (SI; names as in the measured-data CSV where they exist).
 LOGGED = ("pedal_force_N", "cable_tensions_N", "piston_force_N", "pcu_pressures_Pa")
@@ -156,6 +165,22 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
         on("valve_friction_on_input.torque", "pcu_input_link_pivot")
         on("valve_friction_on_piston.torque", "pcu_piston_slide")
 
+    if isinstance(sc.accelerations, AircraftAccelerations):
+        acc = sc.accelerations
+        if not acc.stations_m:
+            acc = dc.replace(acc, stations_m=[list(v) for v in BODY_STATIONS_M.values()])
+        w.add("station_acceleration", StationAcceleration(acc))
+        w.export_input("aircraft_output", 7, "station_acceleration.aircraft_output")
+        w.export_input("aircraft_input", 3, "station_acceleration.aircraft_input")
+        w.add("inertial_loads", LinkageInertialLoads(*ji.mass_properties))
+        w.connect("station_acceleration.station_acceleration",
+                  "inertial_loads.station_acceleration")
+        w.connect(joint("pedal_pivot"), "inertial_loads.pedal")
+        w.connect(joint("rudder_hinge"), "inertial_loads.rudder")
+        on("inertial_loads.pedal_torque", "pedal_pivot")
+        on("inertial_loads.piston_force", "pcu_piston_slide")
+        on("inertial_loads.rudder_torque", "rudder_hinge")
+
     contributions = {}
     for i, (bp, jname) in enumerate(forces.items()):
         contributions[f"f{i}_{bp.replace('.', '_')}"] = jname
@@ -203,6 +228,10 @@ def add_aircraft(builder, sc: Scenario, plant, ji, ins):
     gust = add_turbulence(builder, sc.turbulence, case.condition.true_airspeed_m_per_s)
     builder.Connect(gust, u.get_input_port(2))
     builder.Connect(u.get_output_port(), aircraft.get_input_port())
+    if "aircraft_input" in ins:
+        builder.Connect(u.get_output_port(), ins["aircraft_input"])
+    if "aircraft_output" in ins:
+        builder.Connect(aircraft.get_output_port(), ins["aircraft_output"])
     for name, row in (("sideslip", 0), ("yaw_rate", 4)):
         if name in ins:
             sel = builder.AddNamedSystem(f"aircraft_{name}", _selector(7, row))
@@ -214,7 +243,8 @@ def add_aircraft(builder, sc: Scenario, plant, ji, ins):
 def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
     fused = sc.simulation.fused if fused is None else fused
     builder = DiagramBuilder()
-    plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage)
+    gravity = (0.0, 0.0, -G0) if isinstance(sc.accelerations, OneGDown) else (0.0, 0.0, 0.0)
+    plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage, gravity)
     ji = JointIndex(plant)
     w = linkage_wiring(sc, ji)
     if fused:

@@ -21,11 +21,11 @@ from .linkage import LinkageGeometry
 from .systems.cable import CableParams
 from .systems.clearance import Connection, RigidConnection, RodEndClearance
 from .systems.feel import FeelParams
-from .systems.accelerations import Accelerations, NoGravity
+from .systems.accelerations import Accelerations, AircraftAccelerations, NoGravity
 from .systems.friction import Friction, NullFriction
 from .systems.hinge_moment import HingeMoment, NullHingeMoment
-from .systems.turbulence import NoTurbulence, Turbulence
-from .systems.yaw_damper import NoYawDamper, YawDamperParams
+from .systems.turbulence import NoTurbulence, Turbulence, VonKarmanLateral
+from .systems.yaw_damper import NoYawDamper, YawDamper, YawDamperParams
 from .systems.pilot import PedalForceProfile, PedalPositionProfile, PilotProfile
 from .systems.pcu import Actuator
 from .systems.servo import IdealServo
@@ -121,9 +121,10 @@ class Scenario:
         if self.flight_case != "ground":
             flight_case(self.flight_case)    # unknown names -> InputError listing the known ones
         else:
-            for name in ("yaw_damper", "turbulence"):
+            for name in ("yaw_damper", "turbulence", "accelerations"):
                 v = getattr(self, name)
-                require(isinstance(v, (NoYawDamper, NoTurbulence)), f"{path}.{name}",
+                require(not isinstance(v, (YawDamper, VonKarmanLateral, AircraftAccelerations)),
+                        f"{path}.{name}",
                         f"needs a flight case (flight_case is 'ground'; known: "
                         f"{', '.join(known_cases())})")
         for f in dc.fields(self):

@@ -153,6 +153,12 @@ class JointIndex:
             j = plant.GetJointByName(name)
             self.q[name] = j.position_start()
             self.v[name] = j.velocity_start()
+        ctx = plant.CreateDefaultContext()
+        masses, coms = {}, {}
+        for b in BODIES:
+            M = plant.GetBodyByName(b).CalcSpatialInertiaInBodyFrame(ctx)
+            masses[b], coms[b] = M.get_mass(), M.get_com()
+        self.mass_properties = (masses, coms)   # SDF masses (kg) and c.g. offsets (m, body frame)
 
     def selector(self, joint: str) -> np.ndarray:
         """2 x (nq+nv) matrix picking [q, v] of a joint from the plant state."""
