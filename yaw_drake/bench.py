@@ -12,6 +12,24 @@ Cases: ``linkage_kick`` (the linkage alone with every effect on: hydraulic PCU, 
 clearances at front/summing/input, friction at every Fig. 4.11 location, the ``pedal_kick``
 force kick then rest to 60 s) and ``kick_and_rest`` (the scenario of that name, the closed
 loop, when the scenarios file has it). Any other name is loaded as a scenario.
+
+Profile of ``linkage_kick`` (drake 1.51, this 2-core machine, see scripts/profile_linkage.py):
+
+* one derivative evaluation of the diagram 64 us (plant alone 11 us; the fused
+  SymbolicVectorSystem: derivatives 23 us, outputs 33 us). SymbolicVectorSystem walks each
+  expression tree per output without sharing common subtrees: 5524 tree nodes per evaluation
+  for 835 distinct ones (6.6x redundancy), ~10 ns per node.
+* fastest modes (finite-difference Jacobian): real -1.1e4, -8.7e3 1/s (the input-link
+  friction bristle on the light input link), -5.7e3 (aft cable bristle), -4.3e3 (summing
+  bristle), -8.3e3 (piston velocity, in slip); -70 +- 4.2e3j (input link on the rod-end contact
+  while the gaps rattle after the release). Explicit RK3's stability limit 2.5 / 1.07e4 s =
+  2.4e-4 s is exactly its step at rest (4240 steps per simulated second, every second).
+* Drake's Python API exposes no integrator error weights; the state scaling already in the
+  model (pressures / supply, bristle deflection / d_max) is what error control sees.
+* Radau3 error-controlled at 1e-3, max step 0.1 s: 60 s in 1090 steps / 23k evaluations;
+  rudder within 0.0015 deg of Radau3 at 1e-5 and of RK3 at 1e-4 (they agree to 2e-4 deg).
+  With max step 0.05 s some end times (2.5 s, 4 s) fall into a window of 5e-6 s steps during
+  the release (15k steps in 0.4 s); 0.1 s did not in the cases tried.
 """
 from __future__ import annotations
 
@@ -29,7 +47,7 @@ from .errors import InputError
 # control. The friction bristles and the light input link make eigenvalues down to -1.1e4 1/s
 # (real), which hold explicit RK3 to 2.4e-4 s steps at rest (its stability limit); an
 # L-stable implicit scheme steps over them at the accuracy the motion needs.
-FAST_INTEGRATOR = SimulatorConfig(integration_scheme="radau3", accuracy=1e-3, max_step_size=0.05,
+FAST_INTEGRATOR = SimulatorConfig(integration_scheme="radau3", accuracy=1e-3, max_step_size=0.1,
                                   use_error_control=True)
 FULL_EFFECTS_CLEARANCE_M = 6.6e-5   # diametric, each of front/summing/input (sec. 4.3.3.1 max)
 
