@@ -72,6 +72,11 @@ def cmd_study(args):
     return summary
 
 
+def cmd_bench(args):
+    from .bench import bench
+    return bench(args.case, json=args.json, duration_s=args.duration)
+
+
 def cmd_diagram(args):
     from .config import load_scenario
     from .render import render_diagram
@@ -122,6 +127,9 @@ def main(argv=None):
     p = add("study", cmd_study, "closed-loop studies: yaw-damper")
     p.add_argument("name", help="yaw-damper")
     p.add_argument("--out", required=True, help="directory for plots and summary.json")
+    p = add("bench", cmd_bench, "performance figures against Drake's defaults and a tight reference")
+    p.add_argument("--case", default="kick_and_rest", help="kick_and_rest, linkage_kick or a scenario")
+    p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the case's)")
     p = add("diagram", cmd_diagram, "render the Drake diagrams (Graphviz)")
     p.add_argument("--out", default="diagrams")
     p.add_argument("--scenario", default="default")

@@ -48,6 +48,25 @@ def simulated(case: str, yd: str, maneuver: str, duration: float, extra=()):
     return run(load_scenario(name, overrides=overrides)).resample(0.01)
 
 
+def free_response_damping(t, r, skip_s: float = 4.0, floor: float = 0.05) -> dict:
+    """Log decrement of the free yaw-rate oscillation after the doublet (feet off at 2.1 s).
+
+    The first seconds carry the linkage's own transient, so they are skipped; extrema smaller
+    than ``floor`` of the largest are ignored (turbulence-free, but friction leaves ripples).
+    A response too damped to show 4 extrema is reported as such, not guessed."""
+    keep = t >= skip_s
+    t, r = t[keep], r[keep]
+    big = np.abs(r) > floor * np.abs(r).max()
+    if big.sum() < 10:
+        return {"zeta": None, "wn_radps": None, "note": "no free oscillation left"}
+    last = np.nonzero(big)[0][-1]
+    try:
+        z, w = log_decrement(t[:last + 1], r[:last + 1])
+    except ValueError as e:
+        return {"zeta": None, "wn_radps": None, "note": f"heavily damped: {e}"}
+    return {"zeta": float(z), "wn_radps": float(w)}
+
+
 def gain_sweep(case: str, factors=(0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)):
     rows = []
     for f in factors:
@@ -73,11 +92,7 @@ def run_study(out_dir: Path, progress=True) -> dict:
             doublet = simulated(case, yd, "doublet", 20.0)
             kick = simulated(case, yd, "kick", 10.0)
             sustained = simulated(case, yd, "sustained", 30.0)
-            try:
-                z, w = log_decrement(doublet.t, doublet["yaw_rate_radps"], skip_s=2.5)
-                logdec = {"zeta": float(z), "wn_radps": float(w)}
-            except ValueError as e:        # heavily damped: too few extrema
-                logdec = {"zeta": None, "wn_radps": None, "note": str(e)}
+            logdec = free_response_damping(doublet.t, doublet["yaw_rate_radps"])
             entry[yd] = {"linearized": lin, "log_decrement": logdec,
                          "kick_peak_yaw_rate_radps": float(np.abs(kick["yaw_rate_radps"]).max()),
                          "kick_peak_ay_g": float(np.abs(kick["ay_mps2"]).max() / G0),
@@ -92,5 +107,7 @@ def run_study(out_dir: Path, progress=True) -> dict:
             plots_study.on_off(runs, maneuver, out_dir / f"{case}_{maneuver}.png",
                                f"{case}: {maneuver}, yaw damper off vs on")
         plots_study.root_locus(entry["gain_sweep"], out_dir / f"{case}_root_locus.png", case)
+    from .plots_aircraft import write_all
+    summary["aircraft_plots"] = [str(p) for p in write_all(str(out_dir / "aircraft"))]
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     return summary
