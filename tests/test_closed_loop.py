@@ -40,8 +40,10 @@ def test_closed_loop_runs_and_couples(short_kick):
 
 
 def test_fused_equals_readable_closed_loop():
-    sc = load_scenario("kick_and_rest", overrides=["simulation.duration_s=0.25",
-                                                   "turbulence=!NoTurbulence {}"])
+    # a tight explicit integrator, so both forms take (nearly) the same steps
+    sc = load_scenario("kick_and_rest", overrides=[
+        "simulation.duration_s=0.25", "turbulence=!NoTurbulence {}",
+        "simulation.integrator={integration_scheme: runge_kutta3, accuracy: 1.0e-6}"])
     a = run(sc, fused=True).resample(0.01)
     b = run(sc, fused=False).resample(0.01)
     np.testing.assert_allclose(a["rudder_deg"], b["rudder_deg"], atol=1e-4)

@@ -74,7 +74,7 @@ def cmd_study(args):
 
 def cmd_bench(args):
     from .bench import bench
-    return bench(args.case, json=args.json, duration_s=args.duration)
+    return bench(args.case, json=False, duration_s=args.duration)
 
 
 def cmd_diagram(args):

@@ -84,8 +84,10 @@ class PcuCentering:
 class Simulation:
     duration_s: float = 10.0
     integrator: SimulatorConfig = dc.field(default_factory=lambda: SimulatorConfig(
-        integration_scheme="runge_kutta3", accuracy=1e-4, max_step_size=0.01,
-        use_error_control=True))
+        integration_scheme="radau3", accuracy=1e-3, max_step_size=0.1, use_error_control=True))
+    # Radau3 (L-stable, error-controlled): measured on the 60 s static sweep with friction, 884
+    # steps / 14.7k evaluations / 0.6 s against RK3 at 1e-4's 176k / 539k / 32 s, with the same
+    # figures to 4 digits; on the 10 s pedal release 419 steps against RK3's 35.5k (README)
     fused: bool = True          # run the force Blocks as one C++ SymbolicVectorSystem (same math)
     log_period_s: float = 0.0   # 0: log every integrator step (no step-size constraint)
 

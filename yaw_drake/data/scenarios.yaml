@@ -54,13 +54,17 @@ nominal_friction:
     The friction of Fig. 4.11 distributed at its locations, referred to the pedal (assumed
     split of a total of about 3.8 lbf dynamic, below the 5 lbf of sec. 4.2.5.6; static/dynamic
     1.2, inside the 1.1-1.5 of ch. 5; pre-sliding 5 um, transition velocity 1 mm/s of pedal
-    travel, inside ch. 5's 1e-5..1e-2 m/s). A base for the scenarios that want it.
+    travel, inside ch. 5's 1e-5..1e-2 m/s). Stiction damping: critical for the bristle
+    stiffness (static force / pre-sliding) on the body it holds, referred to the pedal
+    (friction.critical_stiction_damping): forward quadrant 4.9 kg, aft quadrant 1.37 kg,
+    pedal 12 kg, torque tube 1.37 kg, input link 0.41 kg; more would add fast overdamped
+    poles (-c/m) that only cost integrator steps. A base for the scenarios that want it.
   friction:
-    forward_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 6.67, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 1.0e4}
-    aft_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 4.45, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 8.0e3}
-    pedal: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
-    summing: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 6.0e3}
-    input_link: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 1.33, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 4.0e3}
+    forward_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 6.67, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 5600}
+    aft_cable: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 4.45, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 2400}
+    pedal: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 5000}
+    summing: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 1700}
+    input_link: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 1.33, transition_velocity: 1.0e-3, max_stiction_deformation: 5.0e-6, stiction_damping: 720}
 
 static_sweep_friction:
   description: the 60 s static sweep (thesis 4.4.5) with the nominal friction
@@ -81,12 +85,18 @@ kick_and_rest:
   actuator: !HydraulicPcu {}
   hinge_moment: !LinearHingeMoment {}
   yaw_damper: !YawDamper {}
-  turbulence: !VonKarmanLateral {sigma_m_per_s: 0.5, seed: 1}
+  turbulence: !VonKarmanLateral {sigma_m_per_s: 0.5, seed: 1, sample_period_s: 0.05}
+  # 20 Hz white noise into the shaping filter: Nyquist 63 rad/s, far above the 2.2 rad/s Dutch
+  # roll and the 0.23 rad/s gust corner (V/L); each sample is an event the integrator stops at
   rods:
     front: !RodEndClearance {clearance_m: 6.6e-5}
     summing: !RodEndClearance {clearance_m: 6.6e-5}
     input: !RodEndClearance {clearance_m: 6.6e-5}
-  simulation: {duration_s: 60.0}
+  simulation:
+    duration_s: 60.0
+    # Radau3 (L-stable): the PCU piston's seal damping on its 4.5 kg makes a -1e4 1/s pole that
+    # holds explicit RK3 to 2.4e-4 s steps (bench.py docstring, yaw-drake bench)
+    integrator: {integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.1, use_error_control: true}
 
 rudder_doublet:
   description: >
@@ -114,3 +124,18 @@ sustained_pedal:
   hinge_moment: !LinearHingeMoment {}
   yaw_damper: !YawDamper {}
   simulation: {duration_s: 30.0}
+
+rudder_sweep_takeoff:
+  description: >
+    Full rudder sweep at a take-off hinge moment (thesis Fig. 4.36): the pedal driven slowly
+    to +3.3 in, -3.3 in and back in 20 s; ground at 70 m/s (q = 3.0 kPa) on the assumed linear
+    hinge moment; the PCU force against the rudder angle.
+  base: nominal_friction
+  actuator: !HydraulicPcu {}
+  hinge_moment: !LinearHingeMoment {dynamic_pressure_Pa: 3000.0, airspeed_m_per_s: 70.0}
+  pilot: !PedalPositionProfile
+    times_s: [0.0, 5.0, 15.0, 20.0]
+    positions_m: [0.0, 0.08382, -0.08382, 0.0]
+  simulation:
+    duration_s: 20.0
+    integrator: {integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.1, use_error_control: true}
