@@ -28,6 +28,10 @@ from pydrake.systems.primitives import (Demultiplexer, Multiplexer, PassThrough,
                                         SymbolicVectorSystem)
 
 
+CSE_STAGES = 2        # stages of build_fused(cse=True) (measured, see build_fused)
+CSE_MIN_GAIN = 10     # nodes a temporary must save: (uses - 1) * (nodes - 1)
+
+
 class Inputs:
     """Lazy access to a Block's input values: a port is evaluated only when read.
 
@@ -267,8 +271,16 @@ class Wiring:
         outs = {name: out_expr(b, p) for name, (b, p) in self.exported_outputs.items()}
         return t, states, in_vars, xdot, outs, np.array(x0, dtype=float)
 
-    def build_fused(self, builder, name="fused_linkage_forces"):
-        """Add all Blocks as one SymbolicVectorSystem. Returns (inputs, outputs, system)."""
+    def build_fused(self, builder, name="fused_linkage_forces", cse=True, stages=None):
+        """Add all Blocks as fused C++ systems. Returns (inputs, outputs, system).
+
+        ``cse=False``: ONE SymbolicVectorSystem holding the states, every derivative and output
+        a separate expression tree. ``cse=True`` (default, faster): every subexpression shared
+        by several trees is evaluated once (``yaw_drake.cse``): the states in an ``Integrator``
+        (the returned system) and the expressions in ``stages`` (default ``CSE_STAGES``)
+        stateless SymbolicVectorSystems, each fed by the states, the exported inputs and the
+        earlier stages' temporaries. Either way the returned system holds the states and
+        carries ``_yaw_default_state`` / ``_yaw_state_names``."""
         t, states, in_vars, xdot, outs, x0 = self.trace()
         in_names = list(in_vars)
         u_all = [v for n in in_names for v in in_vars[n]]
@@ -277,6 +289,17 @@ class Wiring:
         if not states:   # SymbolicVectorSystem needs a state to be integrated; a constant one
             states, xdot = [sym.Variable(f"{name}.unused")], [sym.Expression(0.0)]
             x0 = np.zeros(1)
+        if cse and (not u_all or _reads_any(y_all, u_all)):
+            # (outputs that read no input must stay free of feedthrough: the staged form's
+            # outputs come after the inputs, so that case keeps the single system)
+            from . import cse as _cse
+            c = _cse.eliminate(list(xdot) + y_all, min_gain=CSE_MIN_GAIN)
+            plan = _cse.best_stages(c, CSE_STAGES if stages is None else stages)
+            inputs, outputs, system = _cse.add_staged_systems(
+                builder, name, t, states, in_vars, {n: len(outs[n]) for n in out_names}, plan)
+            system._yaw_default_state = x0
+            system._yaw_state_names = [v.get_name() for v in states]
+            return inputs, outputs, system
         kwargs = dict(time=t, input=u_all, output=y_all, state=states, dynamics=xdot)
         svs = builder.AddNamedSystem(name, SymbolicVectorSystem(**kwargs))
         svs._yaw_default_state = x0
@@ -292,6 +315,11 @@ class Wiring:
         builder.Connect(svs.get_output_port(), demux.get_input_port())
         outputs = {n: demux.get_output_port(i) for i, n in enumerate(out_names)}
         return inputs, outputs, svs
+
+
+def _reads_any(exprs, variables) -> bool:
+    ids = {v.get_id() for v in variables}
+    return any(v.get_id() in ids for e in exprs for v in e.GetVariables())
 
 
 def _as_expr(arr):

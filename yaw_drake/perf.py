@@ -141,7 +141,6 @@ def state_names(model) -> list:
     """Names of the diagram's continuous states, in the order of its state vector."""
     names = []
     from pydrake.systems.framework import Diagram
-    from pydrake.systems.primitives import SymbolicVectorSystem
 
     def visit(system):
         if isinstance(system, Diagram):
@@ -153,7 +152,7 @@ def state_names(model) -> list:
             return
         if system is model.plant:
             names.extend(model.plant.GetStateNames(False))
-        elif isinstance(system, SymbolicVectorSystem) and hasattr(system, "_yaw_state_names"):
+        elif hasattr(system, "_yaw_state_names"):      # the fused Blocks' state holder
             names.extend(system._yaw_state_names)
         else:
             names.extend(f"{system.get_name()}[{i}]" for i in range(n))
