@@ -28,6 +28,10 @@ def test_simulate_json_is_one_object():
      "friction.summing.transition_velocity"),
     (("simulate", "default", "--set", "rods.input=!RodEndClearance {clearance_m: -1e-4}"),
      "rods.input.clearance_m"),
+    (("simulate", "default", "--set", "actuator=!HydraulicPcu {hydraulics: {bulk_modulus_Pa: 0}}"),
+     "bulk_modulus_Pa"),
+    (("simulate", "default", "--set",
+      "actuator=!HydraulicPcu {hydraulics: {return_pressure_Pa: 3.0e7}}"), "return_pressure_Pa"),
 ])
 def test_bad_input_exit_2_one_line(args, needle):
     rc, out, err = cli(*args)

@@ -56,3 +56,28 @@ def test_friction_band_in_full_linkage(friction_sweep, static_sweep_result):
     assert f["friction_at_pedal_N"] > 5 * f0["friction_at_pedal_N"]
     # friction raises the apparent breakout (force to start moving) above the feel breakout
     assert f["breakout_force_N"] > f0["breakout_force_N"] + 5
+
+
+@pytest.fixture(scope="module")
+def releases():
+    from yaw_drake.validate import run_pedal_release
+    return run_pedal_release()
+
+
+@pytest.mark.parametrize("key,test_s", [("one_third", 0.30), ("two_thirds", 0.35)])
+def test_pedal_release_against_table_4_11(releases, key, test_s):
+    """Within 20 % of the ground test's settle time, no overshoot above 0.05 deg (Table 4.11)."""
+    f = releases[key]
+    assert f["settled_within_run"]
+    assert f["settle_time_s"] == pytest.approx(test_s, rel=0.20)
+    assert f["overshoot_deg"] <= 0.05
+    assert abs(f["held_rudder_deg"]) > 5.0        # the pedal really was deflected
+
+
+def test_pcu_stall_load_and_rate():
+    from yaw_drake.validate import pcu_figures
+    f, sweep = pcu_figures()
+    assert f["stall_load_N"] == pytest.approx(f["stall_load_closed_form_N"], rel=0.02)
+    assert 30 < f["no_load_rate_rudder_deg_per_s"] < 80     # typical rudder rates
+    # take-off sweep: the PCUs carry the hinge moment, well below their stall load
+    assert 0.1 * f["stall_load_N"] < f["takeoff_sweep_peak_force_N"] < f["stall_load_N"]

@@ -35,6 +35,10 @@ def cmd_validate(args):
                            out / "static_sweep.png")
         plots.kinematics(sweep, figures["kinematics"], TARGETS["kinematic_gradient_deg_per_in"],
                          out / "kinematics.png")
+        plots.pcu_force_vs_rudder(runs["rudder_sweep_takeoff"], out / "pcu_force_vs_rudder.png")
+        plots.pedal_release({"1/3 deflection": runs["releases"]["one_third"],
+                             "2/3 deflection": runs["releases"]["two_thirds"]}, 1.5,
+                            out / "pedal_release.png")
         (out / "validation.json").write_text(json.dumps(_jsonable(figures), indent=2))
     return figures
 

@@ -68,3 +68,28 @@ def time_histories(res, channels, path, title=""):
     if title:
         axes[0].set_title(title)
     return _save(fig, path)
+
+
+def pcu_force_vs_rudder(res, path):
+    """Thesis Fig. 4.36: PCU (three units) force over a full rudder sweep at take-off."""
+    fig, ax = plt.subplots(figsize=(7, 5))
+    ax.plot(res["rudder_deg"], res["piston_force_N"] / 1000.0, lw=1.1)
+    ax.set_xlabel("rudder (deg)")
+    ax.set_ylabel("PCU force, three units (kN)")
+    ax.set_title("PCU force for a rudder sweep at take-off (thesis Fig. 4.36)")
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def pedal_release(results: dict, release_time_s: float, path):
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for label, res in results.items():
+        ax.plot(res.t - release_time_s, res["rudder_deg"], lw=1.2, label=label)
+    ax.axvline(0.0, color="k", lw=0.6)
+    ax.set_xlim(-0.2, 1.0)
+    ax.set_xlabel("time after release (s)")
+    ax.set_ylabel("rudder (deg)")
+    ax.set_title("Pedal release (thesis 4.4.6): test settles in 0.30 s / 0.35 s, no overshoot")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return _save(fig, path)

@@ -89,13 +89,15 @@ def run_static_sweep_friction(overrides=()):
     return run(sc).resample(0.01)
 
 
-def run_pedal_release(overrides=()) -> dict:
+def run_pedal_release(overrides=(), results=None) -> dict:
     """Table 4.11: settle time and overshoot after release at 1/3 and 2/3 of full travel."""
     out = {}
     for key, name in (("one_third", "pedal_release_one_third"),
                       ("two_thirds", "pedal_release_two_thirds")):
         sc = load_scenario(name, overrides=overrides)
         res = run(sc).resample(0.001)
+        if results is not None:
+            results[key] = res
         out[key] = pedal_release_figures(res, sc.pilot.release_time_s)
         out[key].update(steps=res.steps, derivative_evals=res.derivative_evals)
     return out
@@ -125,6 +127,24 @@ def rudder_step_figures(step_deg: float = 0.5) -> dict:
     return out
 
 
+def pcu_figures(overrides=()):
+    """Stall load and no-load rate of the three PCUs (standalone rig), and the take-off rudder
+    sweep in the full linkage (thesis Fig. 4.36): PCU force against rudder angle."""
+    from .pcu_bench import no_load_rate, stall_load_N
+    sc = load_scenario("rudder_sweep_takeoff", overrides=overrides)
+    h = sc.actuator.hydraulics
+    stall_closed_form = sc.actuator.count * h.piston_area_m2 * (h.supply_pressure_Pa -
+                                                                 h.return_pressure_Pa)
+    v, rate = no_load_rate(sc.actuator)
+    sweep = run(sc).resample(0.01)
+    k = np.polyfit(sweep["rudder_deg"], sweep["piston_force_N"], 1)[0]
+    return {"stall_load_N": stall_load_N(sc.actuator),
+            "stall_load_closed_form_N": float(stall_closed_form),
+            "no_load_rate_m_per_s": v, "no_load_rate_rudder_deg_per_s": rate,
+            "takeoff_sweep_force_per_rudder_deg_N": float(k),
+            "takeoff_sweep_peak_force_N": float(np.abs(sweep["piston_force_N"]).max())}, sweep
+
+
 def validate(overrides=(), progress=False) -> dict:
     """Ground validation. The kinematics come from the frictionless sweep (the test's gearing);
     the static sweep figures from the sweep with the friction of Fig. 4.11 distributed."""
@@ -138,15 +158,17 @@ def validate(overrides=(), progress=False) -> dict:
            "kinematics_with_friction": kinematic_figures(sweep_f),
            "static_sweep": static_sweep_figures(sweep_f),
            "static_sweep_frictionless": static_sweep_figures(sweep),
-           "pedal_release": run_pedal_release(overrides),
+           "pedal_release": run_pedal_release(overrides, releases := {}),
            "dutch_roll": dutch_roll_figures(),
            "stick_slip_simple": {"cycles": int(rig["cycles"]), "steps": int(rig["steps"]),
                                  "derivative_evals": int(rig["derivative_evaluations"])},
            "targets": TARGETS}
+    out["pcu"], takeoff = pcu_figures(overrides)
     steps = rudder_step_figures()
     out["rudder_step_0p5deg_peak_ay_g"] = steps["yaw_kick"]["peak_ay_g"]
     out["rudder_step_0p5deg"] = steps
-    return out, {"static_sweep": sweep, "static_sweep_friction": sweep_f}
+    return out, {"static_sweep": sweep, "static_sweep_friction": sweep_f, "releases": releases,
+                 "rudder_sweep_takeoff": takeoff}
 
 
 def pedal_release_figures(res: Result, release_time_s: float, band: float = 0.05) -> dict:
