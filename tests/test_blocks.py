@@ -256,3 +256,11 @@ def _leaves(e):
         return 1
     _, args = e.Unapply()
     return sum(_leaves(a) for a in args if isinstance(a, (sym.Expression, sym.Formula)))
+
+
+def test_fused_nodes_counts_the_stages():
+    from yaw_drake import perf
+    dp, dc = _fused_diagram(_shared_wiring(), False)[0], _fused_diagram(_shared_wiring(), True)[0]
+    assert perf.fused_nodes(dp)["total"] == 0                 # the plain form has no stages
+    n = perf.fused_nodes(dc)
+    assert n["total"] > 0 and n["total"] == sum(v for k, v in n.items() if k != "total")

@@ -279,8 +279,15 @@ class Wiring:
         by several trees is evaluated once (``yaw_drake.cse``): the states in an ``Integrator``
         (the returned system) and the expressions in ``stages`` (default ``CSE_STAGES``)
         stateless SymbolicVectorSystems, each fed by the states, the exported inputs and the
-        earlier stages' temporaries. Either way the returned system holds the states and
-        carries ``_yaw_default_state`` / ``_yaw_state_names``."""
+        earlier stages' temporaries, each with one constant placeholder state (Drake's Diagram
+        asks every subsystem for derivatives). Either way the returned system holds the
+        states and carries ``_yaw_default_state`` / ``_yaw_state_names`` (stages carry theirs).
+
+        Measured (full-effects linkage / kick_and_rest closed loop, us per diagram evaluation,
+        perf.eval_costs, best of 5): plain 65 / 63, 2 stages 46 / 50, 3 stages 46 / 52, 4 stages
+        71; nodes per evaluation 5524 plain, 2536 with 2 stages (min gain 10), 2044 with 3.
+        Each stage input costs ~50 ns per variable per evaluation, hence few stages and
+        ``CSE_MIN_GAIN``."""
         t, states, in_vars, xdot, outs, x0 = self.trace()
         in_names = list(in_vars)
         u_all = [v for n in in_names for v in in_vars[n]]

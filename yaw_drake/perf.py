@@ -3,8 +3,10 @@
 * ``eval_costs(model)``: microseconds per derivative evaluation of the whole diagram, of the
   MultibodyPlant alone and of each fused (SymbolicVectorSystem) part, with the caches
   invalidated between calls as they are inside an integrator;
-* ``expression_nodes(wiring)``: the size of the traced expression trees (what
+* ``expression_nodes(wiring)``: the size of the traced expression trees (what one
   ``SymbolicVectorSystem`` walks on every evaluation: it does not share common subtrees);
+  ``fused_nodes(diagram)``: the nodes the built fused stages walk per evaluation (with
+  ``build_fused(cse=True)`` each shared subexpression once);
 * ``jacobian(model, context)`` / ``stiff_modes(...)``: the linearized diagram by central
   finite differences, its fastest eigenvalues and the states each mode lives in;
 * ``step_profile(...)``: integrator steps and evaluations per window of simulated time.
@@ -133,6 +135,15 @@ def expression_nodes(wiring) -> dict:
                 res[f"{name}[{i}]"] = _count(e)
     finally:
         sys.setrecursionlimit(old)
+    res["total"] = sum(res.values())
+    return res
+
+
+def fused_nodes(diagram) -> dict:
+    """Tree nodes per evaluation of each staged fused system (``build_fused(cse=True)``)."""
+    from .cse import tree_nodes
+    res = {s.get_name(): sum(tree_nodes(e) for e in s._yaw_exprs)
+           for s in fused_systems(diagram) if hasattr(s, "_yaw_exprs")}
     res["total"] = sum(res.values())
     return res
 
