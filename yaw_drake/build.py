@@ -126,6 +126,11 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
     w.connect(joint("pcu_input_link_pivot"), "pcu_centering.motion")
     on("pcu_centering.force", "pcu_input_link_pivot")
 
+    if c.rudder_hinge_damping_N_m_s_per_rad > 0:
+        w.add("rudder_hinge_damping", JointSpring(0.0, c.rudder_hinge_damping_N_m_s_per_rad))
+        w.connect(joint("rudder_hinge"), "rudder_hinge_damping.motion")
+        on("rudder_hinge_damping.force", "rudder_hinge")
+
     w.add("pcu_command", Scale(r_i))
     w.connect(joint("pcu_input_link_pivot"), "pcu_command.motion")
     w.add("actuator", make_actuator_block(sc.actuator, "actuator"))

@@ -75,9 +75,12 @@ class PcuCentering:
     """PCU centering spring on the input link (sec. 3.2.2.7), at the command point."""
     stiffness_N_per_m: float = 500.0   # assumed: a light spring that recentres a disconnected input
     damping_N_s_per_m: float = 20.0    # assumed: light damping of the input link
+    rudder_hinge_damping_N_m_s_per_rad: float = 0.0  # viscous damping at the rudder hinge (bearings,
+    # seals lumped on the rudder side of the attachment); 0: none
 
     def check(self, path):
-        require_positive(self, path, "stiffness_N_per_m", "damping_N_s_per_m", allow_zero=True)
+        require_positive(self, path, "stiffness_N_per_m", "damping_N_s_per_m",
+                         "rudder_hinge_damping_N_m_s_per_rad", allow_zero=True)
 
 
 @dc.dataclass

@@ -44,8 +44,10 @@ class RodEndClearance:
     stiffness_N_per_m: float = 1.397e8   # Table 4.7: 7.0e4 N/mm^e with e = 1.1, converted: 7e4 * 1000^1.1 N/m^1.1
     exponent: float = 1.1                # Table 4.7 force exponent
     damping_N_s_per_m: float = 1.0e4     # Table 4.7: 10 N*s/mm
-    penetration_m: float = 1.0e-6        # depth at full damping; Table 4.7 gives 1e-9 mm, raised (assumed) so
-                                         # the damping ramps in smoothly and the integrator need not resolve 1e-12 m
+    penetration_m: float = 1.0e-9        # depth at full damping: Table 4.7's 1e-9 mm is below any motion
+                                         # resolved here; 1e-9 m keeps it "at contact". Measured on the 60 s
+                                         # kick_and_rest: 1e-6 m lets the gaps rattle (0.0085 deg off the
+                                         # tight reference, 13.5k steps); 1e-9 m: 0.0016 deg, 11.1k steps
 
     def check(self, path):
         require_positive(self, path, "clearance_m", allow_zero=True)
