@@ -1,6 +1,6 @@
 import numpy as np
 import pytest
-from pydrake.systems.framework import DiagramBuilder
+
 
 from yaw_drake.blocks import Wiring
 
@@ -20,7 +20,6 @@ def eval_block(block, inputs: dict, t=0.0, x=None):
 
 def fused_equals_readable(make_block, inputs: dict, t=0.0, x=None, rtol=1e-9):
     """Trace a Block symbolically and compare with its float evaluation at one point."""
-    import pydrake.symbolic as sym
     block = make_block()
     outs, xdot = eval_block(block, inputs, t, x)
     w = Wiring()

@@ -1,5 +1,4 @@
 """PilotInput: position servo, release, force profiles."""
-import math
 
 import pytest
 

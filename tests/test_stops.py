@@ -2,7 +2,8 @@
 import pytest
 
 from conftest import eval_block, fused_equals_readable
-from yaw_drake.systems.stops import EndStop, StopParams, bistop
+from yaw_drake.systems.clearance import Bistop, bistop_force
+from yaw_drake.systems.stops import EndStop, StopParams
 
 
 def stop():
@@ -27,7 +28,8 @@ def test_pushes_back_beyond_the_stop():
 
 def test_never_pulls_when_leaving_fast():
     # leaving the stop quickly: damping would pull, BISTOP clamps at zero
-    assert bistop(1.0 + 1e-6, -10.0, -1, 1, 1e6, 1.0, 1e4, 1e-4) == 0.0
+    slot = Bistop(lower=-1, upper=1, stiffness=1e6, exponent=1.0, damping=1e4, penetration=1e-4)
+    assert bistop_force(slot, 1.0 + 1e-6, -10.0) == 0.0
 
 
 def test_fused_equals_readable():

@@ -41,6 +41,7 @@ import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
 from .config import Scenario, load_scenario, scenario_names
+from .jsonable import jsonable
 from .errors import InputError
 
 # The integrator the bench case runs with (see README "Performance"): Radau3 with error
@@ -159,16 +160,7 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
     return out
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None
-    if hasattr(obj, "item"):
-        return obj.item()
-    return obj
+_jsonable = jsonable
 
 
 def main(argv=None):

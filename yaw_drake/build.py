@@ -55,7 +55,7 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
     g = sc.linkage
     gains = g.gains_per_pedal_m()
     w = Wiring()
-    joints = w.add("joint_states", JointStates(ji))
+    w.add("joint_states", JointStates(ji))
     w.export_input("linkage_state", ji.nq + ji.nv, "joint_states.linkage_state")
     forces = {}   # generalized-force contributions: "block.port" -> joint
 
@@ -189,7 +189,7 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
     contributions = {}
     for i, (bp, jname) in enumerate(forces.items()):
         contributions[f"f{i}_{bp.replace('.', '_')}"] = jname
-    gf = w.add("generalized_forces", GeneralizedForces(ji, contributions))
+    w.add("generalized_forces", GeneralizedForces(ji, contributions))
     for (bp, _), port in zip(forces.items(), contributions):
         w.connect(bp, f"generalized_forces.{port}")
     w.export_output("generalized_force", "generalized_forces.generalized_force")
@@ -197,7 +197,6 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
     w.export_output("cable_tensions_N", "cables.tensions")
     w.export_output("piston_force_N", "actuator.piston_force")
     w.export_output("pcu_pressures_Pa", "actuator.pressures")
-    del gf
     return w
 
 

@@ -5,23 +5,14 @@ goes to stderr. Exit codes: 0 success, 2 bad input (one line naming file/field),
 """
 import argparse
 import json
-import math
 import sys
 from pathlib import Path
 
+from .jsonable import jsonable
 from .errors import InputError, RunError
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {k: _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if hasattr(obj, "item"):
-        return obj.item()
-    return obj
+_jsonable = jsonable
 
 
 def cmd_validate(args):

@@ -19,14 +19,14 @@ from pydrake.systems.analysis import SimulatorConfig
 from .errors import InputError, require, require_positive
 from .linkage import LinkageGeometry
 from .systems.cable import CableParams
-from .systems.clearance import Connection, RigidConnection, RodEndClearance
+from .systems.clearance import Connection, RigidConnection
 from .systems.feel import FeelParams
 from .systems.accelerations import Accelerations, AircraftAccelerations, NoGravity
 from .systems.friction import Friction, NullFriction
 from .systems.hinge_moment import HingeMoment, NullHingeMoment
 from .systems.turbulence import NoTurbulence, Turbulence, VonKarmanLateral
 from .systems.yaw_damper import NoYawDamper, YawDamper, YawDamperParams
-from .systems.pilot import PedalForceProfile, PedalPositionProfile, PilotProfile
+from .systems.pilot import PedalPositionProfile, PilotProfile
 from .systems.pcu import Actuator
 from .systems.servo import IdealServo
 from .systems.stops import StopParams

@@ -17,7 +17,6 @@ kinematics of the push-pull rods, cable grooves and rudder horn).
 """
 
 import dataclasses as dc
-import math
 import typing
 import os
 from pathlib import Path

@@ -1,6 +1,5 @@
 """Glue between the MultibodyPlant and the force Blocks: joint states out, generalized forces in."""
 
-import numpy as np
 
 from .. import mathfn as m
 from ..blocks import Block

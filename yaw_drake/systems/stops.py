@@ -1,12 +1,13 @@
 """End stops written as stiff force elements (a continuous MultibodyPlant does not enforce joint
-limits; drake-notes). The law is BISTOP (thesis App. B, Eqn. B.9): free inside [lower, upper],
-beyond it k * g^e with a STEP-ramped damping, never pulling (the force is clamped at zero)."""
+limits; drake-notes). The law is BISTOP (thesis App. B, Eqn. B.9, ``clearance.bistop_force``):
+free inside [lower, upper], beyond it k * g^e with a STEP-ramped damping, never pulling."""
 
 import dataclasses as dc
 
 from .. import mathfn as m
 from ..blocks import Block
 from ..errors import require, require_positive
+from .clearance import Bistop, bistop_force
 from ..units import INCH
 
 
@@ -29,15 +30,6 @@ class StopParams:
                 "must not be inside the pedal travel")
 
 
-def bistop(x, xdot, lower, upper, k, e, c_max, d):
-    """App. B BISTOP force (pushing back into [lower, upper])."""
-    g_lo = m.max(lower - x, 0.0)
-    g_hi = m.max(x - upper, 0.0)
-    f_lo = m.max(k * g_lo ** e - m.step(g_lo, 0.0, 0.0, d, c_max) * xdot, 0.0)
-    f_hi = m.max(k * g_hi ** e + m.step(g_hi, 0.0, 0.0, d, c_max) * xdot, 0.0)
-    return f_lo - f_hi
-
-
 class EndStop(Block):
     """Stops at +-travel (pedal-equivalent m) on a joint that moves g per pedal metre.
 
@@ -47,10 +39,11 @@ class EndStop(Block):
     def __init__(self, params: StopParams, travel_m: float, joint_per_pedal_m: float):
         super().__init__(inputs={"motion": 2}, outputs={"force": (1, True)})
         self.p, self.travel, self.g = params, float(travel_m), float(joint_per_pedal_m)
+        self.slot = Bistop(lower=-self.travel, upper=self.travel, stiffness=params.stiffness_N_per_m,
+                           exponent=params.exponent, damping=params.damping_N_s_per_m,
+                           penetration=params.penetration_m)
 
     def output(self, name, t, x, u):
         q, qd = u["motion"]
-        p = self.p
-        f = bistop(q / self.g, qd / self.g, -self.travel, self.travel, p.stiffness_N_per_m,
-                   p.exponent, p.damping_N_s_per_m, p.penetration_m)
+        f = bistop_force(self.slot, q / self.g, qd / self.g)
         return m.vector(f / self.g)
