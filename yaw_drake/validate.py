@@ -174,7 +174,8 @@ def validate(overrides=(), progress=False) -> dict:
 def pedal_release_figures(res: Result, release_time_s: float, band: float = 0.05) -> dict:
     """Sec. 4.4.6: after the pedal force is released, the time until the rudder stays within
     ``band`` (fraction) of its held deflection around its final value, and the overshoot
-    (deg beyond the final value, on the far side)."""
+    (deg beyond the final value, on the far side). ``beyond_neutral_deg``: how far past
+    neutral the rudder went; with friction it can come to rest there, inside the stiction band."""
     t, r = res.t, res["rudder_deg"]
     i0 = int(np.searchsorted(t, release_time_s))
     held, final = r[i0 - 1], r[-1]
@@ -184,5 +185,7 @@ def pedal_release_figures(res: Result, release_time_s: float, band: float = 0.05
     settled = bool(len(outside) == 0 or i0 + outside[-1] + 1 < len(t) - 1)
     overshoot = float(max(0.0, -np.sign(held - final) * after.min()
                           if held > final else after.max()))
+    beyond_neutral = float(max(0.0, -np.sign(held) * r[i0:].min() if held > 0 else r[i0:].max()))
     return {"settle_time_s": settle, "overshoot_deg": overshoot, "held_rudder_deg": float(held),
+            "final_rudder_deg": float(final), "beyond_neutral_deg": beyond_neutral,
             "settled_within_run": settled}
