@@ -206,7 +206,7 @@ class Wiring:
 
     def build_readable(self, builder):
         """Add each Block as its own LeafSystem. Returns (inputs, outputs) port dicts."""
-        src = self._sources()
+        self._sources()          # checks every input is connected exactly once
         for b in self.blocks.values():
             builder.AddSystem(b)
         for sb, sp, db, dp in self.connections:
@@ -219,7 +219,6 @@ class Wiring:
             inputs[name] = pt.get_input_port()
         outputs = {name: self.blocks[b].GetOutputPort(p)
                    for name, (b, p) in self.exported_outputs.items()}
-        del src
         return inputs, outputs
 
     def trace(self):

@@ -78,11 +78,11 @@ def dead_zone(x, half_gap):
 
 
 def soft_plus(x, width):
-    """Smooth max(x, 0): width * log(1 + exp(x / width)), numerically safe for floats."""
-    if not is_symbolic(x):
-        z = x / width
-        return width * (np.logaddexp(0.0, z))
-    return width * _pm.log(1.0 + exp(x / width))
+    """Smooth max(x, 0): width * log(1 + exp(x / width)).
+
+    Written as max(x, 0) + width * log(1 + exp(-|x| / width)) so that exp never overflows,
+    for floats and symbolic expressions alike (the same formula in both forms)."""
+    return max(x, 0.0) + width * _pm.log(1.0 + exp(-abs(x) / width))
 
 
 def signed_sqrt(x, x_lin):

@@ -32,7 +32,6 @@ def root_locus(rows, path, case):
     for r, x, y in zip(rows, re, im):
         ax.annotate(f"x{r['gain_factor']:g} (zeta {r['zeta']:.2f})", (x, y), fontsize=7,
                     xytext=(4, 4), textcoords="offset points")
-    th = np.linspace(0, np.pi / 2, 50)
     for z in (0.1, 0.3, 0.5):
         ang = np.arccos(z)
         ax.plot([0, -3 * np.cos(ang)], [0, 3 * np.sin(ang)], "k:", lw=0.6)
@@ -41,5 +40,4 @@ def root_locus(rows, path, case):
     ax.set_ylabel("imag (rad/s)")
     ax.set_title(f"{case}: Dutch roll of the linearized closed loop vs yaw-damper gain")
     ax.grid(alpha=0.3)
-    del th
     return _save(fig, path)

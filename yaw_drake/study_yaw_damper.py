@@ -68,10 +68,13 @@ def free_response_damping(t, r, skip_s: float = 4.0, floor: float = 0.05) -> dic
 
 
 def gain_sweep(case: str, factors=(0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)):
+    """Both channels' gain times each factor (of the designed YawDamperChannel gain)."""
+    from .systems.yaw_damper import YawDamperChannel
+    gain = YawDamperChannel().gain_m_per_rad_s
     rows = []
     for f in factors:
-        extra = [f"yaw_damper.channels=[{{gain_m_per_rad_s: {0.045 * f}}}, "
-                 f"{{gain_m_per_rad_s: {0.045 * f}}}]"]
+        extra = [f"yaw_damper.channels=[{{gain_m_per_rad_s: {gain * f}}}, "
+                 f"{{gain_m_per_rad_s: {gain * f}}}]"]
         d = linearized_dutch_roll(case, "on", extra)
         rows.append({"gain_factor": f, **d})
     return rows

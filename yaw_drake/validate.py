@@ -153,12 +153,13 @@ def validate(overrides=(), progress=False) -> dict:
     sweep_f = run_static_sweep_friction(overrides)
     kin = kinematic_figures(sweep)
     rig = stick_slip_simple()
+    releases = {}
     out = {"kinematic_gradient_deg_per_in": kin["gradient_deg_per_in"],
            "kinematics": kin,
            "kinematics_with_friction": kinematic_figures(sweep_f),
            "static_sweep": static_sweep_figures(sweep_f),
            "static_sweep_frictionless": static_sweep_figures(sweep),
-           "pedal_release": run_pedal_release(overrides, releases := {}),
+           "pedal_release": run_pedal_release(overrides, releases),
            "dutch_roll": dutch_roll_figures(),
            "stick_slip_simple": {"cycles": int(rig["cycles"]), "steps": int(rig["steps"]),
                                  "derivative_evals": int(rig["derivative_evaluations"])},
@@ -183,9 +184,8 @@ def pedal_release_figures(res: Result, release_time_s: float, band: float = 0.05
     outside = np.nonzero(np.abs(after) > band * abs(held - final))[0]
     settle = float(t[i0 + outside[-1] + 1] - release_time_s) if len(outside) else 0.0
     settled = bool(len(outside) == 0 or i0 + outside[-1] + 1 < len(t) - 1)
-    overshoot = float(max(0.0, -np.sign(held - final) * after.min()
-                          if held > final else after.max()))
-    beyond_neutral = float(max(0.0, -np.sign(held) * r[i0:].min() if held > 0 else r[i0:].max()))
+    overshoot = max(0.0, float(np.max(-np.sign(held - final) * after)))
+    beyond_neutral = max(0.0, float(np.max(-np.sign(held) * r[i0:])))
     return {"settle_time_s": settle, "overshoot_deg": overshoot, "held_rudder_deg": float(held),
             "final_rudder_deg": float(final), "beyond_neutral_deg": beyond_neutral,
             "settled_within_run": settled}

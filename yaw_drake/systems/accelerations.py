@@ -24,7 +24,6 @@ Output ``station_acceleration`` (3 per station, stacked): g_app at each station,
 import dataclasses as dc
 import typing
 
-import numpy as np
 
 from .. import mathfn as m
 from ..blocks import Block

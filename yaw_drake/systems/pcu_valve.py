@@ -144,11 +144,8 @@ class ValveFriction:
 
 # ---------------------------------------------------------------------------
 def ramp(x, width):
-    """Smooth max(x, 0) = width * log(1 + exp(x / width)), written so exp never overflows.
-
-    (``m.soft_plus`` in symbolic form overflows for x / width >~ 700.)
-    """
-    return m.max(x, 0.0) + m.soft_plus(-m.abs(x), width)
+    """Smooth max(x, 0) = width * log(1 + exp(x / width)) (``mathfn.soft_plus``)."""
+    return m.soft_plus(x, width)
 
 
 def soft_clamp(x, limit, width):

@@ -38,8 +38,9 @@ class EndStop(Block):
 
     def __init__(self, params: StopParams, travel_m: float, joint_per_pedal_m: float):
         super().__init__(inputs={"motion": 2}, outputs={"force": (1, True)})
-        self.p, self.travel, self.g = params, float(travel_m), float(joint_per_pedal_m)
-        self.slot = Bistop(lower=-self.travel, upper=self.travel, stiffness=params.stiffness_N_per_m,
+        self.g = float(joint_per_pedal_m)
+        self.slot = Bistop(lower=-float(travel_m), upper=float(travel_m),
+                           stiffness=params.stiffness_N_per_m,
                            exponent=params.exponent, damping=params.damping_N_s_per_m,
                            penetration=params.penetration_m)
 
