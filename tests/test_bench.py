@@ -63,11 +63,12 @@ def test_perf_helpers_on_the_full_case():
     costs = perf.eval_costs(model, n=20)
     assert costs["diagram_us"] > 0 and costs["plant_us"] > 0 and costs["fused"]
     names = perf.state_names(model)
-    assert "actuator.pA_scaled" in names and "rudder_hinge_q" in names
+    assert "actuator.pA_scaled" in names and "linkage_dynamics.rudder_hinge_q" in names
+    assert len(names) == model.diagram.CreateDefaultContext().num_continuous_states()
     ctx = model.diagram.CreateDefaultContext()
     from yaw_drake.blocks import set_fused_default_state
     set_fused_default_state(model.diagram, ctx)
     modes = perf.stiff_modes(model, ctx, count=3, names=names)
     assert len(modes) == 3 and all(m["eig"].real < 0 for m in modes)   # at rest: stable
     nodes = perf.expression_nodes(model.wiring)
-    assert nodes["total"] > nodes["generalized_force[0]"] > 1
+    assert nodes["total"] > nodes["d/dt linkage_dynamics.rudder_hinge_w"] > 1

@@ -270,7 +270,8 @@ class Wiring:
         outs = {name: out_expr(b, p) for name, (b, p) in self.exported_outputs.items()}
         return t, states, in_vars, xdot, outs, np.array(x0, dtype=float)
 
-    def build_fused(self, builder, name="fused_linkage_forces", cse=True, stages=None):
+    def build_fused(self, builder, name="fused_linkage_forces", cse=True, stages=None,
+                    alone=("linkage_state",)):
         """Add all Blocks as fused C++ systems. Returns (inputs, outputs, system).
 
         ``cse=False``: ONE SymbolicVectorSystem holding the states, every derivative and output
@@ -295,17 +296,9 @@ class Wiring:
         if not states:   # SymbolicVectorSystem needs a state to be integrated; a constant one
             states, xdot = [sym.Variable(f"{name}.unused")], [sym.Expression(0.0)]
             x0 = np.zeros(1)
-        if cse and (not u_all or _reads_any(y_all, u_all)):
-            # (outputs that read no input must stay free of feedthrough: the staged form's
-            # outputs come after the inputs, so that case keeps the single system)
-            from . import cse as _cse
-            c = _cse.eliminate(list(xdot) + y_all, min_gain=CSE_MIN_GAIN)
-            plan = _cse.best_stages(c, CSE_STAGES if stages is None else stages)
-            inputs, outputs, system = _cse.add_staged_systems(
-                builder, name, t, states, in_vars, {n: len(outs[n]) for n in out_names}, plan)
-            system._yaw_default_state = x0
-            system._yaw_state_names = [v.get_name() for v in states]
-            return inputs, outputs, system
+        if cse:
+            return self._build_staged(builder, name, t, states, in_vars, xdot, outs, x0, stages,
+                                      alone)
         kwargs = dict(time=t, input=u_all, output=y_all, state=states, dynamics=xdot)
         svs = builder.AddNamedSystem(name, SymbolicVectorSystem(**kwargs))
         svs._yaw_default_state = x0
@@ -321,6 +314,38 @@ class Wiring:
         builder.Connect(svs.get_output_port(), demux.get_input_port())
         outputs = {n: demux.get_output_port(i) for i, n in enumerate(out_names)}
         return inputs, outputs, svs
+
+
+    def _build_staged(self, builder, name, t, states, in_vars, xdot, outs, x0, stages, alone):
+        """build_fused(cse=True): see its doc. Outputs that read no exported input come from
+        their own SymbolicVectorSystem fed by the states alone, so that they carry no direct
+        feedthrough (the staged systems' single input port mixes states and inputs)."""
+        from . import cse as _cse
+        u_all = [v for n in in_vars for v in in_vars[n]]
+        free = [n for n in outs if not (u_all and _reads_any(list(outs[n]), u_all))]
+        fed = [n for n in outs if n not in free]
+        c = _cse.eliminate(list(xdot) + [e for n in fed for e in outs[n]], min_gain=CSE_MIN_GAIN)
+        plan = _cse.best_stages(c, CSE_STAGES if stages is None else stages)
+        inputs, outputs, system = _cse.add_staged_systems(
+            builder, name, t, states, in_vars, {n: len(outs[n]) for n in fed}, plan)
+        # the logged outputs share one system (evaluated at publish only); an output named in
+        # ``alone`` gets its own, so that the loop reading it does not compute the others
+        groups = [[n] for n in free if n in alone] + [[n for n in free if n not in alone]]
+        for k, group in enumerate(g for g in groups if g):
+            sname = f"{name}_state_outputs{k}"
+            dummy = sym.Variable(f"{sname}.unused")
+            svs = builder.AddNamedSystem(sname, SymbolicVectorSystem(
+                time=t, state=[dummy], dynamics=[sym.Expression(0.0)], input=list(states),
+                output=[e for n in group for e in outs[n]]))
+            svs._yaw_state_names = [dummy.get_name()]
+            builder.Connect(system.get_output_port(), svs.get_input_port())
+            demux = builder.AddNamedSystem(f"{sname}_split", Demultiplexer(
+                [len(outs[n]) for n in group]))
+            builder.Connect(svs.get_output_port(), demux.get_input_port())
+            outputs.update({n: demux.get_output_port(i) for i, n in enumerate(group)})
+        system._yaw_default_state = x0
+        system._yaw_state_names = [v.get_name() for v in states]
+        return inputs, outputs, system
 
 
 def _reads_any(exprs, variables) -> bool:

@@ -13,7 +13,8 @@ from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, M
 
 from .blocks import Wiring
 from .config import Scenario
-from .linkage import JointIndex, LinkageGeometry, add_linkage_plant
+from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
+                      make_linkage_plant)
 from .units import G0
 from .systems.cable import CableRuns
 from .systems.feel import FeelUnit
@@ -24,6 +25,7 @@ from .systems.hinge_moment import HingeMomentBlock, LinearHingeMoment, NullHinge
 from .systems.turbulence import add_turbulence
 from .systems.yaw_damper import NoYawDamper, YawDamperBlock
 from .systems.pilot import PilotInput
+from .systems.linkage_dynamics import LinkageDynamics
 from .systems.plant_io import GeneralizedForces, JointStates
 from .systems.rod import Difference, JointSpring, Lever, Mixer, PushPullRod, Scale
 from .systems.pcu import make_actuator_block
@@ -48,15 +50,30 @@ class Model:
     loggers: dict            # signal name -> VectorLogSink
     scenario: Scenario
     wiring: Wiring
+    state_port: object = None    # output port of the linkage state [q; v] (the plant's, or the
+                                 # fused LinkageDynamics')
+    plant_in_diagram: bool = True   # False: the plant's equations run inside the fused system
+
+    def linkage_state(self, root_context) -> np.ndarray:
+        """[q; v] of the linkage in a context of the diagram."""
+        sys_ = self.state_port.get_system()
+        return self.state_port.Eval(sys_.GetMyContextFromRoot(root_context)).copy()
 
 
-def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
-    """All force elements of the linkage as one Wiring (plant state in, generalized force out)."""
+def linkage_wiring(sc: Scenario, ji: JointIndex, dynamics: LinkageDynamics = None) -> Wiring:
+    """All force elements of the linkage as one Wiring: plant state in (exported input
+    ``linkage_state``), generalized force out. With ``dynamics`` (the plant's own equations as a
+    Block) the loop is closed inside: ``linkage_state`` becomes an exported output."""
     g = sc.linkage
     gains = g.gains_per_pedal_m()
     w = Wiring()
     w.add("joint_states", JointStates(ji))
-    w.export_input("linkage_state", ji.nq + ji.nv, "joint_states.linkage_state")
+    if dynamics is None:
+        w.export_input("linkage_state", ji.nq + ji.nv, "joint_states.linkage_state")
+    else:
+        w.add("linkage_dynamics", dynamics)
+        w.connect("linkage_dynamics.linkage_state", "joint_states.linkage_state")
+        w.export_output("linkage_state", "linkage_dynamics.linkage_state")
     forces = {}   # generalized-force contributions: "block.port" -> joint
 
     def joint(name):
@@ -192,7 +209,10 @@ def linkage_wiring(sc: Scenario, ji: JointIndex) -> Wiring:
     w.add("generalized_forces", GeneralizedForces(ji, contributions))
     for (bp, _), port in zip(forces.items(), contributions):
         w.connect(bp, f"generalized_forces.{port}")
-    w.export_output("generalized_force", "generalized_forces.generalized_force")
+    if dynamics is None:
+        w.export_output("generalized_force", "generalized_forces.generalized_force")
+    else:
+        w.connect("generalized_forces.generalized_force", "linkage_dynamics.generalized_force")
     w.export_output("pedal_force_N", "pilot.pedal_force")
     w.export_output("cable_tensions_N", "cables.tensions")
     w.export_output("piston_force_N", "actuator.piston_force")
@@ -216,7 +236,7 @@ def _selector(n, *rows):
     return MatrixGain(s)
 
 
-def add_aircraft(builder, sc: Scenario, plant, ji, ins):
+def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
     """The lateral aircraft in the loop: rudder from the plant state, gust from the turbulence,
     sideslip to the hinge moment, yaw rate to the yaw damper. Returns the aircraft system."""
     from .systems.aircraft import flight_case, make_aircraft
@@ -224,7 +244,7 @@ def add_aircraft(builder, sc: Scenario, plant, ji, ins):
     aircraft = builder.AddNamedSystem("aircraft", make_aircraft(sc.flight_case))
     nx = ji.nq + ji.nv
     rudder = builder.AddNamedSystem("rudder_to_aircraft", _selector(nx, ji.q["rudder_hinge"]))
-    builder.Connect(plant.get_state_output_port(), rudder.get_input_port())
+    builder.Connect(state_port, rudder.get_input_port())
     u = builder.AddNamedSystem("aircraft_inputs", Multiplexer([1, 1, 1]))
     aileron = builder.AddNamedSystem("aileron_neutral", ConstantVectorSource(np.zeros(1)))
     builder.Connect(aileron.get_output_port(), u.get_input_port(0))
@@ -245,25 +265,41 @@ def add_aircraft(builder, sc: Scenario, plant, ji, ins):
 
 
 def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
+    """The diagram of ``sc``. ``fused`` (default ``sc.simulation.fused``): the Blocks as fused C++
+    systems; with ``sc.simulation.fuse_plant`` (and no ``meshcat``, which needs the plant's
+    poses) the plant's own equations join them (``LinkageDynamics``) and the MultibodyPlant is
+    the source of those equations rather than a system in the diagram."""
     fused = sc.simulation.fused if fused is None else fused
     builder = DiagramBuilder()
     gravity = (0.0, 0.0, -G0) if isinstance(sc.accelerations, OneGDown) else (0.0, 0.0, 0.0)
-    plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage, gravity)
-    ji = JointIndex(plant)
-    w = linkage_wiring(sc, ji)
-    if fused:
+    fuse_plant = fused and sc.simulation.fuse_plant and meshcat is None
+    if fuse_plant:
+        plant, scene_graph = make_linkage_plant(gravity), None
+        plant_context = plant.CreateDefaultContext()
+        apply_inertia_overrides(plant, plant_context, sc.linkage)
+        ji = JointIndex(plant)
+        w = linkage_wiring(sc, ji, LinkageDynamics(plant, plant_context, ji,
+                                                   sc.simulation.state_scales))
         ins, outs, _ = w.build_fused(builder)
+        state_port = outs["linkage_state"]
     else:
-        ins, outs = w.build_readable(builder)
-    builder.Connect(plant.get_state_output_port(), ins["linkage_state"])
-    builder.Connect(outs["generalized_force"], plant.get_applied_generalized_force_input_port())
+        plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage, gravity)
+        ji = JointIndex(plant)
+        w = linkage_wiring(sc, ji)
+        if fused:
+            ins, outs, _ = w.build_fused(builder)
+        else:
+            ins, outs = w.build_readable(builder)
+        state_port = plant.get_state_output_port()
+        builder.Connect(state_port, ins["linkage_state"])
+        builder.Connect(outs["generalized_force"], plant.get_applied_generalized_force_input_port())
     if "mixer_offset" in ins:
         zero2 = builder.AddNamedSystem("no_yaw_damper", ConstantVectorSource(np.zeros(2)))
         builder.Connect(zero2.get_output_port(), ins["mixer_offset"])
     period = sc.simulation.log_period_s
-    loggers = {"linkage_state": LogVectorOutput(plant.get_state_output_port(), builder, period)}
+    loggers = {"linkage_state": LogVectorOutput(state_port, builder, period)}
     if sc.flight_case != "ground":
-        aircraft = add_aircraft(builder, sc, plant, ji, ins)
+        aircraft = add_aircraft(builder, sc, state_port, ji, ins)
         loggers["aircraft"] = LogVectorOutput(aircraft.get_output_port(), builder, period)
     elif "sideslip" in ins:
         zero1 = builder.AddNamedSystem("no_sideslip", ConstantVectorSource(np.zeros(1)))
@@ -278,4 +314,5 @@ def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
                                        MeshcatVisualizerParams(publish_period=1 / 60))
     diagram = builder.Build()
     diagram.set_name("yaw_drake")
-    return Model(diagram, plant, ji, sc.linkage, loggers, sc, w)
+    return Model(diagram, plant, ji, sc.linkage, loggers, sc, w, state_port,
+                 plant_in_diagram=not fuse_plant)

@@ -23,6 +23,8 @@ from .systems.clearance import Connection, RigidConnection
 from .systems.feel import FeelParams
 from .systems.accelerations import Accelerations, AircraftAccelerations, NoGravity
 from .systems.friction import Friction, NullFriction
+from .systems.linkage_dynamics import StateScales
+from .stepping import JacobianRefresh
 from .systems.hinge_moment import HingeMoment, NullHingeMoment
 from .systems.turbulence import NoTurbulence, Turbulence, VonKarmanLateral
 from .systems.yaw_damper import NoYawDamper, YawDamper, YawDamperParams
@@ -92,11 +94,20 @@ class Simulation:
     # steps / 14.7k evaluations / 0.6 s against RK3 at 1e-4's 176k / 539k / 32 s, with the same
     # figures to 4 digits; on the 10 s pedal release 419 steps against RK3's 35.5k (README)
     fused: bool = True          # run the force Blocks as one C++ SymbolicVectorSystem (same math)
+    fuse_plant: bool = True     # with fused: the plant's own equations (LinkageDynamics) join the
+                                # fused system; False keeps the MultibodyPlant as a diagram system
+    state_scales: StateScales = dc.field(default_factory=StateScales)   # linkage state units the
+                                # integrator's error is measured in (fuse_plant only; default 1)
     log_period_s: float = 0.0   # 0: log every integrator step (no step-size constraint)
+    jacobian_refresh: JacobianRefresh = dc.field(default_factory=JacobianRefresh)
+                                # implicit schemes: refresh the Jacobian where steps crowd
+                                # (yaw_drake.stepping)
 
     def check(self, path):
         require_positive(self, path, "duration_s")
         require_positive(self, path, "log_period_s", allow_zero=True)
+        self.state_scales.check(f"{path}.state_scales")
+        self.jacobian_refresh.check(f"{path}.jacobian_refresh")
         require(self.integrator.accuracy > 0, f"{path}.integrator.accuracy",
                 f"must be > 0, got {self.integrator.accuracy}")
 

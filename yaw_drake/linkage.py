@@ -100,6 +100,18 @@ def add_linkage_plant(builder, geometry: LinkageGeometry, gravity_m_s2=(0.0, 0.0
     Returns (plant, scene_graph, model_instance).
     """
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+    model = _load_linkage(plant, gravity_m_s2)
+    return plant, scene_graph, model
+
+
+def make_linkage_plant(gravity_m_s2=(0.0, 0.0, 0.0)) -> MultibodyPlant:
+    """The same continuous-time plant on its own (not in a diagram), finalized."""
+    plant = MultibodyPlant(time_step=0.0)
+    _load_linkage(plant, gravity_m_s2)
+    return plant
+
+
+def _load_linkage(plant, gravity_m_s2):
     parser = Parser(plant)
     pkg = SDF_DIR / "package.xml"
     if not pkg.is_file():
@@ -112,7 +124,7 @@ def add_linkage_plant(builder, geometry: LinkageGeometry, gravity_m_s2=(0.0, 0.0
         raise InputError(str(path), str(e).splitlines()[0]) from None
     plant.mutable_gravity_field().set_gravity_vector(np.asarray(gravity_m_s2, dtype=float))
     plant.Finalize()
-    return plant, scene_graph, model
+    return model
 
 
 def apply_inertia_overrides(plant: MultibodyPlant, plant_context, geometry: LinkageGeometry):

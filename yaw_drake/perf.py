@@ -64,7 +64,7 @@ def eval_costs(model, context=None, n=2000) -> dict:
     pctx = plant.CreateDefaultContext()
     plant.get_applied_generalized_force_input_port().FixValue(pctx, np.zeros(plant.num_velocities()))
     pder = plant.AllocateTimeDerivatives()
-    xp = plant.GetMyContextFromRoot(ctx).get_continuous_state_vector().CopyToVector()
+    xp = model.linkage_state(ctx)
 
     def plant_eval(i):
         x = xp.copy()
@@ -161,7 +161,7 @@ def state_names(model) -> list:
         n = system.num_continuous_states()
         if not n:
             return
-        if system is model.plant:
+        if system is model.plant and model.plant_in_diagram:
             names.extend(model.plant.GetStateNames(False))
         elif hasattr(system, "_yaw_state_names"):      # the fused Blocks' state holder
             names.extend(system._yaw_state_names)

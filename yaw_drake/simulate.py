@@ -1,6 +1,5 @@
 """Run a scenario: build, integrate with the scenario's error-controlled integrator, collect signals."""
 import dataclasses as dc
-import sys
 import time
 
 import numpy as np
@@ -10,6 +9,7 @@ from .blocks import set_fused_default_state
 from .build import Model, build
 from .config import Scenario
 from .errors import RunError
+from .stepping import Stepper
 from .linkage import JOINTS, apply_inertia_overrides
 from .systems.turbulence import seed_turbulence
 from .units import DEG
@@ -23,6 +23,7 @@ class Result:
     derivative_evals: int
     wall_s: float
     scenario: Scenario
+    statistics: dict = dc.field(default_factory=dict)   # integrator statistics (yaw_drake.stepping)
 
     def __getitem__(self, name):
         return self.signals[name]
@@ -44,8 +45,9 @@ def make_simulator(model: Model):
     ctx = sim.get_mutable_context()
     set_fused_default_state(model.diagram, ctx)
     seed_turbulence(model.diagram, ctx)
-    apply_inertia_overrides(model.plant, model.plant.GetMyMutableContextFromRoot(ctx),
-                            model.geometry)
+    if model.plant_in_diagram:
+        apply_inertia_overrides(model.plant, model.plant.GetMyMutableContextFromRoot(ctx),
+                                model.geometry)
     return sim
 
 
@@ -56,26 +58,20 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
     t_end = sc.simulation.duration_s if duration_s is None else duration_s
     wall0 = time.perf_counter()
     ctx = sim.get_mutable_context()
+    stepper = Stepper(sim, sc.simulation.integrator, sc.simulation.jacobian_refresh)
     try:
         sim.Initialize()
-        if progress:
-            chunk = max(t_end / 20.0, 0.5)
-            t = 0.0
-            while t < t_end:
-                t = min(t + chunk, t_end)
-                sim.AdvanceTo(t)
-                print(f"  simulated {t:6.1f} / {t_end:.1f} s", file=sys.stderr, flush=True)
-        else:
-            sim.AdvanceTo(t_end)
+        stepper.advance_to(t_end, progress)
     except RuntimeError as e:
         raise RunError(_failure_message(model, ctx, e)) from None
     wall = time.perf_counter() - wall0
-    ig = sim.get_integrator()
-    return collect(model, ctx, ig.get_num_steps_taken(), ig.get_num_derivative_evaluations(), wall)
+    res = collect(model, ctx, stepper.steps, stepper.evals, wall)
+    res.statistics = stepper.statistics()
+    return res
 
 
 def _failure_message(model, ctx, err):
-    x = model.plant.GetMyContextFromRoot(ctx).get_continuous_state_vector().CopyToVector()
+    x = model.linkage_state(ctx)
     nq = model.joint_index.nq
     state = ", ".join(f"{j}={x[model.joint_index.q[j]]:.4g}" for j in JOINTS)
     first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
