@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import json as _json
+import math
 import sys
 
 import numpy as np
@@ -102,6 +103,8 @@ def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -
         "simulated_s": sim_s, "wall_s": res.wall_s,
         "realtime_factor": sim_s / res.wall_s if res.wall_s > 0 else float("inf"),
         "steps": int(res.steps), "derivative_evals": evals,
+        "jacobian_refreshes": int(res.statistics.get("jacobian_refreshes", 0)),
+        "newton_failures": int(res.statistics.get("integrator_num_substep_failures", 0)),
         "us_per_eval": res.wall_s / evals * 1e6 if evals else float("nan"),
         "rudder_deg_max": float(np.max(np.abs(res["rudder_deg"]))),
         "_trace": (np.asarray(res.t), np.asarray(res["rudder_deg"])),
@@ -134,20 +137,31 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         sc = with_integrator(sc, integrator)
     cfg = sc.simulation.integrator
     runs = {}
-    for name, ig in (("run", None), ("default", SimulatorConfig()), ("reference", tighter(cfg))):
+    # the reference's steps are about 10^(1/3) = 2.15 times shorter (3rd-order error): its
+    # Jacobian refresh threshold (steps per window) scales alike, or it would refresh in every
+    # window (measured, Radau3 1e-4, first 5 s of kick_and_rest: threshold 10 -> 0.011 deg off
+    # an RK3 1e-6 run, 22 -> 0.0002 deg)
+    ref_sc = dc.replace(sc, simulation=dc.replace(sc.simulation, jacobian_refresh=dc.replace(
+        sc.simulation.jacobian_refresh,
+        max_steps=math.ceil(sc.simulation.jacobian_refresh.max_steps * 10 ** (1 / 3)))))
+    for name, ig, case_sc in (("run", None, sc), ("default", SimulatorConfig(), sc),
+                              ("reference", tighter(cfg), ref_sc)):
         if progress:
             print(f"bench {case}: {name} ({(ig or cfg).integration_scheme}, accuracy "
                   f"{(ig or cfg).accuracy:g})", file=sys.stderr, flush=True)
-        runs[name] = run_figures(sc, ig, runner)
+        runs[name] = run_figures(case_sc, ig, runner)
     main, ref, dflt = runs["run"], runs["reference"], runs["default"]
     out = {
         "case": case, "simulated_s": main["simulated_s"],
         "realtime_factor_closed_loop": main["realtime_factor"],
         "derivative_evals": main["derivative_evals"], "steps": main["steps"],
         "us_per_eval": main["us_per_eval"], "wall_s": main["wall_s"],
+        "jacobian_refreshes": main["jacobian_refreshes"], "newton_failures": main["newton_failures"],
         "rudder_error_vs_reference_deg": rudder_error_deg(main, ref),
         "speedup_vs_default": dflt["wall_s"] / main["wall_s"] if main["wall_s"] > 0 else None,
         "default_rudder_error_vs_reference_deg": rudder_error_deg(dflt, ref),
+        # cross-check on an explicit scheme, whose embedded error estimate has no Newton solve
+        "rudder_error_vs_default_deg": rudder_error_deg(main, dflt),
         "integrator": main["integrator"],
         "reference_runs": {k: {kk: vv for kk, vv in runs[k].items() if not kk.startswith("_")}
                            for k in ("default", "reference")},

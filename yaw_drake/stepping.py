@@ -19,6 +19,7 @@ error-control settings, asks for the last window's largest step as the next one 
 on. Error control stays in charge of every step. Statistics are summed over the resets.
 """
 import dataclasses as dc
+import math
 import sys
 
 from .errors import require, require_positive
@@ -73,7 +74,7 @@ class Stepper:
         ig.set_target_accuracy(self.cfg.accuracy)
         ig.set_fixed_step_mode(False)
         if h == h and h > 0:          # not NaN
-            ig.request_initial_step_size_target(h)
+            ig.request_initial_step_size_target(min(h, self.cfg.max_step_size))
         ig.Initialize()
         self._counted = (0, 0)
         self.refreshes += 1
@@ -86,8 +87,12 @@ class Stepper:
         period = self.refresh.period_s
         next_report = t
         report_every = max((t_end - t) / 20.0, 0.5)
+        k = math.floor(t / period + 1e-9)
         while t < t_end - 1e-12:
-            t = min(t + period, t_end)
+            # window ends at k * period exactly, the times Drake computes for periodic events of
+            # that period (a sum t + period drifts by 1e-16 s from them: a step of that size)
+            k += 1
+            t = min(k * period, t_end)
             self.sim.AdvanceTo(t)
             if self._harvest() > self.refresh.max_steps and t < t_end:
                 self._reset()
