@@ -23,7 +23,7 @@ def test_every_effect_is_in_the_diagram():
     sc = load_scenario("kick_and_rest")
     model = build(sc, fused=False)
     names = {s.get_name() for s in model.diagram.GetSystems()}
-    for expected in ("aircraft", "turbulence_noise", "yaw_damper", "mixer", "hinge_moment",
+    for expected in ("aircraft", "turbulence_gust", "yaw_damper", "mixer", "hinge_moment",
                      "actuator", "cables", "friction_forward_cable", "front_rod", "plant"):
         assert expected in names, expected
 

@@ -1,4 +1,5 @@
-"""Von Karman lateral turbulence: shaping filter vs exact PSD, seeded run variance and spectrum."""
+"""Von Karman lateral turbulence: shaping filter vs exact PSD, seeded run variance and spectrum,
+for both realizations (held noise in the diagram; smooth precomputed spline)."""
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
@@ -9,8 +10,12 @@ from scipy.linalg import expm, solve_discrete_lyapunov
 from scipy.signal import welch
 
 from yaw_drake.errors import InputError
+from pydrake.systems.primitives import LinearSystem, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
+
 from yaw_drake.systems.turbulence import (NoTurbulence, VonKarmanLateral, add_turbulence, filter_psd,
-                                          seed_turbulence, shaping_filter, von_karman_lateral_psd)
+                                          held_noise_samples, seed_turbulence, shaping_filter,
+                                          smooth_gust, von_karman_lateral_psd)
 
 V = 175.6     # m/s, yaw-kick case TAS
 
@@ -36,7 +41,7 @@ def test_filter_psd_matches_von_karman(order, psd_tol, var_tol):
 
 def _seeded_run(p, t_final):
     b = DiagramBuilder()
-    port = add_turbulence(b, p, V)
+    port = add_turbulence(b, p, V, duration_s=t_final)
     lg = LogVectorOutput(port, b, p.sample_period_s)
     d = b.Build()
     ctx = d.CreateDefaultContext()
@@ -45,8 +50,9 @@ def _seeded_run(p, t_final):
     return lg.FindLog(ctx).data()[0]
 
 
-def test_seeded_run_variance_and_spectrum():
-    p = VonKarmanLateral(sigma_m_per_s=1.0, seed=7, sample_period_s=0.02)
+@pytest.mark.parametrize("realization", ["held_noise", "smooth"])
+def test_seeded_run_variance_and_spectrum(realization):
+    p = VonKarmanLateral(sigma_m_per_s=1.0, seed=7, sample_period_s=0.02, realization=realization)
     y = _seeded_run(p, 1500.0)[2500:]                   # drop the first 50 s (start from rest)
     # exact expected variance of the zero-order-hold driven filter at the sample instants
     A, B, C, _ = shaping_filter(p, V, 1.0 / np.sqrt(p.sample_period_s))
@@ -75,10 +81,11 @@ def test_seeded_run_variance_and_spectrum():
     print(f"variance {y.var():.4f}, expected {var_exp:.4f}, rel se {rel_se:.4f}")
 
 
-def test_seed_reproducible_and_distinct():
-    p = VonKarmanLateral(seed=3, sample_period_s=0.02)
+@pytest.mark.parametrize("realization", ["held_noise", "smooth"])
+def test_seed_reproducible_and_distinct(realization):
+    p = VonKarmanLateral(seed=3, sample_period_s=0.02, realization=realization)
     a, b = _seeded_run(p, 5.0), _seeded_run(p, 5.0)
-    c = _seeded_run(VonKarmanLateral(seed=4, sample_period_s=0.02), 5.0)
+    c = _seeded_run(VonKarmanLateral(seed=4, sample_period_s=0.02, realization=realization), 5.0)
     np.testing.assert_array_equal(a, b)
     assert np.max(np.abs(a - c)) > 1e-3
 
@@ -92,3 +99,46 @@ def test_null_variant_and_bad_input():
         add_turbulence(DiagramBuilder(), VonKarmanLateral(sample_period_s=0.0), V)
     with pytest.raises(InputError, match="filter_order"):
         add_turbulence(DiagramBuilder(), VonKarmanLateral(filter_order=4), V)
+    with pytest.raises(InputError, match="realization"):
+        add_turbulence(DiagramBuilder(), VonKarmanLateral(realization="spline"), V, duration_s=1.0)
+    with pytest.raises(InputError, match="duration"):
+        add_turbulence(DiagramBuilder(), VonKarmanLateral(), V)
+
+
+def test_smooth_equals_the_held_noise_filter_at_the_samples():
+    """Same noise sequence, held over each period into the filter in Drake (RK3 at 1e-10):
+    the smooth realization's samples are that run's values at the sample times."""
+    p = VonKarmanLateral(sample_period_s=0.02)
+    h, n = p.sample_period_s, 100
+    w = np.random.default_rng(5).standard_normal(n)
+    y = held_noise_samples(p, V, w)
+    b = DiagramBuilder()
+    tk = h * np.arange(n + 1)
+    src = b.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
+        tk, np.append(w, 0.0).reshape(1, -1))))
+    filt = b.AddSystem(LinearSystem(*shaping_filter(p, V, 1.0 / np.sqrt(h))))
+    b.Connect(src.get_output_port(), filt.get_input_port())
+    d = b.Build()
+    sim = Simulator(d)
+    sim.get_mutable_integrator().set_target_accuracy(1e-10)
+    got = []
+    for t in tk:
+        sim.AdvanceTo(t)
+        got.append(filt.get_output_port().Eval(filt.GetMyContextFromRoot(sim.get_context()))[0])
+    assert np.max(np.abs(np.array(got) - y)) < 1e-6 * np.max(np.abs(y))
+
+
+def test_smooth_gust_is_c2_with_no_events():
+    """A C2 cubic through the samples (so the integrator is free to step over sample times),
+    and the diagram holds no discrete state (the held noise's sample, updated by an event
+    every period)."""
+    p = VonKarmanLateral(sample_period_s=0.02)
+    pp, t, y = smooth_gust(p, V, 2.0)
+    assert t[-1] >= 2.0 and np.allclose([pp.value(tk)[0, 0] for tk in t], y, atol=1e-12)
+    d2 = pp.derivative(2)
+    jumps = [abs(d2.value(tk + 1e-9)[0, 0] - d2.value(tk - 1e-9)[0, 0]) for tk in t[1:-1]]
+    assert max(jumps) < 1e-4 * np.max(np.abs([d2.value(tk)[0, 0] for tk in t]))
+    for realization, events in (("smooth", 0), ("held_noise", 1)):
+        b = DiagramBuilder()
+        add_turbulence(b, VonKarmanLateral(realization=realization), V, duration_s=2.0)
+        assert b.Build().CreateDefaultContext().num_discrete_state_groups() == events

@@ -271,7 +271,7 @@ class Wiring:
         return t, states, in_vars, xdot, outs, np.array(x0, dtype=float)
 
     def build_fused(self, builder, name="fused_linkage_forces", cse=True, stages=None,
-                    alone=("linkage_state",)):
+                    alone=("linkage_state",), compiled=False):
         """Add all Blocks as fused C++ systems. Returns (inputs, outputs, system).
 
         ``cse=False``: ONE SymbolicVectorSystem holding the states, every derivative and output
@@ -287,7 +287,10 @@ class Wiring:
         perf.eval_costs, best of 5): plain 65 / 63, 2 stages 46 / 50, 3 stages 46 / 52, 4 stages
         71; nodes per evaluation 5524 plain, 2536 with 2 stages (min gain 10), 2044 with 3.
         Each stage input costs ~50 ns per variable per evaluation, hence few stages and
-        ``CSE_MIN_GAIN``."""
+        ``CSE_MIN_GAIN``.
+
+        ``compiled=True`` (with cse): the same expressions compiled by numba
+        (``yaw_drake.compiled``) into one stateless system instead of the stages."""
         t, states, in_vars, xdot, outs, x0 = self.trace()
         in_names = list(in_vars)
         u_all = [v for n in in_names for v in in_vars[n]]
@@ -298,7 +301,7 @@ class Wiring:
             x0 = np.zeros(1)
         if cse:
             return self._build_staged(builder, name, t, states, in_vars, xdot, outs, x0, stages,
-                                      alone)
+                                      alone, compiled)
         kwargs = dict(time=t, input=u_all, output=y_all, state=states, dynamics=xdot)
         svs = builder.AddNamedSystem(name, SymbolicVectorSystem(**kwargs))
         svs._yaw_default_state = x0
@@ -316,23 +319,42 @@ class Wiring:
         return inputs, outputs, svs
 
 
-    def _build_staged(self, builder, name, t, states, in_vars, xdot, outs, x0, stages, alone):
+    def _build_staged(self, builder, name, t, states, in_vars, xdot, outs, x0, stages, alone,
+                      compiled=False):
         """build_fused(cse=True): see its doc. Outputs that read no exported input come from
-        their own SymbolicVectorSystem fed by the states alone, so that they carry no direct
-        feedthrough (the staged systems' single input port mixes states and inputs)."""
+        their own system fed by the states alone, so that they carry no direct feedthrough
+        (the staged systems' single input port mixes states and inputs)."""
         from . import cse as _cse
         u_all = [v for n in in_vars for v in in_vars[n]]
         free = [n for n in outs if not (u_all and _reads_any(list(outs[n]), u_all))]
         fed = [n for n in outs if n not in free]
-        c = _cse.eliminate(list(xdot) + [e for n in fed for e in outs[n]], min_gain=CSE_MIN_GAIN)
-        plan = _cse.best_stages(c, CSE_STAGES if stages is None else stages)
-        inputs, outputs, system = _cse.add_staged_systems(
-            builder, name, t, states, in_vars, {n: len(outs[n]) for n in fed}, plan)
+        out_sizes = {n: len(outs[n]) for n in fed}
+        if compiled:
+            from .compiled import add_compiled_system
+            inputs, outputs, system = add_compiled_system(
+                builder, name, t, states, in_vars, out_sizes,
+                list(xdot) + [e for n in fed for e in outs[n]])
+        else:
+            c = _cse.eliminate(list(xdot) + [e for n in fed for e in outs[n]],
+                               min_gain=CSE_MIN_GAIN)
+            plan = _cse.best_stages(c, CSE_STAGES if stages is None else stages)
+            inputs, outputs, system = _cse.add_staged_systems(
+                builder, name, t, states, in_vars, out_sizes, plan)
         # the logged outputs share one system (evaluated at publish only); an output named in
         # ``alone`` gets its own, so that the loop reading it does not compute the others
         groups = [[n] for n in free if n in alone] + [[n for n in free if n not in alone]]
         for k, group in enumerate(g for g in groups if g):
             sname = f"{name}_state_outputs{k}"
+            if compiled:
+                from .compiled import add_state_function
+                port = add_state_function(builder, sname, t, states,
+                                          [e for n in group for e in outs[n]],
+                                          system.get_output_port())
+                demux = builder.AddNamedSystem(f"{sname}_split", Demultiplexer(
+                    [len(outs[n]) for n in group]))
+                builder.Connect(port, demux.get_input_port())
+                outputs.update({n: demux.get_output_port(i) for i, n in enumerate(group)})
+                continue
             dummy = sym.Variable(f"{sname}.unused")
             svs = builder.AddNamedSystem(sname, SymbolicVectorSystem(
                 time=t, state=[dummy], dynamics=[sym.Expression(0.0)], input=list(states),

@@ -249,7 +249,8 @@ def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
     aileron = builder.AddNamedSystem("aileron_neutral", ConstantVectorSource(np.zeros(1)))
     builder.Connect(aileron.get_output_port(), u.get_input_port(0))
     builder.Connect(rudder.get_output_port(), u.get_input_port(1))
-    gust = add_turbulence(builder, sc.turbulence, case.condition.true_airspeed_m_per_s)
+    gust = add_turbulence(builder, sc.turbulence, case.condition.true_airspeed_m_per_s,
+                          duration_s=sc.simulation.duration_s)
     builder.Connect(gust, u.get_input_port(2))
     builder.Connect(u.get_output_port(), aircraft.get_input_port())
     if "aircraft_input" in ins:
@@ -280,14 +281,14 @@ def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
         ji = JointIndex(plant)
         w = linkage_wiring(sc, ji, LinkageDynamics(plant, plant_context, ji,
                                                    sc.simulation.state_scales))
-        ins, outs, _ = w.build_fused(builder)
+        ins, outs, _ = w.build_fused(builder, compiled=sc.simulation.compiled)
         state_port = outs["linkage_state"]
     else:
         plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage, gravity)
         ji = JointIndex(plant)
         w = linkage_wiring(sc, ji)
         if fused:
-            ins, outs, _ = w.build_fused(builder)
+            ins, outs, _ = w.build_fused(builder, compiled=sc.simulation.compiled)
         else:
             ins, outs = w.build_readable(builder)
         state_port = plant.get_state_output_port()

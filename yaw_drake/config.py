@@ -96,6 +96,8 @@ class Simulation:
     fused: bool = True          # run the force Blocks as one C++ SymbolicVectorSystem (same math)
     fuse_plant: bool = True     # with fused: the plant's own equations (LinkageDynamics) join the
                                 # fused system; False keeps the MultibodyPlant as a diagram system
+    compiled: bool = True       # with fused: the fused expressions compiled by numba (yaw_drake.compiled,
+                                # same math); False: evaluated by Drake's SymbolicVectorSystem
     state_scales: StateScales = dc.field(default_factory=StateScales)   # linkage state units the
                                 # integrator's error is measured in (fuse_plant only; default 1)
     log_period_s: float = 0.0   # 0: log every integrator step (no step-size constraint)

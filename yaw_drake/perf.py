@@ -1,7 +1,7 @@
 """Profiling helpers: what one derivative evaluation costs, and which modes limit the step.
 
 * ``eval_costs(model)``: microseconds per derivative evaluation of the whole diagram, of the
-  MultibodyPlant alone and of each fused (SymbolicVectorSystem) part, with the caches
+  MultibodyPlant alone and of each fused (symbolic or compiled) part, with the caches
   invalidated between calls as they are inside an integrator;
 * ``expression_nodes(wiring)``: the size of the traced expression trees (what one
   ``SymbolicVectorSystem`` walks on every evaluation: it does not share common subtrees);
@@ -28,12 +28,13 @@ def _per_call_us(fn, n):
 
 
 def fused_systems(diagram):
-    """The SymbolicVectorSystems inside ``diagram`` (any depth)."""
+    """The fused systems (SymbolicVectorSystem or CompiledVectorSystem) in ``diagram``."""
     from pydrake.systems.framework import Diagram
     from pydrake.systems.primitives import SymbolicVectorSystem
+    from .compiled import CompiledVectorSystem
     found = []
     for s in diagram.GetSystems():
-        if isinstance(s, SymbolicVectorSystem):
+        if isinstance(s, (SymbolicVectorSystem, CompiledVectorSystem)):
             found.append(s)
         elif isinstance(s, Diagram):
             found += fused_systems(s)

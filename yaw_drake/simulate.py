@@ -53,9 +53,11 @@ def make_simulator(model: Model):
 
 def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bool = False) \
         -> Result:
+    if duration_s is not None:       # the smooth gust is computed over the run's duration
+        sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
     model = build(sc, fused=fused)
     sim = make_simulator(model)
-    t_end = sc.simulation.duration_s if duration_s is None else duration_s
+    t_end = sc.simulation.duration_s
     wall0 = time.perf_counter()
     ctx = sim.get_mutable_context()
     stepper = Stepper(sim, sc.simulation.integrator, sc.simulation.jacobian_refresh)

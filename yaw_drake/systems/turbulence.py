@@ -19,8 +19,18 @@ that sequence has two-sided PSD h sinc^2 (flat = h below ~1/h rad/s), i.e. inten
 Dividing by sqrt(h) gives unit intensity: the filter input gain is sigma sqrt(T / h).
 The hold makes the gust PSD fall below the exact one above ~0.3/h rad/s (about 30 rad/s
 at h = 0.01 s); the Dutch roll (2 rad/s) and the aircraft modes lie far below.
-Seeding: RandomSource's seed lives in its context; call ``seed_turbulence(diagram,
-context)`` after creating the root context (it applies each source's ``seed``).
+Two realizations of that same process (``realization``):
+* ``smooth`` (default): the exact samples x_{k+1} = Phi x_k + Gamma w_k of the held-noise
+  filter (Phi = e^{A h}, Gamma = int_0^h e^{A s} ds B; numpy's generator, ``seed``) are
+  computed before the run and joined by a C2 cubic spline in a TrajectorySource. The gust is
+  then a smooth function of time with no events: the integrator's steps are its own.
+  Measured on kick_and_rest (60 s, Radau3 1e-3): the held noise's 6,000 sample events fixed
+  most of the 9,236 steps (README, Performance).
+* ``held_noise``: Drake's RandomSource (a discrete event every ``sample_period_s``) into the
+  filter in the diagram. Seeding: RandomSource's seed lives in its context; call
+  ``seed_turbulence(diagram, context)`` after creating the root context.
+Between the samples the two differ only above the hold's band (~0.3/h rad/s); at the samples
+the smooth form equals the held-noise filter driven by the same w_k (tests/test_turbulence.py).
 """
 
 import dataclasses as dc
@@ -28,7 +38,9 @@ import typing
 
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
-from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, RandomSource
+from pydrake.trajectories import PiecewisePolynomial
+from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, RandomSource, TrajectorySource
+from scipy.linalg import expm
 
 from ..errors import require, require_positive
 from ..units import FOOT
@@ -53,14 +65,21 @@ class VonKarmanLateral:
     """Lateral Von Karman gust v_g (m/s, along body +y)."""
     sigma_m_per_s: float = 1.0        # assumed: light turbulence (MIL-F-8785C light ~ 1-1.5 m/s at 15,000 ft)
     scale_m: float = 2500.0 * FOOT    # App. A: L = 2500 ft
-    seed: int = 1                     # RandomSource seed (applied by seed_turbulence)
-    sample_period_s: float = 0.01     # RandomSource hold period; thesis flight model ran at 100 Hz (sec. 2.2.4)
+    seed: int = 1                     # noise seed (numpy generator, or RandomSource via seed_turbulence)
+    sample_period_s: float = 0.01     # white-noise hold period; thesis flight model ran at 100 Hz (sec. 2.2.4)
     filter_order: int = 5             # 5: fitted filter; 3: MIL-HDBK-1797 approximation
+    realization: str = "smooth"       # smooth: precomputed samples, C2 spline, no events;
+                                      # held_noise: RandomSource events into the filter (module doc)
 
     def check(self, path):
         require_positive(self, path, "sigma_m_per_s", allow_zero=True)
         require_positive(self, path, "scale_m", "sample_period_s")
         require(self.filter_order in (3, 5), f"{path}.filter_order", f"must be 3 or 5, got {self.filter_order}")
+        require(self.realization in REALIZATIONS, f"{path}.realization",
+                f"must be one of {', '.join(REALIZATIONS)}, got {self.realization!r}")
+
+
+REALIZATIONS = ("smooth", "held_noise")
 
 
 Turbulence = typing.Union[NoTurbulence, VonKarmanLateral]
@@ -113,12 +132,43 @@ def filter_psd(params: VonKarmanLateral, airspeed_m_per_s: float, omega):
     return np.array(out)
 
 
-def add_turbulence(builder, params: Turbulence, airspeed_m_per_s: float, name: str = "turbulence"):
-    """Add the gust source; returns its OutputPort (1: lateral gust velocity, m/s)."""
+def held_noise_samples(params: VonKarmanLateral, airspeed_m_per_s: float, noise):
+    """Gust (m/s) at t_k = k h, k = 0..len(noise), of the filter (zero initial state) driven by
+    the unit-variance sequence ``noise`` held over each period h: the exact discretization."""
+    A, B, C, _ = shaping_filter(params, airspeed_m_per_s, 1.0 / np.sqrt(params.sample_period_s))
+    n = A.shape[0]
+    M = expm(np.block([[A, B], [np.zeros((1, n + 1))]]) * params.sample_period_s)
+    phi, gam = M[:n, :n], M[:n, n]
+    x = np.zeros((len(noise) + 1, n))
+    for k, w in enumerate(noise):
+        x[k + 1] = phi @ x[k] + gam * w
+    return x @ C[0]
+
+
+def smooth_gust(params: VonKarmanLateral, airspeed_m_per_s: float, duration_s: float):
+    """The ``smooth`` realization over [0, duration_s]: (PiecewisePolynomial, sample times,
+    samples). A few samples beyond the end keep the spline's end condition away from the run."""
+    h = params.sample_period_s
+    n = int(np.ceil(duration_s / h)) + 4
+    noise = np.random.default_rng(params.seed).standard_normal(n)
+    y = held_noise_samples(params, airspeed_m_per_s, noise)
+    t = h * np.arange(n + 1)
+    return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(t, y.reshape(1, -1), True), t, y
+
+
+def add_turbulence(builder, params: Turbulence, airspeed_m_per_s: float, name: str = "turbulence",
+                   duration_s: float = None):
+    """Add the gust source; returns its OutputPort (1: lateral gust velocity, m/s). The smooth
+    realization is computed over [0, ``duration_s``] and holds its last value after it."""
     params.check("turbulence")
     if isinstance(params, NoTurbulence):
         return builder.AddNamedSystem(f"{name}_zero", ConstantVectorSource([0.0])).get_output_port()
     require(airspeed_m_per_s > 0, "turbulence.airspeed_m_per_s", f"must be > 0, got {airspeed_m_per_s}")
+    if params.realization == "smooth":
+        require(duration_s is not None and duration_s > 0, "turbulence.realization",
+                "smooth needs the run's duration (add_turbulence(..., duration_s=...))")
+        pp, _, _ = smooth_gust(params, airspeed_m_per_s, duration_s)
+        return builder.AddNamedSystem(f"{name}_gust", TrajectorySource(pp, 0, True)).get_output_port()
     src = builder.AddNamedSystem(f"{name}_noise", RandomSource(
         RandomDistribution.kGaussian, 1, params.sample_period_s))
     src._yaw_seed = int(params.seed)
