@@ -1,5 +1,5 @@
-"""yaw_drake.stepping: Jacobian refresh where steps crowd, windows on period multiples,
-statistics summed over the resets, explicit schemes untouched."""
+"""yaw_drake.stepping: Jacobian refresh where steps crowd, no step ends added, statistics
+summed over the resets, explicit schemes untouched."""
 import numpy as np
 import pydrake.symbolic as sym
 import pytest
@@ -36,15 +36,16 @@ def _final_x(sim):
 
 
 def test_refresh_where_steps_crowd_keeps_the_solution():
-    """max_steps 0: a refresh after every window (but the last). The solution stays the
-    no-refresh one within the run's accuracy; statistics add up over the resets."""
-    t_end, period = 20.0, 0.5
+    """Every 5 steps count as crowded (period 1e3 s): a refresh after every 5th step. The
+    solution stays the no-refresh one within the run's accuracy; statistics add up over the
+    resets."""
+    t_end = 20.0
     plain, _, _ = _van_der_pol()
     plain.AdvanceTo(t_end)
     sim, cfg, _ = _van_der_pol()
-    st = Stepper(sim, cfg, JacobianRefresh(period_s=period, max_steps=0))
+    st = Stepper(sim, cfg, JacobianRefresh(period_s=1e3, max_steps=5))
     st.advance_to(t_end)
-    assert st.refreshes == round(t_end / period) - 1
+    assert st.steps // 5 - 1 <= st.refreshes <= st.steps // 5 and st.refreshes > 10
     stats = st.statistics()
     assert stats["jacobian_refreshes"] == st.refreshes
     assert stats["integrator_num_steps_taken"] == st.steps > sim.get_integrator().get_num_steps_taken()
@@ -52,28 +53,21 @@ def test_refresh_where_steps_crowd_keeps_the_solution():
     np.testing.assert_allclose(_final_x(sim), _final_x(plain), atol=1e-2)
 
 
-def test_no_refresh_when_steps_are_few():
-    sim, cfg, _ = _van_der_pol()
-    st = Stepper(sim, cfg, JacobianRefresh(period_s=0.5, max_steps=10 ** 6))
-    st.advance_to(5.0)
-    assert st.refreshes == 0 and st.steps == sim.get_integrator().get_num_steps_taken()
-
-
-def test_windows_end_on_period_multiples():
-    """Windows of the logging period add no step ends of their own: the same steps as one
-    AdvanceTo (a window end that drifted off k * period by rounding cost a 1e-16 s step)."""
-    period = 0.1
-    plain, _, _ = _van_der_pol(log_period=period)
+def test_no_step_ends_added_and_none_refreshed_when_steps_are_long():
+    """10 steps always span more than 1e-6 s here: no refresh, and the monitor adds no step
+    end of its own (the same steps as one AdvanceTo, with a logging period's events)."""
+    plain, _, _ = _van_der_pol(log_period=0.1)
     plain.AdvanceTo(7.3)
-    sim, cfg, _ = _van_der_pol(log_period=period)
-    st = Stepper(sim, cfg, JacobianRefresh(period_s=period, max_steps=10 ** 6))
+    sim, cfg, _ = _van_der_pol(log_period=0.1)
+    st = Stepper(sim, cfg, JacobianRefresh(period_s=1e-6, max_steps=10))
     st.advance_to(7.3)
-    assert st.steps == plain.get_integrator().get_num_steps_taken()
+    assert st.refreshes == 0 and st.steps == plain.get_integrator().get_num_steps_taken()
+    np.testing.assert_array_equal(_final_x(sim), _final_x(plain))
 
 
 def test_explicit_scheme_untouched():
     sim, cfg, _ = _van_der_pol(scheme="runge_kutta3")
-    st = Stepper(sim, cfg, JacobianRefresh(period_s=0.05, max_steps=0))
+    st = Stepper(sim, cfg, JacobianRefresh(period_s=1e3, max_steps=1))
     st.advance_to(2.0)
     assert not st.active and st.refreshes == 0
     plain, _, _ = _van_der_pol(scheme="runge_kutta3")
@@ -85,4 +79,4 @@ def test_bad_settings_name_the_field():
     with pytest.raises(InputError, match="jr.period_s"):
         JacobianRefresh(period_s=0.0).check("jr")
     with pytest.raises(InputError, match="jr.max_steps"):
-        JacobianRefresh(max_steps=-1).check("jr")
+        JacobianRefresh(max_steps=0).check("jr")

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import dataclasses as dc
 import json as _json
-import math
 import sys
 
 import numpy as np
@@ -100,7 +99,7 @@ def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -
     return {
         "integrator": {"scheme": ig.integration_scheme, "accuracy": ig.accuracy,
                        "max_step_size_s": ig.max_step_size, "error_control": ig.use_error_control},
-        "simulated_s": sim_s, "wall_s": res.wall_s,
+        "simulated_s": sim_s, "wall_s": res.wall_s, "build_s": getattr(res, "build_s", 0.0),
         "realtime_factor": sim_s / res.wall_s if res.wall_s > 0 else float("inf"),
         "steps": int(res.steps), "derivative_evals": evals,
         "jacobian_refreshes": int(res.statistics.get("jacobian_refreshes", 0)),
@@ -137,25 +136,17 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         sc = with_integrator(sc, integrator)
     cfg = sc.simulation.integrator
     runs = {}
-    # the reference's steps are about 10^(1/3) = 2.15 times shorter (3rd-order error): its
-    # Jacobian refresh threshold (steps per window) scales alike, or it would refresh in every
-    # window (measured, Radau3 1e-4, first 5 s of kick_and_rest: threshold 10 -> 0.011 deg off
-    # an RK3 1e-6 run, 22 -> 0.0002 deg)
-    ref_sc = dc.replace(sc, simulation=dc.replace(sc.simulation, jacobian_refresh=dc.replace(
-        sc.simulation.jacobian_refresh,
-        max_steps=math.ceil(sc.simulation.jacobian_refresh.max_steps * 10 ** (1 / 3)))))
-    for name, ig, case_sc in (("run", None, sc), ("default", SimulatorConfig(), sc),
-                              ("reference", tighter(cfg), ref_sc)):
+    for name, ig in (("run", None), ("default", SimulatorConfig()), ("reference", tighter(cfg))):
         if progress:
             print(f"bench {case}: {name} ({(ig or cfg).integration_scheme}, accuracy "
                   f"{(ig or cfg).accuracy:g})", file=sys.stderr, flush=True)
-        runs[name] = run_figures(case_sc, ig, runner)
+        runs[name] = run_figures(sc, ig, runner)
     main, ref, dflt = runs["run"], runs["reference"], runs["default"]
     out = {
         "case": case, "simulated_s": main["simulated_s"],
         "realtime_factor_closed_loop": main["realtime_factor"],
         "derivative_evals": main["derivative_evals"], "steps": main["steps"],
-        "us_per_eval": main["us_per_eval"], "wall_s": main["wall_s"],
+        "us_per_eval": main["us_per_eval"], "wall_s": main["wall_s"], "build_s": main["build_s"],
         "jacobian_refreshes": main["jacobian_refreshes"], "newton_failures": main["newton_failures"],
         "rudder_error_vs_reference_deg": rudder_error_deg(main, ref),
         "speedup_vs_default": dflt["wall_s"] / main["wall_s"] if main["wall_s"] > 0 else None,

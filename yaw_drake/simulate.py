@@ -24,6 +24,7 @@ class Result:
     wall_s: float
     scenario: Scenario
     statistics: dict = dc.field(default_factory=dict)   # integrator statistics (yaw_drake.stepping)
+    build_s: float = 0.0          # s wall, building the diagram (numba compile on a cold cache)
 
     def __getitem__(self, name):
         return self.signals[name]
@@ -55,8 +56,10 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
         -> Result:
     if duration_s is not None:       # the smooth gust is computed over the run's duration
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
+    wall_build = time.perf_counter()
     model = build(sc, fused=fused)
     sim = make_simulator(model)
+    wall_build = time.perf_counter() - wall_build
     t_end = sc.simulation.duration_s
     wall0 = time.perf_counter()
     ctx = sim.get_mutable_context()
@@ -69,6 +72,7 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
     wall = time.perf_counter() - wall0
     res = collect(model, ctx, stepper.steps, stepper.evals, wall)
     res.statistics = stepper.statistics()
+    res.build_s = wall_build
     return res
 
 

@@ -12,38 +12,47 @@ of a second while the motion is smooth. Measured on ``kick_and_rest`` (60 s, Rad
 started from the state inside a storm steps 1.25 ms at once (15 steps per 10 ms against 400).
 
 pydrake 1.51 binds none of the implicit integrators' settings (Jacobian reuse, scheme), so
-``advance`` does what ``set_reuse(false)`` would do, only where it pays: it advances in windows
-of ``period_s`` and, when a window took more than ``max_steps`` steps, resets the integrator
-(dropping its Jacobian and iteration matrices), re-applies the accuracy, maximum step and
-error-control settings, asks for the last window's largest step as the next one and carries
-on. Error control stays in charge of every step. Statistics are summed over the resets.
+``Stepper`` does what ``set_reuse(false)`` would do, only where it pays: a Simulator monitor
+(called after every step) counts the steps, and when ``max_steps`` steps have covered less
+than ``period_s`` of simulated time it stops ``AdvanceTo`` there; the Stepper resets the
+integrator (dropping its Jacobian and iteration matrices), re-applies the accuracy, maximum
+step and error-control settings, asks for the last largest step (capped at the maximum) as
+the next one and carries on. Error control stays in charge of every step; no step end is
+added. Statistics are summed over the resets.
+
+An earlier form checked fixed windows of ``period_s`` (AdvanceTo each window end): a storm
+was then caught only at its window's end, after up to a thousand steps of drift from the
+loosely converged Newton solutions (kick_and_rest, Radau3 1e-4: 0.012 deg off an RK3 1e-6
+run at t = 2.12 s, where the monitor's form is within 0.0003 deg).
 """
 import dataclasses as dc
-import math
 import sys
+
+from pydrake.systems.framework import EventStatus
 
 from .errors import require, require_positive
 
 
 @dc.dataclass
 class JacobianRefresh:
-    """When ``advance`` refreshes an implicit integrator's Jacobian (see the module doc)."""
+    """When ``Stepper`` refreshes an implicit integrator's Jacobian (see the module doc)."""
     enabled: bool = True
-    period_s: float = 0.05   # s; the window (the kick_and_rest gust sample period: its samples
-                             # stop the integrator anyway, so windows add no step ends there)
-    max_steps: int = 10      # steps per window above which the Jacobian is refreshed (10 in 50 ms:
-                             # a mean step under 5 ms, while a fresh Radau3 takes ~1 ms or more)
+    period_s: float = 0.05   # s: ``max_steps`` steps in less simulated time than this ...
+    max_steps: int = 10      # ... refresh (a mean step under 5 ms, while a fresh Radau3 takes
+                             # ~1 ms or more in the kick_and_rest rest)
 
     def check(self, path):
         require_positive(self, path, "period_s")
-        require(self.max_steps >= 0, f"{path}.max_steps", f"must be >= 0, got {self.max_steps}")
+        require(self.max_steps >= 1, f"{path}.max_steps", f"must be >= 1, got {self.max_steps}")
 
 
 IMPLICIT_SCHEMES = ("radau1", "radau3", "implicit_euler", "velocity_implicit_euler")
 
 
 class Stepper:
-    """Advances ``simulator`` (configured by ``cfg``, a SimulatorConfig) with ``refresh``."""
+    """Advances ``simulator`` (configured by ``cfg``, a SimulatorConfig) with ``refresh``.
+
+    Installs a monitor on the simulator (replacing any other)."""
 
     def __init__(self, simulator, cfg, refresh: JacobianRefresh = None):
         self.sim, self.cfg = simulator, cfg
@@ -53,15 +62,37 @@ class Stepper:
         self.steps = self.evals = self.refreshes = 0
         self.summary = {}
         self._counted = (0, 0)
+        self._n, self._t_count, self._stopped = 0, None, False
+        self._progress = None                   # (t_end, next report time, report interval)
+        if self.active:
+            simulator.set_monitor(self._monitor)
+        else:
+            simulator.clear_monitor()
+
+    def _monitor(self, context):
+        t = context.get_time()
+        if self._progress is not None and t >= self._progress[1]:
+            t_end, nxt, every = self._progress
+            print(f"  simulated {t:6.1f} / {t_end:.1f} s", file=sys.stderr, flush=True)
+            self._progress = (t_end, nxt + every, every)
+        if self._t_count is None:
+            self._t_count = t
+        self._n += 1
+        if self._n < self.refresh.max_steps:
+            return EventStatus.DidNothing()
+        crowded = t - self._t_count < self.refresh.period_s
+        self._n, self._t_count = 0, t
+        if not crowded:
+            return EventStatus.DidNothing()
+        self._stopped = True
+        return EventStatus.ReachedTermination(None, "Jacobian refresh (yaw_drake.stepping)")
 
     def _harvest(self):
         ig = self.sim.get_integrator()
         s, e = ig.get_num_steps_taken(), ig.get_num_derivative_evaluations()
-        ds, de = s - self._counted[0], e - self._counted[1]
-        self.steps += ds
-        self.evals += de
+        self.steps += s - self._counted[0]
+        self.evals += e - self._counted[1]
         self._counted = (s, e)
-        return ds
 
     def _reset(self):
         ig = self.sim.get_mutable_integrator()
@@ -84,22 +115,17 @@ class Stepper:
         if not self.active:
             self._advance_plain(t, t_end, progress)
             return
-        period = self.refresh.period_s
-        next_report = t
-        report_every = max((t_end - t) / 20.0, 0.5)
-        k = math.floor(t / period + 1e-9)
-        while t < t_end - 1e-12:
-            # window ends at k * period exactly, the times Drake computes for periodic events of
-            # that period (a sum t + period drifts by 1e-16 s from them: a step of that size)
-            k += 1
-            t = min(k * period, t_end)
-            self.sim.AdvanceTo(t)
-            if self._harvest() > self.refresh.max_steps and t < t_end:
-                self._reset()
-            if progress and t >= next_report + report_every - 1e-9:
-                next_report = t
-                print(f"  simulated {t:6.1f} / {t_end:.1f} s", file=sys.stderr, flush=True)
-        self._harvest()
+        if progress:
+            every = max((t_end - t) / 20.0, 0.5)
+            self._progress = (t_end, t + every, every)
+        while True:
+            self._stopped = False
+            self.sim.AdvanceTo(t_end)
+            self._harvest()
+            if not self._stopped or self.sim.get_context().get_time() >= t_end:
+                break
+            self._reset()
+        self._progress = None
 
     def _advance_plain(self, t, t_end, progress):
         if progress:
