@@ -46,9 +46,18 @@ _LITERALS = {0.0, 1.0, -1.0, 2.0, 3.0, 0.5}
 
 
 def cache_dir() -> Path:
-    """Where compiled code lives: $YAW_DRAKE_CACHE, else ~/.cache/yaw_drake/compiled."""
+    """Where compiled code lives: $YAW_DRAKE_CACHE, else ~/.cache/yaw_drake/compiled (a
+    temporary directory when that cannot be written)."""
     d = os.environ.get("YAW_DRAKE_CACHE")
     d = Path(d) if d else Path.home() / ".cache" / "yaw_drake" / "compiled"
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        if os.access(d, os.W_OK):
+            return d
+    except OSError:
+        pass
+    import tempfile
+    d = Path(tempfile.gettempdir()) / f"yaw_drake_compiled_{os.getuid()}"
     d.mkdir(parents=True, exist_ok=True)
     return d
 

@@ -96,8 +96,8 @@ kick_and_rest:
     duration_s: 60.0
     # Radau3 (L-stable): the PCU piston's seal damping on its 4.5 kg makes a -1e4 1/s pole that
     # holds explicit RK3 to 2.4e-4 s steps (bench.py docstring, yaw-drake bench). Max step
-    # 10 ms: longer steps in the rest are rejected at the gust samples and rod-end contacts
-    # more often than they pay (60 s: 212k evaluations against 272k with 0.1 s)
+    # 10 ms: longer steps in the rest are rejected at the rod-end contacts more often than they
+    # pay (60 s: 208k evaluations, 0.0012 deg off an RK3 1e-6 run; max step 0.1 s: 215k, 0.0039)
     integrator: {integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.01, use_error_control: true}
 
 rudder_doublet:

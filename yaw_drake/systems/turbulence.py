@@ -23,9 +23,10 @@ Two realizations of that same process (``realization``):
 * ``smooth`` (default): the exact samples x_{k+1} = Phi x_k + Gamma w_k of the held-noise
   filter (Phi = e^{A h}, Gamma = int_0^h e^{A s} ds B; numpy's generator, ``seed``) are
   computed before the run and joined by a C2 cubic spline in a TrajectorySource. The gust is
-  then a smooth function of time with no events: the integrator's steps are its own.
-  Measured on kick_and_rest (60 s, Radau3 1e-3): the held noise's 6,000 sample events fixed
-  most of the 9,236 steps (README, Performance).
+  then a smooth function of time with no events: the integrator's steps are its own (no
+  step ends at the samples, no input discontinuity in the filter). Measured on kick_and_rest
+  (60 s, Radau3 1e-3, max step 10 ms, so that the steps end near the samples anyway): the
+  same cost, 208k evaluations smooth and 212k held (README, Performance).
 * ``held_noise``: Drake's RandomSource (a discrete event every ``sample_period_s``) into the
   filter in the diagram. Seeding: RandomSource's seed lives in its context; call
   ``seed_turbulence(diagram, context)`` after creating the root context.
