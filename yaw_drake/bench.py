@@ -13,23 +13,20 @@ clearances at front/summing/input, friction at every Fig. 4.11 location, the ``p
 force kick then rest to 60 s) and ``kick_and_rest`` (the scenario of that name, the closed
 loop, when the scenarios file has it). Any other name is loaded as a scenario.
 
-Profile of ``linkage_kick`` (drake 1.51, this 2-core machine, see scripts/profile_linkage.py):
+Profile and figures (README, Performance, for the numbers and how they were reached):
 
-* one derivative evaluation of the diagram 64 us (plant alone 11 us; the fused
-  SymbolicVectorSystem: derivatives 23 us, outputs 33 us). SymbolicVectorSystem walks each
-  expression tree per output without sharing common subtrees: 5524 tree nodes per evaluation
-  for 835 distinct ones (6.6x redundancy), ~10 ns per node.
-* fastest modes (finite-difference Jacobian): real -1.1e4, -8.7e3 1/s (the input-link
-  friction bristle on the light input link), -5.7e3 (aft cable bristle), -4.3e3 (summing
-  bristle), -8.3e3 (piston velocity, in slip); -70 +- 4.2e3j (input link on the rod-end contact
-  while the gaps rattle after the release). Explicit RK3's stability limit 2.5 / 1.07e4 s =
-  2.4e-4 s is exactly its step at rest (4240 steps per simulated second, every second).
-* Drake's Python API exposes no integrator error weights; the state scaling already in the
-  model (pressures / supply, bristle deflection / d_max) is what error control sees.
-* Radau3 error-controlled at 1e-3, max step 0.1 s: 60 s in 1090 steps / 23k evaluations;
-  rudder within 0.0015 deg of Radau3 at 1e-5 and of RK3 at 1e-4 (they agree to 2e-4 deg).
-  With max step 0.05 s some end times (2.5 s, 4 s) fall into a window of 5e-6 s steps during
-  the release (15k steps in 0.4 s); 0.1 s did not in the cases tried.
+* ``kick_and_rest`` 60 s, Radau3 1e-3, compiled fused form: ~22x real time, 8.4k steps,
+  208k evaluations at ~13 us (8.4 us of them the diagram: the numba-compiled expressions
+  0.8 us, one Python callback and Drake's plumbing the rest; Drake's SymbolicVectorSystem
+  took ~44 us for the same expressions); rudder ~0.001 deg from the reference; Drake's
+  default settings (RK3 1e-4) 5.8x real time, held by the -1e4 1/s piston mode to 2.4e-4 s
+  steps.
+* the steps' cost is in the rod-end contact onsets (~1,600 Newton failures per 60 s, each a
+  fresh 32-evaluation Jacobian) and in stale Jacobians, which ``yaw_drake.stepping``
+  refreshes where steps crowd.
+* Drake's Python API exposes no integrator error weights; the state scaling in the model
+  (pressures / supply, bristle deflection / d_max, ``simulation.state_scales``) is what error
+  control sees.
 """
 from __future__ import annotations
 
