@@ -35,16 +35,15 @@ def main():
     report = {"eval_costs_us": perf.eval_costs(model), "expression_nodes": perf.expression_nodes(
         model.wiring)}
     # eigenvalues along a reference trajectory (explicit RK3, fine)
-    ref = make_simulator(build(linkage_kick_scenario(a.duration, SimulatorConfig(
-        integration_scheme="runge_kutta3", accuracy=1e-4, max_step_size=0.01))))
-    ref_model = None
+    ref_model = build(linkage_kick_scenario(a.duration, SimulatorConfig(
+        integration_scheme="runge_kutta3", accuracy=1e-4, max_step_size=0.01)))
+    ref = make_simulator(ref_model)
     ref.Initialize()
     eig = {}
-    names = perf.state_names(model)
+    names = perf.state_names(ref_model)
     for t in sorted(a.eig_times):
         ref.AdvanceTo(t)
-        ref_model = ref_model or model   # same structure: names and plant are interchangeable
-        modes = perf.stiff_modes(_model_of(ref, sc), ref.get_context(), 6, names)
+        modes = perf.stiff_modes(ref_model, ref.get_context(), 6, names)
         eig[f"t={t:g}"] = [{"eig": [m["eig"].real, m["eig"].imag], "states": m["states"]}
                            for m in modes]
     report["stiff_modes"] = eig
@@ -73,16 +72,6 @@ def main():
     for r in report["step_profile"]:
         print(f"  {r['t0_s']:5.2f}-{r['t1_s']:5.2f} s: {r['steps']:6d} steps "
               f"{r['derivative_evals']:7d} evals {r['wall_s']:6.2f} s wall")
-
-
-def _model_of(sim, sc):
-    """A Model whose diagram is the simulator's (for the Jacobian): rebuild the light wrapper."""
-    class _M:
-        pass
-    m = _M()
-    m.diagram = sim.get_system()
-    m.plant = [s for s in m.diagram.GetSystems() if s.get_name() == "plant"][0]
-    return m
 
 
 if __name__ == "__main__":
