@@ -80,8 +80,9 @@ class _Writer:
                 raise ValueError(f"compiled: expression reads {v.get_name()}, which is neither "
                                  f"the time, a state nor an input")
             return src
-        if n.is_expr and n.kind == _EK.Constant:
-            return self.const(float(self.dag._leaf_expr[i].Evaluate()))
+        if n.is_expr and n.kind == _EK.Constant:      # one parameter per distinct constant
+            self._local[i] = self.const(float(self.dag._leaf_expr[i].Evaluate()))
+            return self._local[i]
         src = self.node(n)
         name = f"n{i}"
         self.lines.append(f"    {name} = {src}")
