@@ -173,11 +173,9 @@ def compile_functions(sources: dict) -> dict:
 
 
 class CompiledVectorSystem(LeafSystem):
-    """Stateless: input ``u`` (the Variables ``inputs``), output ``y`` = ``roots`` compiled.
-
-    ``feedthrough=False`` declares that y depends on the context's time only through ``t``
-    (no input is read: ``inputs`` must then be empty; used for state-only outputs fed by
-    their own port). The expressions are kept for tests and profiling (``_yaw_exprs``)."""
+    """Stateless: input ``u`` (values of the Variables ``inputs``, in order), output ``y`` =
+    ``roots`` (Expressions of ``t`` and ``inputs``) by the compiled code; y feeds through
+    from u. The expressions are kept for tests and profiling (``_yaw_exprs``)."""
 
     def __init__(self, t, inputs, roots, tag: str = "f"):
         super().__init__()
