@@ -60,12 +60,175 @@ class Model:
         return self.state_port.Eval(sys_.GetMyContextFromRoot(root_context)).copy()
 
 
+class _LinkageWiring:
+    """Adds the linkage's force elements to a Wiring, subsystem by subsystem, and collects the
+    generalized-force contributions ("block.port" -> joint) for ``close``."""
+
+    def __init__(self, sc: Scenario, ji: JointIndex, w: Wiring):
+        self.sc, self.ji, self.w, self.g = sc, ji, w, sc.linkage
+        self.gains = self.g.gains_per_pedal_m()
+        self.forces = {}
+
+    @staticmethod
+    def joint(name):
+        return f"joint_states.{name}"
+
+    def on(self, blockport, jname):
+        self.forces[blockport] = jname
+
+    def pilot(self):
+        self.w.add("pilot", PilotInput(self.sc.pilot, self.g.pedal_arm_m))
+        self.w.connect(self.joint("pedal_pivot"), "pilot.pedal")
+        self.on("pilot.pedal_torque", "pedal_pivot")
+
+    def rods(self):
+        g, r = self.g, self.sc.rods
+        rods = [("front_rod", g.pedal_rod_arm_m, g.forward_rod_radius_m, r.front,
+                 "pedal_pivot", "forward_quadrant_pivot", False),
+                ("summing_rod", g.aft_rod_radius_m, g.summing_lever_m, r.summing,
+                 "aft_quadrant_pivot", "torque_tube_pivot", False),
+                ("input_rod", g.ratio2_m_per_rad, g.input_link_arm_m, r.input,
+                 "torque_tube_pivot", "pcu_input_link_pivot", True),
+                ("pcu_attachment", 1.0, g.horn_radius_m, r.pcu_attachment,
+                 "pcu_piston_slide", "rudder_hinge", False)]
+        for name, arm_a, arm_b, conn, ja, jb, offset in rods:
+            self.w.add(name, PushPullRod(arm_a, arm_b, conn, with_offset=offset))
+            self.w.connect(self.joint(ja), f"{name}.end_a")
+            self.w.connect(self.joint(jb), f"{name}.end_b")
+            self.on(f"{name}.force_a", ja)
+            self.on(f"{name}.force_b", jb)
+
+    def yaw_damper(self):
+        w = self.w
+        if isinstance(self.sc.yaw_damper, NoYawDamper):
+            w.export_input("mixer_offset", 2, "input_rod.offset")
+            return
+        w.add("yaw_damper", YawDamperBlock(self.sc.yaw_damper))
+        w.export_input("yaw_rate", 1, "yaw_damper.yaw_rate")
+        w.add("mixer", Mixer(self.g.ratio4))
+        w.connect("yaw_damper.yd_command", "mixer.yd_command")
+        w.connect("yaw_damper.yd_command_rate", "mixer.yd_command_rate")
+        w.connect("mixer.offset", "input_rod.offset")
+        w.export_output("yd_cmd_m", "yaw_damper.yd_command")
+
+    def hinge_moment(self):
+        if isinstance(self.sc.hinge_moment, NullHingeMoment):
+            return
+        self.w.add("hinge_moment", HingeMomentBlock(_hinge_for_case(self.sc)))
+        self.w.connect(self.joint("rudder_hinge"), "hinge_moment.rudder")
+        self.w.export_input("sideslip", 1, "hinge_moment.sideslip")
+        self.on("hinge_moment.hinge_moment", "rudder_hinge")
+
+    def cables_feel_stops(self):
+        sc, g, w = self.sc, self.g, self.w
+        w.add("cables", CableRuns(sc.cables, g.forward_groove_radius_m, g.aft_groove_radius_m))
+        w.connect(self.joint("forward_quadrant_pivot"), "cables.forward_quadrant")
+        w.connect(self.joint("aft_quadrant_pivot"), "cables.aft_quadrant")
+        self.on("cables.forward_quadrant_torque", "forward_quadrant_pivot")
+        self.on("cables.aft_quadrant_torque", "aft_quadrant_pivot")
+        feel = sc.feel
+        for name, jname, share in (("primary_feel", "forward_quadrant_pivot", feel.primary_share),
+                                   ("secondary_feel", "torque_tube_pivot",
+                                    1.0 - feel.primary_share)):
+            w.add(name, FeelUnit(feel, share, self.gains[jname]))
+            w.connect(self.joint(jname), f"{name}.motion")
+            self.on(f"{name}.force", jname)
+        for name, jname, travel in (("pedal_stops", "pedal_pivot", sc.stops.pedal_travel_m),
+                                    ("torque_tube_stops", "torque_tube_pivot",
+                                     sc.stops.torque_tube_travel_m)):
+            w.add(name, EndStop(sc.stops, travel, self.gains[jname]))
+            w.connect(self.joint(jname), f"{name}.motion")
+            self.on(f"{name}.force", jname)
+
+    def pcu(self):
+        w, r_i, c = self.w, self.g.input_link_arm_m, self.sc.pcu_centering
+        w.add("pcu_centering", JointSpring(c.stiffness_N_per_m * r_i ** 2,
+                                           c.damping_N_s_per_m * r_i ** 2))
+        w.connect(self.joint("pcu_input_link_pivot"), "pcu_centering.motion")
+        self.on("pcu_centering.force", "pcu_input_link_pivot")
+        if c.rudder_hinge_damping_N_m_s_per_rad > 0:
+            w.add("rudder_hinge_damping", JointSpring(0.0, c.rudder_hinge_damping_N_m_s_per_rad))
+            w.connect(self.joint("rudder_hinge"), "rudder_hinge_damping.motion")
+            self.on("rudder_hinge_damping.force", "rudder_hinge")
+        w.add("pcu_command", Scale(r_i))
+        w.connect(self.joint("pcu_input_link_pivot"), "pcu_command.motion")
+        w.add("actuator", make_actuator_block(self.sc.actuator, "actuator"))
+        w.connect("pcu_command.scaled", "actuator.command")
+        w.connect(self.joint("pcu_piston_slide"), "actuator.piston")
+        self.on("actuator.piston_force", "pcu_piston_slide")
+        w.add("input_reaction", Lever(r_i))   # reaction at the command point -> input-link torque
+        w.connect("actuator.input_reaction", "input_reaction.force")
+        self.on("input_reaction.torque", "pcu_input_link_pivot")
+
+    def friction(self):
+        w, fr = self.w, self.sc.friction
+        locations = (("forward_cable", "forward_quadrant_pivot"),
+                     ("aft_cable", "aft_quadrant_pivot"), ("pedal", "pedal_pivot"),
+                     ("summing", "torque_tube_pivot"), ("input_link", "pcu_input_link_pivot"))
+        for loc, jname in locations:
+            params = getattr(fr, loc)
+            if isinstance(params, NullFriction):
+                continue      # the null variant adds nothing; leaving it out keeps the loop cheap
+            name = f"friction_{loc}"
+            gj = self.gains[jname]
+            w.add(f"{name}_motion", Scale(1.0 / gj))
+            w.connect(self.joint(jname), f"{name}_motion.motion")
+            w.add(name, make_friction_block(params, f"friction.{loc}"))
+            w.connect(f"{name}_motion.scaled", f"{name}.motion")
+            w.add(f"{name}_torque", Lever(1.0 / gj))
+            w.connect(f"{name}.force", f"{name}_torque.force")
+            self.on(f"{name}_torque.torque", jname)
+        if isinstance(fr.pcu_valve, NullFriction):
+            return
+        w.add("valve_error", Difference())
+        w.connect("pcu_command.scaled", "valve_error.a")
+        w.connect(self.joint("pcu_piston_slide"), "valve_error.b")
+        w.add("friction_pcu_valve", make_friction_block(fr.pcu_valve, "friction.pcu_valve"))
+        w.connect("valve_error.difference", "friction_pcu_valve.motion")
+        w.add("valve_friction_on_input", Lever(self.g.input_link_arm_m))
+        w.add("valve_friction_on_piston", Lever(-1.0))
+        w.connect("friction_pcu_valve.force", "valve_friction_on_input.force")
+        w.connect("friction_pcu_valve.force", "valve_friction_on_piston.force")
+        self.on("valve_friction_on_input.torque", "pcu_input_link_pivot")
+        self.on("valve_friction_on_piston.torque", "pcu_piston_slide")
+
+    def inertial_loads(self):
+        if not isinstance(self.sc.accelerations, AircraftAccelerations):
+            return
+        w, acc = self.w, self.sc.accelerations
+        if not acc.stations_m:
+            acc = dc.replace(acc, stations_m=[list(v) for v in BODY_STATIONS_M.values()])
+        w.add("station_acceleration", StationAcceleration(acc))
+        w.export_input("aircraft_output", 7, "station_acceleration.aircraft_output")
+        w.export_input("aircraft_input", 3, "station_acceleration.aircraft_input")
+        w.add("inertial_loads", LinkageInertialLoads(*self.ji.mass_properties))
+        w.connect("station_acceleration.station_acceleration",
+                  "inertial_loads.station_acceleration")
+        w.connect(self.joint("pedal_pivot"), "inertial_loads.pedal")
+        w.connect(self.joint("rudder_hinge"), "inertial_loads.rudder")
+        self.on("inertial_loads.pedal_torque", "pedal_pivot")
+        self.on("inertial_loads.piston_force", "pcu_piston_slide")
+        self.on("inertial_loads.rudder_torque", "rudder_hinge")
+
+    def close(self, dynamics):
+        """Sum the contributions into the generalized force: out of the Wiring, or into the
+        plant's own equations when ``dynamics`` is in it."""
+        w = self.w
+        contributions = {f"f{i}_{bp.replace('.', '_')}": jname
+                         for i, (bp, jname) in enumerate(self.forces.items())}
+        w.add("generalized_forces", GeneralizedForces(self.ji, contributions))
+        for bp, port in zip(self.forces, contributions):
+            w.connect(bp, f"generalized_forces.{port}")
+        if dynamics is None:
+            w.export_output("generalized_force", "generalized_forces.generalized_force")
+        else:
+            w.connect("generalized_forces.generalized_force", "linkage_dynamics.generalized_force")
+
+
 def linkage_wiring(sc: Scenario, ji: JointIndex, dynamics: LinkageDynamics = None) -> Wiring:
     """All force elements of the linkage as one Wiring: plant state in (exported input
     ``linkage_state``), generalized force out. With ``dynamics`` (the plant's own equations as a
     Block) the loop is closed inside: ``linkage_state`` becomes an exported output."""
-    g = sc.linkage
-    gains = g.gains_per_pedal_m()
     w = Wiring()
     w.add("joint_states", JointStates(ji))
     if dynamics is None:
@@ -74,145 +237,12 @@ def linkage_wiring(sc: Scenario, ji: JointIndex, dynamics: LinkageDynamics = Non
         w.add("linkage_dynamics", dynamics)
         w.connect("linkage_dynamics.linkage_state", "joint_states.linkage_state")
         w.export_output("linkage_state", "linkage_dynamics.linkage_state")
-    forces = {}   # generalized-force contributions: "block.port" -> joint
-
-    def joint(name):
-        return f"joint_states.{name}"
-
-    def on(blockport, jname):
-        forces[blockport] = jname
-
-    w.add("pilot", PilotInput(sc.pilot, g.pedal_arm_m))
-    w.connect(joint("pedal_pivot"), "pilot.pedal")
-    on("pilot.pedal_torque", "pedal_pivot")
-
-    rods = [("front_rod", g.pedal_rod_arm_m, g.forward_rod_radius_m, sc.rods.front,
-             "pedal_pivot", "forward_quadrant_pivot", False),
-            ("summing_rod", g.aft_rod_radius_m, g.summing_lever_m, sc.rods.summing,
-             "aft_quadrant_pivot", "torque_tube_pivot", False),
-            ("input_rod", g.ratio2_m_per_rad, g.input_link_arm_m, sc.rods.input,
-             "torque_tube_pivot", "pcu_input_link_pivot", True),
-            ("pcu_attachment", 1.0, g.horn_radius_m, sc.rods.pcu_attachment,
-             "pcu_piston_slide", "rudder_hinge", False)]
-    for name, arm_a, arm_b, conn, ja, jb, offset in rods:
-        w.add(name, PushPullRod(arm_a, arm_b, conn, with_offset=offset))
-        w.connect(joint(ja), f"{name}.end_a")
-        w.connect(joint(jb), f"{name}.end_b")
-        on(f"{name}.force_a", ja)
-        on(f"{name}.force_b", jb)
-    if isinstance(sc.yaw_damper, NoYawDamper):
-        w.export_input("mixer_offset", 2, "input_rod.offset")
-    else:
-        w.add("yaw_damper", YawDamperBlock(sc.yaw_damper))
-        w.export_input("yaw_rate", 1, "yaw_damper.yaw_rate")
-        w.add("mixer", Mixer(g.ratio4))
-        w.connect("yaw_damper.yd_command", "mixer.yd_command")
-        w.connect("yaw_damper.yd_command_rate", "mixer.yd_command_rate")
-        w.connect("mixer.offset", "input_rod.offset")
-        w.export_output("yd_cmd_m", "yaw_damper.yd_command")
-
-    if not isinstance(sc.hinge_moment, NullHingeMoment):
-        w.add("hinge_moment", HingeMomentBlock(_hinge_for_case(sc)))
-        w.connect(joint("rudder_hinge"), "hinge_moment.rudder")
-        w.export_input("sideslip", 1, "hinge_moment.sideslip")
-        on("hinge_moment.hinge_moment", "rudder_hinge")
-
-    w.add("cables", CableRuns(sc.cables, g.forward_groove_radius_m, g.aft_groove_radius_m))
-    w.connect(joint("forward_quadrant_pivot"), "cables.forward_quadrant")
-    w.connect(joint("aft_quadrant_pivot"), "cables.aft_quadrant")
-    on("cables.forward_quadrant_torque", "forward_quadrant_pivot")
-    on("cables.aft_quadrant_torque", "aft_quadrant_pivot")
-
-    feel = sc.feel
-    for name, jname, share in (("primary_feel", "forward_quadrant_pivot", feel.primary_share),
-                               ("secondary_feel", "torque_tube_pivot", 1.0 - feel.primary_share)):
-        w.add(name, FeelUnit(feel, share, gains[jname]))
-        w.connect(joint(jname), f"{name}.motion")
-        on(f"{name}.force", jname)
-
-    for name, jname, travel in (("pedal_stops", "pedal_pivot", sc.stops.pedal_travel_m),
-                                ("torque_tube_stops", "torque_tube_pivot",
-                                 sc.stops.torque_tube_travel_m)):
-        w.add(name, EndStop(sc.stops, travel, gains[jname]))
-        w.connect(joint(jname), f"{name}.motion")
-        on(f"{name}.force", jname)
-
-    r_i = g.input_link_arm_m
-    c = sc.pcu_centering
-    w.add("pcu_centering", JointSpring(c.stiffness_N_per_m * r_i ** 2, c.damping_N_s_per_m * r_i ** 2))
-    w.connect(joint("pcu_input_link_pivot"), "pcu_centering.motion")
-    on("pcu_centering.force", "pcu_input_link_pivot")
-
-    if c.rudder_hinge_damping_N_m_s_per_rad > 0:
-        w.add("rudder_hinge_damping", JointSpring(0.0, c.rudder_hinge_damping_N_m_s_per_rad))
-        w.connect(joint("rudder_hinge"), "rudder_hinge_damping.motion")
-        on("rudder_hinge_damping.force", "rudder_hinge")
-
-    w.add("pcu_command", Scale(r_i))
-    w.connect(joint("pcu_input_link_pivot"), "pcu_command.motion")
-    w.add("actuator", make_actuator_block(sc.actuator, "actuator"))
-    w.connect("pcu_command.scaled", "actuator.command")
-    w.connect(joint("pcu_piston_slide"), "actuator.piston")
-    on("actuator.piston_force", "pcu_piston_slide")
-    w.add("input_reaction", Lever(r_i))   # reaction at the command point -> input-link torque
-    w.connect("actuator.input_reaction", "input_reaction.force")
-    on("input_reaction.torque", "pcu_input_link_pivot")
-
-    locations = (("forward_cable", "forward_quadrant_pivot"), ("aft_cable", "aft_quadrant_pivot"),
-                 ("pedal", "pedal_pivot"), ("summing", "torque_tube_pivot"),
-                 ("input_link", "pcu_input_link_pivot"))
-    for loc, jname in locations:
-        params = getattr(sc.friction, loc)
-        if isinstance(params, NullFriction):
-            continue      # the null variant adds nothing; leaving it out keeps the loop cheap
-        name = f"friction_{loc}"
-        gj = gains[jname]
-        w.add(f"{name}_motion", Scale(1.0 / gj))
-        w.connect(joint(jname), f"{name}_motion.motion")
-        w.add(name, make_friction_block(params, f"friction.{loc}"))
-        w.connect(f"{name}_motion.scaled", f"{name}.motion")
-        w.add(f"{name}_torque", Lever(1.0 / gj))
-        w.connect(f"{name}.force", f"{name}_torque.force")
-        on(f"{name}_torque.torque", jname)
-    if not isinstance(sc.friction.pcu_valve, NullFriction):
-        w.add("valve_error", Difference())
-        w.connect("pcu_command.scaled", "valve_error.a")
-        w.connect(joint("pcu_piston_slide"), "valve_error.b")
-        w.add("friction_pcu_valve", make_friction_block(sc.friction.pcu_valve, "friction.pcu_valve"))
-        w.connect("valve_error.difference", "friction_pcu_valve.motion")
-        w.add("valve_friction_on_input", Lever(r_i))
-        w.add("valve_friction_on_piston", Lever(-1.0))
-        w.connect("friction_pcu_valve.force", "valve_friction_on_input.force")
-        w.connect("friction_pcu_valve.force", "valve_friction_on_piston.force")
-        on("valve_friction_on_input.torque", "pcu_input_link_pivot")
-        on("valve_friction_on_piston.torque", "pcu_piston_slide")
-
-    if isinstance(sc.accelerations, AircraftAccelerations):
-        acc = sc.accelerations
-        if not acc.stations_m:
-            acc = dc.replace(acc, stations_m=[list(v) for v in BODY_STATIONS_M.values()])
-        w.add("station_acceleration", StationAcceleration(acc))
-        w.export_input("aircraft_output", 7, "station_acceleration.aircraft_output")
-        w.export_input("aircraft_input", 3, "station_acceleration.aircraft_input")
-        w.add("inertial_loads", LinkageInertialLoads(*ji.mass_properties))
-        w.connect("station_acceleration.station_acceleration",
-                  "inertial_loads.station_acceleration")
-        w.connect(joint("pedal_pivot"), "inertial_loads.pedal")
-        w.connect(joint("rudder_hinge"), "inertial_loads.rudder")
-        on("inertial_loads.pedal_torque", "pedal_pivot")
-        on("inertial_loads.piston_force", "pcu_piston_slide")
-        on("inertial_loads.rudder_torque", "rudder_hinge")
-
-    contributions = {}
-    for i, (bp, jname) in enumerate(forces.items()):
-        contributions[f"f{i}_{bp.replace('.', '_')}"] = jname
-    w.add("generalized_forces", GeneralizedForces(ji, contributions))
-    for (bp, _), port in zip(forces.items(), contributions):
-        w.connect(bp, f"generalized_forces.{port}")
-    if dynamics is None:
-        w.export_output("generalized_force", "generalized_forces.generalized_force")
-    else:
-        w.connect("generalized_forces.generalized_force", "linkage_dynamics.generalized_force")
+    lw = _LinkageWiring(sc, ji, w)
+    # the order fixes the order of the fused states; keep it
+    for part in (lw.pilot, lw.rods, lw.yaw_damper, lw.hinge_moment, lw.cables_feel_stops,
+                 lw.pcu, lw.friction, lw.inertial_loads):
+        part()
+    lw.close(dynamics)
     w.export_output("pedal_force_N", "pilot.pedal_force")
     w.export_output("cable_tensions_N", "cables.tensions")
     w.export_output("piston_force_N", "actuator.piston_force")
