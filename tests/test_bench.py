@@ -45,6 +45,18 @@ def test_bench_smoke_keys_and_reference(capsys):
     assert out["speedup_vs_default"] > 0
 
 
+def test_bench_closed_loop_smoke_writes_figures(tmp_path):
+    """The closed-loop case itself, 0.3 s, the product's own settings: the JSON written to
+    --out holds the same figures as returned, and the plot is written."""
+    out = bn.bench("kick_and_rest", duration_s=0.3, progress=False, out_dir=tmp_path)
+    saved = json.loads((tmp_path / "bench_kick_and_rest.json").read_text())
+    for k in KEYS:
+        assert saved[k] == pytest.approx(out[k]) if isinstance(out[k], float) else saved[k] == out[k]
+    assert out["integrator"]["scheme"] == "radau3" and "realtime_factor_note" not in out
+    assert out["rudder_error_vs_reference_deg"] < 0.005
+    assert (tmp_path / "bench_kick_and_rest.png").stat().st_size > 10_000
+
+
 def test_rudder_error_interpolates_reference():
     import numpy as np
     t = np.linspace(0.0, 1.0, 11)

@@ -122,10 +122,11 @@ def tighter(cfg: SimulatorConfig, factor: float = 10.0) -> SimulatorConfig:
 
 def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = None,
           scenario: Scenario = None, integrator: SimulatorConfig = None, runner=None,
-          progress: bool = True) -> dict:
+          progress: bool = True, out_dir=None) -> dict:
     """Bench figures of ``case`` (or of ``scenario``); see the module doc. ``json``: also print
     one JSON object on stdout. ``runner(sc) -> simulate.Result`` replaces ``simulate.run``
-    (e.g. for a closed loop built elsewhere)."""
+    (e.g. for a closed loop built elsewhere). ``out_dir``: also write ``bench_<case>.json``
+    and ``bench_<case>.png`` (rudder traces, differences from the reference, step sizes)."""
     sc = scenario if scenario is not None else case_scenario(case, duration_s)
     if scenario is not None and duration_s is not None:
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
@@ -157,6 +158,15 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
     if case != "kick_and_rest":
         # the key is the closed-loop name of the spec; for another case it is this case's figure
         out["realtime_factor_note"] = f"figure of case '{case}', not of the closed loop"
+    if out_dir is not None:
+        from pathlib import Path
+        from .plots_bench import plot_bench
+        d = Path(out_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        stem = f"bench_{case}"
+        (d / f"{stem}.json").write_text(_json.dumps(_jsonable(out), indent=1))
+        out["plot"] = str(plot_bench(runs, d / f"{stem}.png",
+                                     f"yaw-drake bench: {case}, {main['simulated_s']:g} s"))
     if json:
         print(_json.dumps(_jsonable(out)))
     return out

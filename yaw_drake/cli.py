@@ -69,7 +69,7 @@ def cmd_study(args):
 
 def cmd_bench(args):
     from .bench import bench
-    return bench(args.case, json=False, duration_s=args.duration)
+    return bench(args.case, json=False, duration_s=args.duration, out_dir=args.out)
 
 
 def cmd_diagram(args):
@@ -87,6 +87,7 @@ def cmd_diagram(args):
 def cmd_run(args):
     """The main job (make run): the validation with its plots, into --out."""
     args.set = getattr(args, "set", [])
+    out = Path(args.out)
     from .plots_friction import plot_all
     figures = cmd_validate(args)
     print("running the friction and clearance test rigs (sec. 4.4.1, 4.4.2, Table 5.2)",
@@ -96,7 +97,14 @@ def cmd_run(args):
     args.name = "yaw-damper"
     args.out = str(Path(args.out) / "yaw_damper_study")
     figures["yaw_damper_study"] = cmd_study(args)
-    print(f"validation figures and plots written to {args.out}", file=sys.stderr)
+    print("running the benchmark (kick_and_rest: run, Drake's defaults, 10x tighter reference)",
+          file=sys.stderr)
+    from .bench import bench
+    b = bench("kick_and_rest", out_dir=out)
+    figures["bench"] = {k: b[k] for k in ("realtime_factor_closed_loop", "steps",
+                                          "derivative_evals", "rudder_error_vs_reference_deg",
+                                          "speedup_vs_default", "plot")}
+    print(f"validation figures and plots written to {out}", file=sys.stderr)
     return figures
 
 
@@ -125,6 +133,7 @@ def main(argv=None):
     p = add("bench", cmd_bench, "performance figures against Drake's defaults and a tight reference")
     p.add_argument("--case", default="kick_and_rest", help="kick_and_rest, linkage_kick or a scenario")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the case's)")
+    p.add_argument("--out", default=None, help="directory for bench_<case>.json and .png")
     p = add("diagram", cmd_diagram, "render the Drake diagrams (Graphviz)")
     p.add_argument("--out", default="diagrams")
     p.add_argument("--scenario", default="default")
