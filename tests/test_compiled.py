@@ -31,6 +31,8 @@ def _every_kind(a=1.7, b=0.3):
         sym.if_then_else(sym.logical_or(x == y, sym.logical_not(y != z)), 1.0, 2.0),
         # a branch that would throw if evaluated when not taken (sqrt of a negative number)
         sym.if_then_else(y > 0.0, sym.sqrt(y), 0.0),
+        # Drake orders these two terms by their constants: a > b and a < b give swapped sums
+        sym.tanh(a + x) + sym.tanh(b + y) * z,
     ]
 
 
@@ -53,11 +55,35 @@ def test_every_kind_equals_drake_evaluate():
 
 
 def test_constants_are_parameters_not_code():
-    """A tolerance study changes values, not structure: one compiled function serves them all."""
+    """A tolerance study changes values, not structure: one compiled function serves them all,
+    also where Drake orders the terms of a sum by the constants (a > b against a < b)."""
     src1, p1 = generate("f", t, [x, y, z], _every_kind(1.7, 0.3))
-    src2, p2 = generate("f", t, [x, y, z], _every_kind(1.9, 0.7))
+    src2, p2 = generate("f", t, [x, y, z], _every_kind(0.3, 1.7))
     assert src1 == src2 and not np.array_equal(p1, p2)
     assert "1.7" not in src1 and 1.7 in p1
+    np.testing.assert_allclose(_compiled_values(_every_kind(0.3, 1.7), np.array([0.4, 0.2, 0.1])),
+                               [e.Evaluate({x: 0.4, y: 0.2, z: 0.1, t: 0.4})
+                                for e in _every_kind(0.3, 1.7)], rtol=1e-13, atol=1e-14)
+
+
+def test_tolerance_variants_of_the_closed_loop_share_code():
+    """Two kick_and_rest models whose clearances and one friction location differ in value
+    (not from the nominal's coinciding values) compile to the same code."""
+    from yaw_drake.systems.clearance import RodEndClearance
+    import yaw_drake.compiled as C
+    base = _closed_loop(True)
+
+    def variant(c_front, c_input, mu, preload):
+        fr = base.friction
+        return dc.replace(base, rods=dc.replace(base.rods, front=RodEndClearance(clearance_m=c_front),
+                                                input=RodEndClearance(clearance_m=c_input)),
+                          friction=dc.replace(fr, summing=dc.replace(fr.summing, mu_static=mu,
+                                                                      preload=preload)))
+    funcs = []
+    for v in (variant(1.1e-4, 2.7e-5, 1.27, 2.6), variant(1.3e-4, 2.0e-5, 1.35, 3.1)):
+        m = build(v)
+        funcs.append([s._f for s in m.diagram.GetSystems() if isinstance(s, C.CompiledVectorSystem)])
+    assert len(funcs[0]) == 2 and all(a is b for a, b in zip(*funcs))
 
 
 def test_unknown_variable_is_a_clear_error():

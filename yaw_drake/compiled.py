@@ -63,11 +63,42 @@ def cache_dir() -> Path:
 
 
 class _Writer:
-    """Straight-line source for a DAG: one local per node, constants from ``p``."""
+    """Straight-line source for a DAG: one local per node, constants from ``p``.
+
+    The code is made independent of the constants' values: Drake orders the terms of a sum or
+    product by comparing expressions, constants included, so the writer re-orders the operands
+    of commutative operations by a *shape* hash that masks constants, and names locals and
+    parameters in the order it writes them. Models whose parameters differ only in value then
+    get the same code (one compiled function), except where values coincide (two equal
+    constants make one shared subexpression) or are special (0, 1, ...: Drake simplifies)."""
+
+    _COMMUTATIVE = {(True, _EK.Add), (True, _EK.Mul), (True, _EK.Min), (True, _EK.Max),
+                    (False, _FK.And), (False, _FK.Or), (False, _FK.Eq), (False, _FK.Neq)}
 
     def __init__(self, dag: Dag, names: dict):
         self.dag, self.names = dag, names          # variable id -> source (x[3], t)
         self.lines, self.params, self._local = [], [], {}
+        self._shape = {}
+
+    def shape(self, i) -> str:
+        """Hash of node i's expression with every non-literal constant masked."""
+        if i in self._shape:
+            return self._shape[i]
+        n = self.dag.nodes[i]
+        if n.is_expr and n.kind == _EK.Var:
+            key = "v" + self.names.get(self.dag._leaf_expr[i].Unapply()[1][0].get_id(), "?")
+        elif n.is_expr and n.kind == _EK.Constant:
+            c = float(self.dag._leaf_expr[i].Evaluate())
+            key = repr(c) if c in _LITERALS else "C"
+        else:
+            kids = [("L" + repr(float(a.value)) if float(a.value) in _LITERALS else "C")
+                    if isinstance(a, _Lit) else self.shape(a) for a in n.args]
+            if (n.is_expr, n.kind) in self._COMMUTATIVE:
+                head = kids[:1] if n.is_expr and n.kind in (_EK.Add, _EK.Mul) else []
+                kids = head + sorted(kids[len(head):])
+            key = hashlib.sha1(f"{n.is_expr}{n.kind}{kids}".encode()).hexdigest()
+        self._shape[i] = key
+        return key
 
     def ref(self, i) -> str:
         if i in self._local:
@@ -84,7 +115,7 @@ class _Writer:
             self._local[i] = self.const(float(self.dag._leaf_expr[i].Evaluate()))
             return self._local[i]
         src = self.node(n)
-        name = f"n{i}"
+        name = f"n{len(self.lines)}"
         self.lines.append(f"    {name} = {src}")
         self._local[i] = name
         return name
@@ -95,8 +126,19 @@ class _Writer:
         self.params.append(c)
         return f"p[{len(self.params) - 1}]"
 
+    def _ordered(self, n):
+        """The node's operands, commutative ones by shape (leading constant term kept first)."""
+        args = list(n.args)
+        if (n.is_expr, n.kind) not in self._COMMUTATIVE:
+            return args
+        head = args[:1] if n.is_expr and n.kind in (_EK.Add, _EK.Mul) else []
+        rest = args[len(head):]
+        rest.sort(key=lambda a: self.shape(a) if not isinstance(a, _Lit) else "")
+        return head + rest
+
     def node(self, n) -> str:
-        a = [self.const(float(x.value)) if isinstance(x, _Lit) else self.ref(x) for x in n.args]
+        a = [self.const(float(x.value)) if isinstance(x, _Lit) else self.ref(x)
+             for x in self._ordered(n)]
         k = n.kind
         if n.is_expr:
             if k == _EK.Add:
