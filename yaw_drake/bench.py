@@ -15,10 +15,10 @@ loop, when the scenarios file has it). Any other name is loaded as a scenario.
 
 Profile and figures (README, Performance, for the numbers and how they were reached):
 
-* ``kick_and_rest`` 60 s, Radau3 1e-3, compiled fused form: ~22x real time, 8.4k steps,
-  208k evaluations at ~13 us (8.4 us of them the diagram: the numba-compiled expressions
+* ``kick_and_rest`` 60 s, Radau3 1e-3, compiled fused form: ~19-23x real time, 8.3k steps,
+  206k evaluations at ~13-15 us (8.4 us of them the diagram: the numba-compiled expressions
   0.8 us, one Python callback and Drake's plumbing the rest; Drake's SymbolicVectorSystem
-  took ~44 us for the same expressions); rudder ~0.001 deg from the reference; Drake's
+  took ~44 us for the same expressions); rudder ~0.0005 deg from the reference; Drake's
   default settings (RK3 1e-4) 5.8x real time, held by the -1e4 1/s piston mode to 2.4e-4 s
   steps.
 * the steps' cost is in the rod-end contact onsets (~1,600 Newton failures per 60 s, each a
