@@ -2,7 +2,8 @@
 
 Pedal input -> linkage plant (rods, cables, feel, stops, friction, clearance) -> PCU ->
 rudder. The force Blocks are held in one ``Wiring`` and added either readable (one Python
-LeafSystem each) or fused (one C++ SymbolicVectorSystem); ``scenario.simulation.fused`` chooses.
+LeafSystem each) or fused (traced once: numba-compiled by default, ``simulation.compiled``, or
+Drake's SymbolicVectorSystem); ``scenario.simulation.fused`` chooses.
 """
 import dataclasses as dc
 

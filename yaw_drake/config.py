@@ -93,7 +93,7 @@ class Simulation:
     # Radau3 (L-stable, error-controlled): measured on the 60 s static sweep with friction, 884
     # steps / 14.7k evaluations / 0.6 s against RK3 at 1e-4's 176k / 539k / 32 s, with the same
     # figures to 4 digits; on the 10 s pedal release 419 steps against RK3's 35.5k (README)
-    fused: bool = True          # run the force Blocks as one C++ SymbolicVectorSystem (same math)
+    fused: bool = True          # run the force Blocks traced into one fused system (same math)
     fuse_plant: bool = True     # with fused: the plant's own equations (LinkageDynamics) join the
                                 # fused system; False keeps the MultibodyPlant as a diagram system
     compiled: bool = True       # with fused: the fused expressions compiled by numba (yaw_drake.compiled,
