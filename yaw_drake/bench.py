@@ -96,7 +96,7 @@ def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -
     return {
         "integrator": {"scheme": ig.integration_scheme, "accuracy": ig.accuracy,
                        "max_step_size_s": ig.max_step_size, "error_control": ig.use_error_control},
-        "simulated_s": sim_s, "wall_s": res.wall_s, "build_s": getattr(res, "build_s", 0.0),
+        "simulated_s": sim_s, "wall_s": res.wall_s, "build_s": res.build_s,
         "realtime_factor": sim_s / res.wall_s if res.wall_s > 0 else float("inf"),
         "steps": int(res.steps), "derivative_evals": evals,
         "jacobian_refreshes": int(res.statistics.get("jacobian_refreshes", 0)),
@@ -107,12 +107,18 @@ def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -
     }
 
 
-def rudder_error_deg(run: dict, ref: dict) -> float:
-    """Max |rudder(run) - rudder(ref)| (deg) at the run's step times (ref interpolated)."""
+def rudder_difference_deg(run: dict, ref: dict):
+    """(t, |rudder(run) - rudder(ref)|) in deg at the run's step times inside the reference's
+    window (ref interpolated)."""
     t, r = run["_trace"]
     tr, rr = ref["_trace"]
     inside = t <= tr[-1]
-    return float(np.max(np.abs(r[inside] - np.interp(t[inside], tr, rr))))
+    return t[inside], np.abs(r[inside] - np.interp(t[inside], tr, rr))
+
+
+def rudder_error_deg(run: dict, ref: dict) -> float:
+    """Max |rudder(run) - rudder(ref)| (deg) at the run's step times (ref interpolated)."""
+    return float(np.max(rudder_difference_deg(run, ref)[1]))
 
 
 def tighter(cfg: SimulatorConfig, factor: float = 10.0) -> SimulatorConfig:

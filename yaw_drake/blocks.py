@@ -345,25 +345,22 @@ class Wiring:
         groups = [[n] for n in free if n in alone] + [[n for n in free if n not in alone]]
         for k, group in enumerate(g for g in groups if g):
             sname = f"{name}_state_outputs{k}"
+            exprs = [e for n in group for e in outs[n]]
             if compiled:
                 from .compiled import add_state_function
-                port = add_state_function(builder, sname, t, states,
-                                          [e for n in group for e in outs[n]],
+                port = add_state_function(builder, sname, t, states, exprs,
                                           system.get_output_port())
-                demux = builder.AddNamedSystem(f"{sname}_split", Demultiplexer(
-                    [len(outs[n]) for n in group]))
-                builder.Connect(port, demux.get_input_port())
-                outputs.update({n: demux.get_output_port(i) for i, n in enumerate(group)})
-                continue
-            dummy = sym.Variable(f"{sname}.unused")
-            svs = builder.AddNamedSystem(sname, SymbolicVectorSystem(
-                time=t, state=[dummy], dynamics=[sym.Expression(0.0)], input=list(states),
-                output=[e for n in group for e in outs[n]]))
-            svs._yaw_state_names = [dummy.get_name()]
-            builder.Connect(system.get_output_port(), svs.get_input_port())
+            else:
+                dummy = sym.Variable(f"{sname}.unused")
+                svs = builder.AddNamedSystem(sname, SymbolicVectorSystem(
+                    time=t, state=[dummy], dynamics=[sym.Expression(0.0)], input=list(states),
+                    output=exprs))
+                svs._yaw_state_names = [dummy.get_name()]
+                builder.Connect(system.get_output_port(), svs.get_input_port())
+                port = svs.get_output_port()
             demux = builder.AddNamedSystem(f"{sname}_split", Demultiplexer(
                 [len(outs[n]) for n in group]))
-            builder.Connect(svs.get_output_port(), demux.get_input_port())
+            builder.Connect(port, demux.get_input_port())
             outputs.update({n: demux.get_output_port(i) for i, n in enumerate(group)})
         system._yaw_default_state = x0
         system._yaw_state_names = [v.get_name() for v in states]

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 import pydrake.symbolic as sym
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import LeafSystem
 
 from .cse import Dag, _Lit, _deep_recursion
 
@@ -92,10 +92,7 @@ class _Writer:
             key = repr(c) if c in _LITERALS else "C"
         else:
             kids = [("L" + repr(float(a.value)) if float(a.value) in _LITERALS else "C")
-                    if isinstance(a, _Lit) else self.shape(a) for a in n.args]
-            if (n.is_expr, n.kind) in self._COMMUTATIVE:
-                head = kids[:1] if n.is_expr and n.kind in (_EK.Add, _EK.Mul) else []
-                kids = head + sorted(kids[len(head):])
+                    if isinstance(a, _Lit) else self.shape(a) for a in self._ordered(n)]
             key = hashlib.sha1(f"{n.is_expr}{n.kind}{kids}".encode()).hexdigest()
         self._shape[i] = key
         return key
@@ -222,8 +219,9 @@ class CompiledVectorSystem(LeafSystem):
     def __init__(self, t, inputs, roots, tag: str = "f"):
         super().__init__()
         inputs, roots = list(inputs), list(roots)
-        src, self._p = generate(f"{tag}_{len(roots)}", t, inputs, roots)
-        self._f = compile_functions({f"{tag}_{len(roots)}": src})[f"{tag}_{len(roots)}"]
+        fname = f"{tag}_{len(roots)}"
+        src, self._p = generate(fname, t, inputs, roots)
+        self._f = compile_functions({fname: src})[fname]
         self._yaw_exprs = roots
         self._nu, self._ny = len(inputs), len(roots)
         self._u = self.DeclareVectorInputPort("u", self._nu) if inputs else None

@@ -12,20 +12,18 @@ _STYLE = {"run": ("C0", "-"), "reference": ("k", "--"), "default": ("C3", ":")}
 def plot_bench(runs: dict, path, title: str = ""):
     """``runs``: ``bench`` figures by name (run, default, reference), each with ``_trace``."""
     fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
-    tr, rr = runs["reference"]["_trace"]
-    order = [n for n in ("default", "reference", "run") if n in runs]
-    for name in order + [n for n in runs if n not in order]:     # the run drawn on top
+    from .bench import rudder_difference_deg
+    for name in ("default", "reference", "run"):     # the run drawn on top
         r = runs[name]
         t, y = r["_trace"]
-        c, ls = _STYLE.get(name, ("C2", "-"))
+        c, ls = _STYLE[name]
         ig = r["integrator"]
         label = (f"{name}: {ig['scheme']} {ig['accuracy']:g}, "
                  f"{r['realtime_factor']:.1f}x real time, {r['steps']} steps")
         axes[0].plot(t, y, color=c, ls=ls, lw=1.0, label=label)
         if name != "reference":
-            inside = t <= tr[-1]
-            err = np.abs(y[inside] - np.interp(t[inside], tr, rr))
-            axes[1].semilogy(t[inside], np.maximum(err, 1e-9), color=c, lw=0.8,
+            te, err = rudder_difference_deg(r, runs["reference"])
+            axes[1].semilogy(te, np.maximum(err, 1e-9), color=c, lw=0.8,
                              label=f"|{name} - reference|, max {err.max():.2g} deg")
         h = np.diff(t)
         keep = h > 0

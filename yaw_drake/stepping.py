@@ -62,7 +62,7 @@ class Stepper:
         self.steps = self.evals = self.refreshes = 0
         self.summary = {}
         self._counted = (0, 0)
-        self._n, self._t_count, self._stopped = 0, None, False
+        self._n, self._t_count = 0, None
         self._progress = None                   # (t_end, next report time, report interval)
         if self.active:
             simulator.set_monitor(self._monitor)
@@ -84,7 +84,6 @@ class Stepper:
         self._n, self._t_count = 0, t
         if not crowded:
             return EventStatus.DidNothing()
-        self._stopped = True
         return EventStatus.ReachedTermination(None, "Jacobian refresh (yaw_drake.stepping)")
 
     def _harvest(self):
@@ -119,10 +118,9 @@ class Stepper:
             every = max((t_end - t) / 20.0, 0.5)
             self._progress = (t_end, t + every, every)
         while True:
-            self._stopped = False
-            self.sim.AdvanceTo(t_end)
+            self.sim.AdvanceTo(t_end)          # returns early only when the monitor stops it
             self._harvest()
-            if not self._stopped or self.sim.get_context().get_time() >= t_end:
+            if self.sim.get_context().get_time() >= t_end:
                 break
             self._reset()
         self._progress = None
