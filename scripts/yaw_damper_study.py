@@ -4,7 +4,7 @@ simulated response; root locus over the yaw-damper gain. Plots and summary.json 
 import argparse
 import json
 
-from yaw_drake.study_yaw_damper import run_study
+from yaw_drake.studies.yaw_damper import run_study
 
 
 def main():

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 
-from yaw_drake.blocks import Wiring
+from yaw_drake.engine.blocks import Wiring
 
 
 def eval_block(block, inputs: dict, t=0.0, x=None):
@@ -47,5 +47,5 @@ def fused_equals_readable(make_block, inputs: dict, t=0.0, x=None, rtol=1e-9):
 
 @pytest.fixture(scope="session")
 def static_sweep_result():
-    from yaw_drake.validate import run_static_sweep
+    from yaw_drake.studies.validate import run_static_sweep
     return run_static_sweep()

@@ -12,7 +12,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, MatrixGain,
                                         Multiplexer)
 
-from .blocks import Wiring
+from .engine.blocks import Wiring
 from .config import Scenario
 from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
                       make_linkage_plant)

@@ -16,8 +16,8 @@ _jsonable = jsonable
 
 
 def cmd_validate(args):
-    from . import plots
-    from .validate import TARGETS, validate
+    from .plots import linkage as plots
+    from .studies.validate import TARGETS, validate
     figures, runs = validate(args.set, progress=not args.json)
     if args.out:
         out = Path(args.out)
@@ -35,12 +35,12 @@ def cmd_validate(args):
 
 
 def cmd_simulate(args):
-    from . import plots
+    from .plots import linkage as plots
     from .config import load_scenario
     from .simulate import run
     sc = load_scenario(args.scenario, overrides=args.set)
     if args.replay:
-        from .render import replay_html
+        from .plots.render import replay_html
         res = replay_html(sc, Path(args.replay))
     else:
         res = run(sc, progress=not args.json)
@@ -61,20 +61,20 @@ def cmd_simulate(args):
 def cmd_study(args):
     if args.name != "yaw-damper":
         raise InputError("study", f"unknown study {args.name!r}; known: yaw-damper")
-    from .study_yaw_damper import run_study
+    from .studies.yaw_damper import run_study
     summary = run_study(Path(args.out), progress=True)
     summary["out"] = str(args.out)
     return summary
 
 
 def cmd_bench(args):
-    from .bench import bench
+    from .studies.bench import bench
     return bench(args.case, json=False, duration_s=args.duration, out_dir=args.out)
 
 
 def cmd_diagram(args):
     from .config import load_scenario
-    from .render import render_diagram
+    from .plots.render import render_diagram
     sc = load_scenario(args.scenario, overrides=args.set)
     files = render_diagram(sc, Path(args.out), "linkage_readable", fused=False)
     files += render_diagram(sc, Path(args.out), "linkage_fused", fused=True)
@@ -88,18 +88,18 @@ def cmd_run(args):
     """The main job (make run): the validation with its plots, into --out."""
     args.set = getattr(args, "set", [])
     out = Path(args.out)
-    from .plots_friction import plot_all
+    from .studies.rigs import write_plots as rig_plots
     figures = cmd_validate(args)
     print("running the friction and clearance test rigs (sec. 4.4.1, 4.4.2, Table 5.2)",
           file=sys.stderr)
-    figures["rig_plots"] = [str(p) for p in plot_all(Path(args.out))]
+    figures["rig_plots"] = [str(p) for p in rig_plots(Path(args.out))]
     print("running the yaw-damper on/off study (closed loop)", file=sys.stderr)
     args.name = "yaw-damper"
     args.out = str(Path(args.out) / "yaw_damper_study")
     figures["yaw_damper_study"] = cmd_study(args)
     print("running the benchmark (kick_and_rest: run, Drake's defaults, 10x tighter reference)",
           file=sys.stderr)
-    from .bench import bench
+    from .studies.bench import bench
     b = bench("kick_and_rest", out_dir=out)
     figures["bench"] = {k: b[k] for k in ("realtime_factor_closed_loop", "steps",
                                           "derivative_evals", "rudder_error_vs_reference_deg",

@@ -17,14 +17,14 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
 from .errors import InputError, require, require_positive
-from .linkage import LinkageGeometry
+from .linkage import JOINTS, LinkageGeometry
 from .systems.cable import CableParams
 from .systems.clearance import Connection, RigidConnection
 from .systems.feel import FeelParams
 from .systems.accelerations import Accelerations, AircraftAccelerations, NoGravity
 from .systems.friction import Friction, NullFriction
 from .systems.linkage_dynamics import StateScales
-from .stepping import JacobianRefresh
+from .engine.stepping import JacobianRefresh
 from .systems.hinge_moment import HingeMoment, NullHingeMoment
 from .systems.turbulence import NoTurbulence, Turbulence, VonKarmanLateral
 from .systems.yaw_damper import NoYawDamper, YawDamper, YawDamperParams
@@ -96,19 +96,19 @@ class Simulation:
     fused: bool = True          # run the force Blocks traced into one fused system (same math)
     fuse_plant: bool = True     # with fused: the plant's own equations (LinkageDynamics) join the
                                 # fused system; False keeps the MultibodyPlant as a diagram system
-    compiled: bool = True       # with fused: the fused expressions compiled by numba (yaw_drake.compiled,
+    compiled: bool = True       # with fused: the fused expressions compiled by numba (yaw_drake.engine.compiled,
                                 # same math); False: evaluated by Drake's SymbolicVectorSystem
     state_scales: StateScales = dc.field(default_factory=StateScales)   # linkage state units the
                                 # integrator's error is measured in (fuse_plant only; default 1)
     log_period_s: float = 0.0   # 0: log every integrator step (no step-size constraint)
     jacobian_refresh: JacobianRefresh = dc.field(default_factory=JacobianRefresh)
                                 # implicit schemes: refresh the Jacobian where steps crowd
-                                # (yaw_drake.stepping)
+                                # (yaw_drake.engine.stepping)
 
     def check(self, path):
         require_positive(self, path, "duration_s")
         require_positive(self, path, "log_period_s", allow_zero=True)
-        self.state_scales.check(f"{path}.state_scales")
+        self.state_scales.check(f"{path}.state_scales", JOINTS)
         self.jacobian_refresh.check(f"{path}.jacobian_refresh")
         require(self.integrator.accuracy > 0, f"{path}.integrator.accuracy",
                 f"must be > 0, got {self.integrator.accuracy}")

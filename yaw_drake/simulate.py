@@ -5,11 +5,11 @@ import time
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from .blocks import set_fused_default_state
+from .engine.blocks import set_fused_default_state
 from .build import Model, build
 from .config import Scenario
 from .errors import RunError
-from .stepping import Stepper
+from .engine.stepping import Stepper
 from .linkage import JOINTS, apply_inertia_overrides
 from .systems.turbulence import seed_turbulence
 from .units import DEG
@@ -23,7 +23,7 @@ class Result:
     derivative_evals: int
     wall_s: float
     scenario: Scenario
-    statistics: dict = dc.field(default_factory=dict)   # integrator statistics (yaw_drake.stepping)
+    statistics: dict = dc.field(default_factory=dict)   # integrator statistics (yaw_drake.engine.stepping)
     build_s: float = 0.0          # s wall, building the diagram (numba compile on a cold cache)
 
     def __getitem__(self, name):

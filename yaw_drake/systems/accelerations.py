@@ -25,8 +25,8 @@ import dataclasses as dc
 import typing
 
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import require
 from ..units import G0
 

@@ -211,9 +211,19 @@ def dimensional_matrices(case: FlightCase):
     return A, B, C, D
 
 
+def lateral_modes(A):
+    """Dict heading, spiral, roll (floats) and dutch_roll (complex, imag > 0) of a 5x5 A."""
+    ev = np.linalg.eigvals(np.asarray(A, dtype=float))
+    cplx = [e for e in ev if e.imag > 1e-9]
+    real = sorted((e.real for e in ev if abs(e.imag) <= 1e-9), key=abs)
+    if len(cplx) != 1 or len(real) != 3:
+        raise ValueError(f"expected 3 real and one complex pair of eigenvalues, got {ev}")
+    heading, spiral, roll = real[0], real[1], real[2]
+    return {"heading": heading, "spiral": spiral, "roll": roll, "dutch_roll": complex(cplx[0])}
+
+
 def check_modes(A, where: str, allow_unstable: bool = False):
     """Flag an unstable Dutch roll or roll mode, or a fast spiral divergence, as InputError."""
-    from ..dutch_roll import lateral_modes
     if allow_unstable:
         return
     modes = lateral_modes(A)

@@ -15,8 +15,8 @@ would go negative.
 import dataclasses as dc
 import math
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import require, require_positive
 from ..units import LBF
 

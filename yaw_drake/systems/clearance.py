@@ -20,8 +20,8 @@ Eqn. B.9): ``Bistop`` parameters, ``bistop_force`` and the ``StopForce`` Block
 import dataclasses as dc
 import typing
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import require, require_positive
 
 

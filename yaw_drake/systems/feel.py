@@ -14,8 +14,8 @@ the pedal force at 3 in lies within the 105-130 N pilot-effort band of Table 3.1
 
 import dataclasses as dc
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import require, require_positive
 from ..units import INCH, LBF
 

@@ -15,8 +15,8 @@ import typing
 
 import numpy as np
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import require, require_positive
 
 

@@ -10,8 +10,8 @@ of its hinge line). The c.g. offsets rotate with the joint angle.
 """
 import numpy as np
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 
 # body, joint, joint axis in the linkage frame, index of its station in the stacked input
 LOADED = (("pedal", "pedal_pivot", "y"), ("pcu_piston", "pcu_piston_slide", "x"),

@@ -25,8 +25,8 @@ import typing
 import numpy as np
 import pydrake.symbolic as sym
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import InputError
 
 
@@ -40,13 +40,13 @@ class StateScales:
     position: typing.Dict[str, float] = dc.field(default_factory=dict)
     velocity: typing.Dict[str, float] = dc.field(default_factory=dict)
 
-    def check(self, path):
-        from ..linkage import JOINTS
+    def check(self, path, joints):
+        """``joints``: the plant's joint names (``linkage.JOINTS``)."""
         for kind in ("position", "velocity"):
             for j, s in getattr(self, kind).items():
-                if j not in JOINTS:
+                if j not in joints:
                     raise InputError(f"{path}.{kind}.{j}", f"no joint '{j}' (joints: "
-                                     f"{', '.join(JOINTS)})")
+                                     f"{', '.join(joints)})")
                 if not s > 0:
                     raise InputError(f"{path}.{kind}.{j}", f"must be > 0, got {s}")
 

@@ -34,8 +34,8 @@ pressures / supply pressure (2 per unit).
 import dataclasses as dc
 import typing
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import InputError, require, require_positive
 from ..units import LBF, LBF_PER_IN
 from . import pcu_valve as pv

@@ -26,7 +26,7 @@ error-controlled integrator weighs them like the metre-sized mechanical states.
 
 import dataclasses as dc
 
-from .. import mathfn as m
+from ..engine import mathfn as m
 from ..errors import require, require_positive
 from ..units import IN3, INCH, LBF, LBF_S_PER_IN, PSI
 

@@ -1,8 +1,8 @@
 """Glue between the MultibodyPlant and the force Blocks: joint states out, generalized forces in."""
 
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 
 
 class JointStates(Block):

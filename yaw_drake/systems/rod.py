@@ -7,8 +7,8 @@ forces are ``-arm_a T`` on joint a and ``+arm_b T`` on joint b (virtual work). F
 joint the arm is 1 (or a lever ratio) and the generalized force is in N.
 """
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from .clearance import Connection, connection_force
 
 

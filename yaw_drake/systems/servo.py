@@ -18,8 +18,8 @@ of time constant ``tau``. The ports are those of every actuator variant:
 
 import dataclasses as dc
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import require_positive
 
 PRESSURE_LOG_SIZE = 2   # chamber pressures logged by the lumped hydraulic PCU (p_A, p_B)

@@ -4,8 +4,8 @@ free inside [lower, upper], beyond it k * g^e with a STEP-ramped damping, never 
 
 import dataclasses as dc
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import require, require_positive
 from .clearance import Bistop, bistop_force
 from ..units import INCH

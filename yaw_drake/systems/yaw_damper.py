@@ -14,7 +14,7 @@ The integrator multiplies it by ratio4 = 0.532855 m/m (App. E) into the PCU comm
 Sign: positive rudder (trailing edge left) yaws the nose left (C_n_dr < 0), so a
 positive gain K (rudder = +k r) opposes the yaw rate and damps the Dutch roll.
 
-Design (values below; measured with ``yaw_drake.dutch_roll.closed_loop_dutch_roll``,
+Design (values below; measured with ``yaw_drake.studies.dutch_roll.closed_loop_dutch_roll``,
 ideal rudder actuator, rudder = ratio4 / 0.10437 * x_yd = 5.105 rad/m * x_yd):
 the Dutch roll is at 1.76 rad/s (cruise) and 2.1 rad/s (yaw-kick case). A washout
 time constant of 2.5 s puts the corner at 0.4 rad/s: at the Dutch roll the filter
@@ -33,8 +33,8 @@ import typing
 
 import numpy as np
 
-from .. import mathfn as m
-from ..blocks import Block
+from ..engine import mathfn as m
+from ..engine.blocks import Block
 from ..errors import require, require_positive
 
 

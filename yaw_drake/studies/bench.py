@@ -1,0 +1,199 @@
+"""Performance figures: one case run with the bench integrator and with two reference settings.
+
+``bench(case, json=...)`` runs a case (a named case or any ``Scenario``) three times in one
+process, on the same systems and the same window:
+
+* ``run``: the case's own integrator settings (what the product uses);
+* ``default``: Drake's default integrator settings (``SimulatorConfig()``), for the speed-up;
+* ``reference``: the case's scheme, error-controlled, at ten times tighter accuracy: the
+  accuracy reference (max rudder difference, deg, at the run's step times).
+
+Cases: ``linkage_kick`` (the linkage alone with every effect on: hydraulic PCU, rod-end
+clearances at front/summing/input, friction at every Fig. 4.11 location, the ``pedal_kick``
+force kick then rest to 60 s) and ``kick_and_rest`` (the scenario of that name, the closed
+loop, when the scenarios file has it). Any other name is loaded as a scenario.
+
+Profile and figures (README, Performance, for the numbers and how they were reached):
+
+* ``kick_and_rest`` 60 s, Radau3 1e-3, compiled fused form: ~19-23x real time, 8.3k steps,
+  206k evaluations at ~13-15 us (8.4 us of them the diagram: the numba-compiled expressions
+  0.8 us, one Python callback and Drake's plumbing the rest; Drake's SymbolicVectorSystem
+  took ~44 us for the same expressions); rudder ~0.0005 deg from the reference; Drake's
+  default settings (RK3 1e-4) 5.8x real time, held by the -1e4 1/s piston mode to 2.4e-4 s
+  steps.
+* the steps' cost is in the rod-end contact onsets (~1,600 Newton failures per 60 s, each a
+  fresh 32-evaluation Jacobian) and in stale Jacobians, which ``yaw_drake.engine.stepping``
+  refreshes where steps crowd.
+* Drake's Python API exposes no integrator error weights; the state scaling in the model
+  (pressures / supply, bristle deflection / d_max, ``simulation.state_scales``) is what error
+  control sees.
+"""
+from __future__ import annotations
+
+import dataclasses as dc
+import json as _json
+import sys
+
+import numpy as np
+from pydrake.systems.analysis import SimulatorConfig
+
+from ..config import Scenario, load_scenario, scenario_names
+from ..jsonable import jsonable
+from ..errors import InputError
+
+# The integrator the bench case runs with (see README "Performance"): Radau3 with error
+# control. The friction bristles and the light input link make eigenvalues down to -1.1e4 1/s
+# (real), which hold explicit RK3 to 2.4e-4 s steps at rest (its stability limit); an
+# L-stable implicit scheme steps over them at the accuracy the motion needs.
+FAST_INTEGRATOR = SimulatorConfig(integration_scheme="radau3", accuracy=1e-3, max_step_size=0.1,
+                                  use_error_control=True)
+FULL_EFFECTS_CLEARANCE_M = 6.6e-5   # diametric, each of front/summing/input (sec. 4.3.3.1 max)
+
+
+def linkage_kick_scenario(duration_s: float = 60.0, integrator: SimulatorConfig = None) -> Scenario:
+    """The linkage with every effect on: ``pedal_kick`` (60 N for 1 s, feet off) to ``duration_s``,
+    hydraulic PCU, rod-end clearances at front/summing/input, the friction of
+    ``static_sweep_friction`` at every location."""
+    c = FULL_EFFECTS_CLEARANCE_M
+    ov = ["actuator=!HydraulicPcu {}"] + [
+        f"rods.{loc}=!RodEndClearance {{clearance_m: {c}}}" for loc in ("front", "summing", "input")]
+    ov.append(f"simulation.duration_s={float(duration_s)}")
+    sc = load_scenario("pedal_kick", overrides=ov)
+    sc = dc.replace(sc, friction=load_scenario("static_sweep_friction").friction,
+                    description="linkage, every effect on: pedal kick then rest")
+    return with_integrator(sc, integrator or FAST_INTEGRATOR)
+
+
+def with_integrator(sc: Scenario, integrator: SimulatorConfig) -> Scenario:
+    cfg = SimulatorConfig(integration_scheme=integrator.integration_scheme,
+                          accuracy=integrator.accuracy, max_step_size=integrator.max_step_size,
+                          use_error_control=integrator.use_error_control)
+    return dc.replace(sc, simulation=dc.replace(sc.simulation, integrator=cfg))
+
+
+def case_scenario(case: str, duration_s: float = None) -> Scenario:
+    """The Scenario of a bench case name (``linkage_kick``, ``kick_and_rest`` or any scenario)."""
+    if case == "linkage_kick":
+        return linkage_kick_scenario(60.0 if duration_s is None else duration_s)
+    if case not in scenario_names():
+        raise InputError("bench", f"no case '{case}' (known: linkage_kick, or a scenario name: "
+                                  f"{', '.join(scenario_names())})")
+    sc = load_scenario(case)
+    if duration_s is not None:
+        sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
+    return sc
+
+
+def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -> dict:
+    """Run ``sc`` (with ``integrator`` if given); figures plus the rudder trace (key ``_trace``)."""
+    from ..simulate import run
+    if integrator is not None:
+        sc = with_integrator(sc, integrator)
+    res = (runner or run)(sc)
+    ig = sc.simulation.integrator
+    sim_s = float(res.t[-1] - res.t[0])
+    evals = int(res.derivative_evals)
+    return {
+        "integrator": {"scheme": ig.integration_scheme, "accuracy": ig.accuracy,
+                       "max_step_size_s": ig.max_step_size, "error_control": ig.use_error_control},
+        "simulated_s": sim_s, "wall_s": res.wall_s, "build_s": res.build_s,
+        "realtime_factor": sim_s / res.wall_s if res.wall_s > 0 else float("inf"),
+        "steps": int(res.steps), "derivative_evals": evals,
+        "jacobian_refreshes": int(res.statistics.get("jacobian_refreshes", 0)),
+        "newton_failures": int(res.statistics.get("integrator_num_substep_failures", 0)),
+        "us_per_eval": res.wall_s / evals * 1e6 if evals else float("nan"),
+        "rudder_deg_max": float(np.max(np.abs(res["rudder_deg"]))),
+        "_trace": (np.asarray(res.t), np.asarray(res["rudder_deg"])),
+    }
+
+
+def rudder_difference_deg(run: dict, ref: dict):
+    """(t, |rudder(run) - rudder(ref)|) in deg at the run's step times inside the reference's
+    window (ref interpolated)."""
+    t, r = run["_trace"]
+    tr, rr = ref["_trace"]
+    inside = t <= tr[-1]
+    return t[inside], np.abs(r[inside] - np.interp(t[inside], tr, rr))
+
+
+def rudder_error_deg(run: dict, ref: dict) -> float:
+    """Max |rudder(run) - rudder(ref)| (deg) at the run's step times (ref interpolated)."""
+    return float(np.max(rudder_difference_deg(run, ref)[1]))
+
+
+def tighter(cfg: SimulatorConfig, factor: float = 10.0) -> SimulatorConfig:
+    return SimulatorConfig(integration_scheme=cfg.integration_scheme, accuracy=cfg.accuracy / factor,
+                           max_step_size=cfg.max_step_size, use_error_control=True)
+
+
+def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = None,
+          scenario: Scenario = None, integrator: SimulatorConfig = None, runner=None,
+          progress: bool = True, out_dir=None) -> dict:
+    """Bench figures of ``case`` (or of ``scenario``); see the module doc. ``json``: also print
+    one JSON object on stdout. ``runner(sc) -> simulate.Result`` replaces ``simulate.run``
+    (e.g. for a closed loop built elsewhere). ``out_dir``: also write ``bench_<case>.json``
+    and ``bench_<case>.png`` (rudder traces, differences from the reference, step sizes)."""
+    sc = scenario if scenario is not None else case_scenario(case, duration_s)
+    if scenario is not None and duration_s is not None:
+        sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
+    if integrator is not None:
+        sc = with_integrator(sc, integrator)
+    cfg = sc.simulation.integrator
+    runs = {}
+    for name, ig in (("run", None), ("default", SimulatorConfig()), ("reference", tighter(cfg))):
+        if progress:
+            print(f"bench {case}: {name} ({(ig or cfg).integration_scheme}, accuracy "
+                  f"{(ig or cfg).accuracy:g})", file=sys.stderr, flush=True)
+        runs[name] = run_figures(sc, ig, runner)
+    main, ref, dflt = runs["run"], runs["reference"], runs["default"]
+    out = {
+        "case": case, "simulated_s": main["simulated_s"],
+        "realtime_factor_closed_loop": main["realtime_factor"],
+        "derivative_evals": main["derivative_evals"], "steps": main["steps"],
+        "us_per_eval": main["us_per_eval"], "wall_s": main["wall_s"], "build_s": main["build_s"],
+        "jacobian_refreshes": main["jacobian_refreshes"], "newton_failures": main["newton_failures"],
+        "rudder_error_vs_reference_deg": rudder_error_deg(main, ref),
+        "speedup_vs_default": dflt["wall_s"] / main["wall_s"] if main["wall_s"] > 0 else None,
+        "default_rudder_error_vs_reference_deg": rudder_error_deg(dflt, ref),
+        # cross-check on an explicit scheme, whose embedded error estimate has no Newton solve
+        "rudder_error_vs_default_deg": rudder_error_deg(main, dflt),
+        "integrator": main["integrator"],
+        "reference_runs": {k: {kk: vv for kk, vv in runs[k].items() if not kk.startswith("_")}
+                           for k in ("default", "reference")},
+    }
+    if case != "kick_and_rest":
+        # the key is the closed-loop name of the spec; for another case it is this case's figure
+        out["realtime_factor_note"] = f"figure of case '{case}', not of the closed loop"
+    if out_dir is not None:
+        from pathlib import Path
+        from ..plots.bench import plot_bench
+        d = Path(out_dir)
+        d.mkdir(parents=True, exist_ok=True)
+        stem = f"bench_{case}"
+        (d / f"{stem}.json").write_text(_json.dumps(_jsonable(out), indent=1))
+        diffs = {k: rudder_difference_deg(runs[k], ref) for k in ("run", "default")}
+        out["plot"] = str(plot_bench(runs, diffs, d / f"{stem}.png",
+                                     f"yaw-drake bench: {case}, {main['simulated_s']:g} s"))
+    if json:
+        print(_json.dumps(_jsonable(out)))
+    return out
+
+
+_jsonable = jsonable
+
+
+def main(argv=None):
+    import argparse
+    ap = argparse.ArgumentParser(prog="python -m yaw_drake.studies.bench", description=__doc__.split("\n")[0])
+    ap.add_argument("--case", default="linkage_kick")
+    ap.add_argument("--duration", type=float, default=None, help="simulated seconds")
+    ap.add_argument("--json", action="store_true")
+    a = ap.parse_args(argv)
+    res = bench(a.case, json=a.json, duration_s=a.duration)
+    if not a.json:
+        for k, v in res.items():
+            print(f"{k}: {v}")
+
+
+if __name__ == "__main__":
+    main()
