@@ -51,10 +51,16 @@ def cmd_simulate(args):
     if args.replay:
         summary["replay"] = str(args.replay)
     if args.out:
+        from . import measured
         out = Path(args.out)
+        stem = Path(args.scenario).stem
         plots.time_histories(res, ["pedal_force_N", "pedal_pos_m", "rudder_deg", "pcu_xa_m"],
-                             out / f"{args.scenario}.png", title=args.scenario)
-        summary["plot"] = str(out / f"{args.scenario}.png")
+                             out / f"{stem}.png", title=args.scenario)
+        summary["plot"] = str(out / f"{stem}.png")
+        cols = measured.result_columns(res)
+        meta = measured.result_metadata(sc, stem)
+        summary["csv"] = str(measured.write(out / f"{stem}.csv", res.t, cols, meta))
+        summary["parquet"] = str(measured.write_parquet(out / f"{stem}.parquet", res.t, cols, meta))
     return summary
 
 
@@ -126,7 +132,8 @@ def main(argv=None):
     p.add_argument("scenario")
     p.add_argument("--replay", default=None, metavar="FILE.html",
                    help="write a self-contained Meshcat replay")
-    p.add_argument("--out", default=None, help="directory for a time-history plot")
+    p.add_argument("--out", default=None, help="directory for the time histories: CSV in the "
+                   "measured-data format, Parquet with the same columns, and a plot")
     p = add("study", cmd_study, "closed-loop studies: yaw-damper")
     p.add_argument("name", help="yaw-damper")
     p.add_argument("--out", required=True, help="directory for plots and summary.json")

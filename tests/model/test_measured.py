@@ -1,0 +1,122 @@
+"""The measured-data CSV format (interfaces.md): strict reading, writing, Parquet, and the
+time histories of a run written in it."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from yaw_drake import measured
+from yaw_drake.errors import InputError
+
+GOOD = """# maneuver: pedal_release
+# flight_case: ground
+# yaw_damper: off
+# turbulence: off
+# source: rig test 12
+t_s,pedal_pos_m,pedal_force_N,rudder_deg
+0.0,0.0,0.0,0.0
+0.01,0.001,1.5,0.25
+0.02,0.002,3.0,0.5
+"""
+
+
+def write(tmp_path, text, name="rec.csv"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_reads_metadata_and_channels(tmp_path):
+    d = measured.read(write(tmp_path, GOOD))
+    assert d.metadata == {"maneuver": "pedal_release", "flight_case": "ground",
+                          "yaw_damper": "off", "turbulence": "off", "source": "rig test 12"}
+    np.testing.assert_allclose(d.t, [0.0, 0.01, 0.02])
+    np.testing.assert_allclose(d["rudder_deg"], [0.0, 0.25, 0.5])
+    assert d.inputs == ["pedal_force_N", "pedal_pos_m"]
+
+
+def test_converts_units_at_the_edge_and_ignores_unknown_channels(tmp_path, capsys):
+    text = "t_ms,pedal_pos_in,rudder_rad,cable_tension_1_lbf\n0,1,0.1,100\n10,2,0.2,101\n"
+    d = measured.read(write(tmp_path, text))
+    np.testing.assert_allclose(d.t, [0.0, 0.01])
+    np.testing.assert_allclose(d["pedal_pos_m"], [0.0254, 0.0508])
+    np.testing.assert_allclose(d["rudder_deg"], np.degrees([0.1, 0.2]))
+    assert d.ignored == ["cable_tension_1_lbf"] and "cable_tension_1_lbf" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("text,where,what", [
+    ("", "rec.csv", "empty file"),
+    ("# maneuver: pedal_release\n", "rec.csv", "empty file"),
+    ("pedal_pos_m,rudder_deg\n0,0\n1,1\n", "column t_s", "missing required column"),
+    ("t_s,pedal_pos_m,rudder_furlong\n0,0,0\n1,1,1\n", "column rudder_furlong", "unknown unit suffix"),
+    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,abc,1\n", "row 3, column pedal_pos_m", "not a number"),
+    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,nan,1\n", "row 3, column pedal_pos_m", "not a finite"),
+    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,inf,1\n", "row 3, column pedal_pos_m", "not a finite"),
+    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n0,1,1\n", "row 3, column t_s", "does not increase"),
+    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,1,1\n0.5,2,2\n", "row 4, column t_s", "does not increase"),
+    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,1\n", "row 3", "truncated"),
+    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n", "row 2", "too few data rows"),
+    ("t_s,rudder_deg\n0,0\n1,1\n", "row 1", "no input channel"),
+    ("# maneuver: barrel_roll\nt_s,pedal_pos_m\n0,0\n1,1\n", "row 1", "unknown maneuver"),
+    ("# hidden: rod_end_backlash\nt_s,pedal_pos_m\n0,0\n1,1\n", "row 1", "unknown metadata key"),
+    ("# yaw_damper: maybe\nt_s,pedal_pos_m\n0,0\n1,1\n", "row 1", "on or off"),
+    ("t_s,pedal_pos_m,pedal_pos_m\n0,0,0\n1,1,1\n", "column pedal_pos_m", "given twice"),
+    ("t_s,pedal_pos_deg\n0,0\n1,1\n", "column pedal_pos_deg", "is a length"),
+])
+def test_rejections_name_file_row_and_column(tmp_path, text, where, what):
+    p = write(tmp_path, text)
+    with pytest.raises(InputError) as e:
+        measured.read(p)
+    msg = str(e.value)
+    assert str(p) in msg and where in msg and what in msg, msg
+
+
+def test_binary_file_is_rejected(tmp_path):
+    p = tmp_path / "rec.csv"
+    p.write_bytes(b"\xff\xfe\x00t_s")
+    with pytest.raises(InputError, match="not a text file"):
+        measured.read(p)
+
+
+def test_write_read_round_trip_and_parquet(tmp_path):
+    t = np.linspace(0.0, 1.0, 11)
+    cols = {"pedal_force_N": np.sin(t), "rudder_deg": 1e-7 * t, "piston_force_N": t ** 2}
+    meta = {"maneuver": "kick_and_rest", "flight_case": "yaw_kick", "yaw_damper": "on",
+            "turbulence": "on"}
+    p = measured.write(tmp_path / "a.csv", t, cols, meta)
+    d = measured.read(p, warn=False)
+    assert d.metadata == meta and d.ignored == ["piston_force_N"]
+    np.testing.assert_array_equal(d["pedal_force_N"], cols["pedal_force_N"])   # repr: exact
+    np.testing.assert_array_equal(d["rudder_deg"], cols["rudder_deg"])
+    import pyarrow.parquet as pq
+    table = pq.read_table(measured.write_parquet(tmp_path / "a.parquet", t, cols, meta))
+    assert table.column_names == ["t_s", "pedal_force_N", "rudder_deg", "piston_force_N"]
+    assert table.schema.metadata[b"maneuver"] == b"kick_and_rest"
+    assert not list(tmp_path.glob(".*tmp"))
+
+
+def test_write_refuses_a_metadata_key_that_is_not_a_test_condition(tmp_path):
+    with pytest.raises(InputError, match="not a test condition"):
+        measured.write(tmp_path / "a.csv", [0, 1], {"rudder_deg": [0, 1]},
+                       {"hidden_effect": "joint_friction"})
+    assert not list(tmp_path.iterdir())
+
+
+def test_simulate_out_writes_csv_and_parquet_with_the_same_columns(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "yaw_drake", "simulate", "pedal_release_one_third",
+                        "--json", "--out", str(tmp_path), "--set", "simulation.duration_s=1.6"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    out = json.loads(p.stdout)
+    assert out["wall_s"] > 0
+    d = measured.read(out["csv"], warn=False)
+    assert d.metadata["maneuver"] == "pedal_release_one_third" and d.metadata["yaw_damper"] == "off"
+    assert {"pedal_force_N", "pedal_pos_m", "rudder_deg", "pcu_xa_m"} <= set(d.channels)
+    assert d.t[-1] == pytest.approx(1.6) and d["rudder_deg"].max() > 5.0    # held at 1/3 travel
+    import pyarrow.parquet as pq
+    table = pq.read_table(out["parquet"])
+    header = open(out["csv"]).read().splitlines()[5].split(",")
+    assert table.column_names == header
+    np.testing.assert_allclose(table.column("rudder_deg").to_numpy(), d["rudder_deg"])

@@ -1,0 +1,327 @@
+"""Time histories as data: the measured-data CSV format (interfaces.md) read strictly and written,
+and the same columns as Parquet.
+
+The format:
+
+* lines starting with ``#`` are metadata, ``# key: value``, test conditions only
+  (``METADATA_KEYS``: maneuver, flight_case, yaw_damper on/off, turbulence on/off, source);
+  data never says which effects it holds;
+* then one header line of column names, each ending in its unit (``t_s``, ``rudder_deg``,
+  ``pedal_force_N``...), then one row of numbers per sample, comma separated.
+
+``read(path)`` rejects a file that is not exactly that with an ``InputError`` naming the file,
+the row (line number in the file) and the column: a missing ``t_s``, a time that does not
+increase, NaN or inf, text in a number field, a truncated row, an unknown unit suffix, a
+missing input channel, an unknown metadata key or value. Columns of a known unit but not of
+the measured-data vocabulary (``CHANNELS``) are ignored with one warning listing them; a known
+channel in another unit of the same dimension (``rudder_rad``, ``pedal_pos_in``) is converted
+to the vocabulary's unit at this edge.
+
+``write(path, t, columns, metadata)`` writes the format (atomically: a temporary file renamed
+into place), ``write_parquet`` the same columns with the metadata in the schema.
+``result_columns(result)`` names every signal of a ``simulate.Result`` with its unit (SI),
+``result_metadata(scenario, name)`` the test conditions of a scenario.
+"""
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .units import DEG, FOOT, G0, INCH, LBF, PSI
+
+# unit suffix -> (dimension, factor to the dimension's SI unit)
+UNITS = {
+    "s": ("time", 1.0), "ms": ("time", 1e-3),
+    "m": ("length", 1.0), "mm": ("length", 1e-3), "um": ("length", 1e-6), "in": ("length", INCH),
+    "ft": ("length", FOOT),
+    "mps": ("speed", 1.0), "inps": ("speed", INCH),
+    "mps2": ("acceleration", 1.0), "g": ("acceleration", G0),
+    "rad": ("angle", 1.0), "deg": ("angle", DEG),
+    "radps": ("rate", 1.0), "degps": ("rate", DEG),
+    "N": ("force", 1.0), "lbf": ("force", LBF),
+    "Nm": ("moment", 1.0),
+    "Pa": ("pressure", 1.0), "psi": ("pressure", PSI),
+    "J": ("energy", 1.0),
+}
+# the measured-data vocabulary (interfaces.md): channel -> the unit of its column
+CHANNELS = {"pedal_force": "N", "pedal_pos": "m", "rudder": "deg", "pcu_xa": "m",
+            "yaw_rate": "radps", "beta": "rad", "ay": "mps2", "yd_cmd": "m"}
+INPUTS = ("pedal_force_N", "pedal_pos_m")          # at least one of them drives the maneuver
+METADATA_KEYS = ("maneuver", "flight_case", "yaw_damper", "turbulence", "source")
+ON_OFF = ("on", "off")
+
+
+@dc.dataclass
+class MeasuredData:
+    """One measured (or simulated) record: metadata, strictly increasing times (s) and the
+    vocabulary's channels (column name -> values in that column's unit)."""
+    path: str
+    metadata: dict
+    t: np.ndarray
+    channels: dict
+    ignored: list = dc.field(default_factory=list)   # columns of known units outside the vocabulary
+
+    @property
+    def inputs(self) -> list:
+        return [c for c in INPUTS if c in self.channels]
+
+    def __getitem__(self, name):
+        return self.channels[name]
+
+
+def split_column(name: str):
+    """(signal, unit) of a column name: the unit is the text after the last underscore."""
+    signal, sep, unit = name.rpartition("_")
+    if not sep or not signal:
+        return name, ""
+    return signal, unit
+
+
+def known_maneuvers() -> list:
+    """Maneuver names a record may carry: every scenario of the package and the aliases of
+    ``MANEUVER_ALIASES`` (a maneuver is a named scenario: it says what the inputs were)."""
+    from .config import scenario_names
+    return sorted(set(scenario_names()) | set(MANEUVER_ALIASES))
+
+
+# interfaces.md maneuver names that are not themselves scenario names
+MANEUVER_ALIASES = {"pedal_release": "pedal_release_one_third"}
+
+
+def maneuver_scenario(maneuver: str) -> str:
+    """The scenario name of a maneuver."""
+    return MANEUVER_ALIASES.get(maneuver, maneuver)
+
+
+def _check_metadata(path, lineno, key, value, meta):
+    where = f"{path}: row {lineno}"
+    if key not in METADATA_KEYS:
+        raise InputError(where, f"unknown metadata key '{key}' (allowed: {', '.join(METADATA_KEYS)};"
+                                f" a record states test conditions only)")
+    if key in meta:
+        raise InputError(where, f"metadata key '{key}' given twice")
+    if key in ("yaw_damper", "turbulence") and value not in ON_OFF:
+        raise InputError(where, f"metadata '{key}' must be on or off, got '{value}'")
+    if key == "maneuver" and value not in known_maneuvers():
+        raise InputError(where, f"unknown maneuver '{value}' (known: "
+                                f"{', '.join(known_maneuvers())})")
+    if key == "flight_case" and value != "ground":
+        from .systems.aircraft import known_cases
+        if value not in known_cases():
+            raise InputError(where, f"unknown flight_case '{value}' (known: ground, "
+                                    f"{', '.join(known_cases())})")
+
+
+def read(path, warn=True) -> MeasuredData:
+    """A record in the measured-data CSV format, checked strictly (module doc). ``warn``: print
+    the ignored columns on stderr (one line)."""
+    path = str(path)
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(path, "no such file")
+    try:
+        lines = p.read_text().splitlines()
+    except UnicodeDecodeError as e:
+        raise InputError(path, f"not a text file ({e.reason} at byte {e.start})") from None
+    meta, header, header_line, rows = {}, None, 0, []
+    for lineno, raw in enumerate(lines, start=1):
+        line = raw.strip()
+        if not line:
+            continue
+        if line.startswith("#"):
+            if header is not None:
+                raise InputError(f"{path}: row {lineno}", "metadata line after the header")
+            key, sep, value = line[1:].partition(":")
+            if not sep:
+                raise InputError(f"{path}: row {lineno}", f"metadata line must read '# key: value', "
+                                                          f"got {line!r}")
+            key, value = key.strip(), value.strip()
+            _check_metadata(path, lineno, key, value, meta)
+            meta[key] = value
+        elif header is None:
+            header, header_line = [c.strip() for c in line.split(",")], lineno
+        else:
+            rows.append((lineno, line))
+    if header is None:
+        raise InputError(path, "empty file: no header line of column names")
+    columns = _parse_header(path, header_line, header)
+    if len(rows) < 2:
+        raise InputError(f"{path}: row {header_line + 1}", f"too few data rows ({len(rows)}; "
+                                                           f"a record needs at least 2 samples)")
+    data = np.empty((len(rows), len(header)))
+    for i, (lineno, line) in enumerate(rows):
+        fields = line.split(",")
+        if len(fields) != len(header):
+            raise InputError(f"{path}: row {lineno}", f"{len(fields)} fields where the header has "
+                                                      f"{len(header)} (truncated or extra data)")
+        for j, f in enumerate(fields):
+            try:
+                v = float(f)
+            except ValueError:
+                raise InputError(f"{path}: row {lineno}, column {header[j]}",
+                                 f"{f.strip()!r} is not a number") from None
+            if not math.isfinite(v):
+                raise InputError(f"{path}: row {lineno}, column {header[j]}",
+                                 f"{f.strip()} is not a finite number")
+            data[i, j] = v
+    jt = [c for c, _ in columns].index("t_s")
+    t = data[:, jt] * columns[jt][1]
+    bad = np.nonzero(np.diff(t) <= 0)[0]
+    if len(bad):
+        k = int(bad[0]) + 1
+        raise InputError(f"{path}: row {rows[k][0]}, column {header[jt]}",
+                         f"time {t[k]:g} s does not increase (previous {t[k - 1]:g} s)")
+    channels, ignored = {}, []
+    for j, name in enumerate(header):
+        target, factor = columns[j]
+        if target is None:
+            ignored.append(name)
+        elif target != "t_s":
+            channels[target] = data[:, j] * factor
+    if not any(c in channels for c in INPUTS):
+        raise InputError(f"{path}: row {header_line}", f"no input channel: one of "
+                                                       f"{', '.join(INPUTS)} is required")
+    if ignored and warn:
+        print(f"warning: {path}: columns outside the measured-data vocabulary ignored: "
+              f"{', '.join(ignored)}", file=sys.stderr)
+    return MeasuredData(path, meta, t, channels, ignored)
+
+
+def _parse_header(path, lineno, header):
+    """Per column: (vocabulary column name or None to ignore, factor to its unit)."""
+    seen = set()
+    out = []
+    for name in header:
+        where = f"{path}: row {lineno}, column {name or '(empty)'}"
+        if not name:
+            raise InputError(where, "empty column name")
+        if name in seen:
+            raise InputError(where, "column given twice")
+        seen.add(name)
+        signal, unit = split_column(name)
+        if unit not in UNITS:
+            raise InputError(where, f"unknown unit suffix '{unit}' (a column name ends in its "
+                                    f"unit: {', '.join(UNITS)})")
+        dim, factor = UNITS[unit]
+        if signal == "t":
+            if dim != "time":
+                raise InputError(where, "t must be a time (t_s)")
+            out.append(("t_s", factor))
+        elif signal in CHANNELS:
+            canon = CHANNELS[signal]
+            cdim, cfactor = UNITS[canon]
+            if dim != cdim:
+                raise InputError(where, f"{signal} is a {cdim}, not a {dim} "
+                                        f"(expected {signal}_{canon})")
+            out.append((f"{signal}_{canon}", factor / cfactor))
+        else:
+            out.append((None, 1.0))
+    if "t_s" not in [c for c, _ in out]:
+        raise InputError(f"{path}: row {lineno}, column t_s", "missing required column t_s")
+    return out
+
+
+def _fmt(v) -> str:
+    return repr(float(v)) if v != 0 else "0"
+
+
+def write(path, t, columns: dict, metadata: dict = None) -> Path:
+    """Write the CSV format: ``columns`` maps column name (with unit suffix) -> values at ``t``
+    (s). Metadata keys must be test conditions (``METADATA_KEYS``). Atomic (tmp + rename)."""
+    path = Path(path)
+    meta = dict(metadata or {})
+    for k in meta:
+        if k not in METADATA_KEYS:
+            raise InputError(str(path), f"metadata key '{k}' is not a test condition "
+                                        f"(allowed: {', '.join(METADATA_KEYS)})")
+    names = ["t_s"] + [c for c in columns if c != "t_s"]
+    for c in names:
+        if split_column(c)[1] not in UNITS:
+            raise InputError(str(path), f"column {c} does not end in a known unit")
+    arr = np.column_stack([np.asarray(t, float)] + [np.asarray(columns[c], float) for c in names[1:]])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w") as f:
+        for k, v in meta.items():
+            f.write(f"# {k}: {v}\n")
+        f.write(",".join(names) + "\n")
+        for row in arr:
+            f.write(",".join(_fmt(v) for v in row) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
+def write_parquet(path, t, columns: dict, metadata: dict = None) -> Path:
+    """The same columns as a Parquet table (pyarrow), the metadata in the schema's metadata."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    path = Path(path)
+    names = ["t_s"] + [c for c in columns if c != "t_s"]
+    table = pa.table({"t_s": np.asarray(t, float), **{c: np.asarray(columns[c], float)
+                                                       for c in names[1:]}})
+    table = table.replace_schema_metadata({k: str(v) for k, v in (metadata or {}).items()})
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    pq.write_table(table, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+# ---------------------------------------------------------------------------
+# simulate.Result -> columns
+_JOINT_UNITS = {"pcu_piston_slide": ("m", "mps")}
+
+
+def result_columns(res) -> dict:
+    """Every signal of a ``simulate.Result`` as columns named with their unit (SI; the rudder
+    in deg as the vocabulary has it). Vector signals get one column per element;
+    the vocabulary's channels come first."""
+    cols = {c: np.asarray(res.signals[c]) for c in (f"{k}_{u}" for k, u in CHANNELS.items())
+            if c in res.signals}
+    for key, v in res.signals.items():
+        if key in cols:
+            continue
+        v = np.asarray(v)
+        if key.startswith(("q:", "v:")):
+            joint = key[2:]
+            qu, vu = _JOINT_UNITS.get(joint, ("rad", "radps"))
+            cols[f"{key[0]}_{joint}_{qu if key[0] == 'q' else vu}"] = v
+        elif v.ndim == 1:
+            if split_column(key)[1] not in UNITS:
+                raise ValueError(f"signal {key!r} has no unit suffix")
+            cols[key] = v
+        else:
+            signal, unit = split_column(key)
+            cols.update(_vector_columns(signal, unit, v))
+    return cols
+
+
+def _vector_columns(signal, unit, v):
+    n = v.shape[1]
+    if signal == "pcu_pressures":
+        names = ["pcu_pA", "pcu_pB"] if n == 2 else [f"pcu{i // 2 + 1}_p{'AB'[i % 2]}"
+                                                      for i in range(n)]
+    elif signal == "cable_tensions":
+        names = [f"cable_tension_{i + 1}" for i in range(n)]
+    else:
+        names = [f"{signal}_{i + 1}" for i in range(n)]
+    return {f"{nm}_{unit}": v[:, i] for i, nm in enumerate(names)}
+
+
+def result_metadata(sc, maneuver: str, source: str = "yaw-drake simulate") -> dict:
+    """The test conditions of scenario ``sc`` run as ``maneuver``, as metadata."""
+    from .systems.turbulence import NoTurbulence
+    from .systems.yaw_damper import NoYawDamper
+    yd = sc.yaw_damper
+    yd_on = not isinstance(yd, NoYawDamper) and getattr(yd, "enabled", True)
+    tb = sc.turbulence
+    tb_on = not isinstance(tb, NoTurbulence) and getattr(tb, "sigma_m_per_s", 0.0) > 0
+    return {"maneuver": maneuver, "flight_case": sc.flight_case,
+            "yaw_damper": "on" if yd_on else "off", "turbulence": "on" if tb_on else "off",
+            "source": source}
