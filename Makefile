@@ -6,30 +6,38 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: install run test bench diagrams clean
+.PHONY: sysdeps install run test bench diagrams clean
 
-$(STAMP): pyproject.toml
+# Debian packages, checked on every run (cheap when present): graphviz renders the Drake
+# diagrams, chromium is the headless browser of the replay's test. Each is skipped if present.
+sysdeps:
 	@command -v dot >/dev/null 2>&1 || { \
 	  echo "installing graphviz (renders Drake diagrams)"; \
 	  (apt-get update -qq && apt-get install -y -qq --no-install-recommends graphviz) >/dev/null 2>&1 \
 	  || echo "warning: graphviz could not be installed; diagrams fall back to .dot text"; }
+	@command -v chromium >/dev/null 2>&1 || { \
+	  echo "installing chromium (headless browser: the test that looks at the Meshcat replay)"; \
+	  (apt-get update -qq && apt-get install -y -qq --no-install-recommends chromium) >/dev/null 2>&1 \
+	  || echo "warning: chromium could not be installed; the replay's browser test is skipped"; }
+
+$(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q -e '.[test]'
 	@touch $(STAMP)
 
-install: $(STAMP)
+install: sysdeps $(STAMP)
 
-run: $(STAMP)
+run: sysdeps $(STAMP)
 	$(BIN)/yaw-drake run --out $(OUT)
 
-test: $(STAMP)
+test: sysdeps $(STAMP)
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
 	$(BIN)/yaw-drake bench
 
-diagrams: $(STAMP)
+diagrams: sysdeps $(STAMP)
 	$(BIN)/yaw-drake diagram --out diagrams
 
 clean:

@@ -39,17 +39,19 @@ def cmd_simulate(args):
     from .config import load_scenario
     from .simulate import run
     sc = load_scenario(args.scenario, overrides=args.set)
-    if args.replay:
-        from .plots.render import replay_html
-        res = replay_html(sc, Path(args.replay))
-    else:
-        res = run(sc, progress=not args.json)
+    res = run(sc, progress=True)
     summary = {"scenario": args.scenario, "duration_s": float(res.t[-1]), "steps": res.steps,
                "derivative_evals": res.derivative_evals, "wall_s": res.wall_s,
+               "build_s": res.build_s,
                "rudder_deg_max": float(abs(res["rudder_deg"]).max()),
                "pedal_force_N_max": float(abs(res["pedal_force_N"]).max())}
     if args.replay:
-        summary["replay"] = str(args.replay)
+        from .plots.replay import write_replay
+        print(f"writing the Meshcat replay to {args.replay}", file=sys.stderr)
+        rep = write_replay(res, Path(args.replay))
+        summary.update(replay=rep["path"], replay_bytes=rep["bytes"],
+                       replay_frames=rep["frames"],
+                       replay_rudder_indicator_gain=rep["rudder_indicator_gain"])
     if args.out:
         from . import measured
         out = Path(args.out)

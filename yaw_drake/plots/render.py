@@ -1,14 +1,11 @@
-"""Rendered diagrams (Graphviz) and Meshcat replays."""
+"""Rendered diagrams (Graphviz); the Meshcat replay is in ``plots/replay.py``."""
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-from pydrake.geometry import StartMeshcat
-
 from ..build import build
 from ..config import Scenario
-from ..simulate import collect, make_simulator
 
 
 def render_diagram(sc: Scenario, out_dir: Path, stem: str, fused: bool, max_depth: int = 1):
@@ -27,20 +24,3 @@ def render_diagram(sc: Scenario, out_dir: Path, stem: str, fused: bool, max_dept
     else:
         print("graphviz 'dot' not found: wrote the .dot text only", file=sys.stderr)
     return files
-
-
-def replay_html(sc: Scenario, html_path: Path):
-    """Simulate with Meshcat recording and save a self-contained offline HTML replay."""
-    meshcat = StartMeshcat()
-    model = build(sc, meshcat=meshcat)
-    sim = make_simulator(model)
-    meshcat.StartRecording(set_visualizations_while_recording=False)
-    sim.AdvanceTo(sc.simulation.duration_s)
-    meshcat.StopRecording()
-    meshcat.PublishRecording()
-    html_path = Path(html_path)
-    html_path.parent.mkdir(parents=True, exist_ok=True)
-    html_path.write_text(meshcat.StaticHtml())
-    ig = sim.get_integrator()
-    return collect(model, sim.get_context(), ig.get_num_steps_taken(),
-                   ig.get_num_derivative_evaluations())
