@@ -1,4 +1,6 @@
-"""The ``yaw-drake`` command line (interfaces.md).
+"""The ``yaw-drake`` command line: a Drake model of a business jet's rudder control system
+(pedals, cables, PCU hydraulics, friction, rod-end clearance, yaw damper, lateral aircraft)
+in one closed loop, validated against the thesis it comes from.
 
 Every subcommand takes ``--json`` and then prints exactly one JSON object on stdout; progress
 goes to stderr. Exit codes: 0 success, 2 bad input (one line naming file/field), 1 failed run.
@@ -16,21 +18,10 @@ _jsonable = jsonable
 
 
 def cmd_validate(args):
-    from .plots import linkage as plots
-    from .studies.validate import TARGETS, validate
-    figures, runs = validate(args.set, progress=not args.json)
+    from .studies.validate import validate, write_outputs
+    figures, runs = validate(args.set, progress=True)
     if args.out:
-        out = Path(args.out)
-        sweep = runs["static_sweep"]
-        plots.static_sweep(runs["static_sweep_friction"], figures["static_sweep"],
-                           out / "static_sweep.png")
-        plots.kinematics(sweep, figures["kinematics"], TARGETS["kinematic_gradient_deg_per_in"],
-                         out / "kinematics.png")
-        plots.pcu_force_vs_rudder(runs["rudder_sweep_takeoff"], out / "pcu_force_vs_rudder.png")
-        plots.pedal_release({"1/3 deflection": runs["releases"]["one_third"],
-                             "2/3 deflection": runs["releases"]["two_thirds"]}, 1.5,
-                            out / "pedal_release.png")
-        (out / "validation.json").write_text(json.dumps(_jsonable(figures), indent=2))
+        write_outputs(figures, runs, Path(args.out))
     return figures
 
 
@@ -93,63 +84,93 @@ def cmd_diagram(args):
 
 
 def cmd_run(args):
-    """The main job (make run): the validation with its plots, into --out."""
-    args.set = getattr(args, "set", [])
-    out = Path(args.out)
-    from .studies.rigs import write_plots as rig_plots
-    figures = cmd_validate(args)
-    print("running the friction and clearance test rigs (sec. 4.4.1, 4.4.2, Table 5.2)",
-          file=sys.stderr)
-    figures["rig_plots"] = [str(p) for p in rig_plots(Path(args.out))]
-    print("running the yaw-damper on/off study (closed loop)", file=sys.stderr)
-    args.name = "yaw-damper"
-    args.out = str(Path(args.out) / "yaw_damper_study")
-    figures["yaw_damper_study"] = cmd_study(args)
-    print("running the benchmark (kick_and_rest: run, Drake's defaults, 10x tighter reference)",
-          file=sys.stderr)
-    from .studies.bench import bench
-    b = bench("kick_and_rest", out_dir=out)
-    figures["bench"] = {k: b[k] for k in ("realtime_factor_closed_loop", "steps",
-                                          "derivative_evals", "rudder_error_vs_reference_deg",
-                                          "speedup_vs_default", "plot")}
-    print(f"validation figures and plots written to {out}", file=sys.stderr)
-    return figures
+    """The main job (make run): every study into --out, summary.json there."""
+    from .studies.main_run import run_all
+    return run_all(Path(args.out), args.set)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(prog="yaw-drake", description=__doc__.splitlines()[0])
-    sub = ap.add_subparsers(dest="command", required=True)
+DESCRIPTION = """\
+yaw-drake: a Drake model of a business jet's rudder control system (pedals, rods, cables,
+feel units, PCU hydraulics, friction, rod-end clearance, hinge moment, yaw damper,
+turbulence, lateral aircraft) in one closed loop, to find out why the rudder moves when
+nobody asked it to (uncommanded yaw kicks). Validated against the thesis it comes from."""
 
-    def add(name, func, help_):
-        p = sub.add_parser(name, help=help_)
+EPILOG = """\
+Every subcommand takes --json (one JSON object on stdout; progress always on stderr) and
+--set KEY=VALUE (override any scenario field, YAML tags allowed, e.g.
+--set "rods.front=!RodEndClearance {clearance_m: 6.6e-5}"). Exit codes: 0 ok, 2 bad input
+(one line naming the file or field), 1 failed run (time and state named). Scenarios:
+yaw_drake/data/scenarios.yaml. Start with `yaw-drake run` (what `make run` does)."""
+
+
+def _scenario_names() -> str:
+    """The scenario names, read cheaply (no model import) for the help text."""
+    import re
+    text = (Path(__file__).resolve().parent / "data" / "scenarios.yaml").read_text()
+    return ", ".join(re.findall(r"^([A-Za-z_][\w]*):", text, flags=re.M))
+
+
+def parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="yaw-drake", description=DESCRIPTION,
+                                 epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def add(name, func, help_, description):
+        p = sub.add_parser(name, help=help_, description=description)
         p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
         p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                        help="override a scenario field, e.g. rods.front=!RodEndClearance{}")
         p.set_defaults(func=func)
         return p
 
-    p = add("validate", cmd_validate, "thesis validation tests with the targets beside")
+    p = add("run", cmd_run, "the main job: every study into --out, a readable table on stdout",
+            "Run the thesis validation (with plots), the friction and clearance test rigs, the "
+            "yaw-damper on/off study, the benchmark and a Meshcat replay of kick_and_rest. "
+            "stdout: one table (each validation figure, the thesis target, the tolerance, "
+            "inside or OUTSIDE; the bench line; where the files are); every figure goes to "
+            "OUT/summary.json. About 2-5 minutes.")
+    p.add_argument("--out", default="out", help="output directory (default: out)")
+    p = add("validate", cmd_validate, "thesis validation tests with the targets beside",
+            "Kinematics and static sweeps (with the Fig. 4.11 friction), pedal releases "
+            "(Table 4.11), the sec. 4.4.2 stick-slip rig, PCU stall load and rate, Dutch roll "
+            "with the yaw damper off and on, rudder steps; each figure with its thesis target "
+            "and tolerance ('checks').")
     p.add_argument("--out", default=None, help="directory for plots and validation.json")
-    p = add("simulate", cmd_simulate, "run one named scenario (or a YAML file)")
-    p.add_argument("scenario")
+    p = add("simulate", cmd_simulate, "run one named scenario (or a YAML file)",
+            "Integrate one scenario with its error-controlled integrator and report steps, "
+            "derivative evaluations and wall time. Scenarios: " + _scenario_names() + ".")
+    p.add_argument("scenario", help="a scenario name or a YAML scenario file")
     p.add_argument("--replay", default=None, metavar="FILE.html",
-                   help="write a self-contained Meshcat replay")
+                   help="also write a self-contained Meshcat replay of the run (opens offline "
+                        "in a browser): the linkage framed pedals to rudder, a rudder gauge")
     p.add_argument("--out", default=None, help="directory for the time histories: CSV in the "
                    "measured-data format, Parquet with the same columns, and a plot")
-    p = add("study", cmd_study, "closed-loop studies: yaw-damper")
+    p = add("study", cmd_study, "closed-loop studies: yaw-damper",
+            "yaw-damper: the closed loop with the yaw damper off and on, cruise and yaw-kick "
+            "cases: linearized Dutch roll, doublet, kick and sustained-pedal responses, gain "
+            "root loci; plots and summary.json in --out.")
     p.add_argument("name", help="yaw-damper")
     p.add_argument("--out", required=True, help="directory for plots and summary.json")
-    p = add("bench", cmd_bench, "performance figures against Drake's defaults and a tight reference")
+    p = add("bench", cmd_bench, "performance against Drake's defaults and a tight reference",
+            "Run a case three times in one process: with its own integrator, with Drake's "
+            "default integrator settings (the speed-up) and at 10x tighter accuracy (the "
+            "accuracy reference); report real-time factor, steps, evaluations and the rudder "
+            "difference.")
     p.add_argument("--case", default="kick_and_rest", help="kick_and_rest, linkage_kick or a scenario")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the case's)")
     p.add_argument("--out", default=None, help="directory for bench_<case>.json and .png")
-    p = add("diagram", cmd_diagram, "render the Drake diagrams (Graphviz)")
-    p.add_argument("--out", default="diagrams")
-    p.add_argument("--scenario", default="default")
-    p.add_argument("--closed-loop-scenario", default="kick_and_rest")
-    p = add("run", cmd_run, "the main job: validation and studies, plots and summary to --out")
-    p.add_argument("--out", default="out")
+    p = add("diagram", cmd_diagram, "render the Drake diagrams (Graphviz)",
+            "Render the linkage and the closed-loop Drake diagrams, readable (one system per "
+            "block) and fused, as .dot and, where Graphviz is installed, .svg and .png.")
+    p.add_argument("--out", default="diagrams", help="output directory (default: diagrams)")
+    p.add_argument("--scenario", default="default", help="the linkage scenario")
+    p.add_argument("--closed-loop-scenario", default="kick_and_rest",
+                   help="the closed-loop scenario")
+    return ap
 
+
+def main(argv=None):
+    ap = parser()
     args = ap.parse_args(argv)
     try:
         result = args.func(args)
@@ -159,6 +180,9 @@ def main(argv=None):
         return _fail(args, 1, f"run failed: {e}")
     if args.json:
         print(json.dumps(_jsonable(result)))
+    elif args.command == "run":
+        from .studies.main_run import table
+        print(table(result))
     else:
         print(json.dumps(_jsonable(result), indent=2))
     return 0

@@ -65,3 +65,26 @@ def test_replay_html(tmp_path):
     assert rc == 0, err
     text = html.read_text()
     assert len(text) > 100_000 and "<html" in text.lower()
+
+
+def _subcommands():
+    from yaw_drake.cli import parser
+    import argparse
+    (sub,) = [a for a in parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    return sorted(sub.choices)
+
+
+@pytest.mark.parametrize("command", [None] + _subcommands())
+def test_help_says_what_it_does_inside_the_project(command):
+    """--help exits 0, says something, and names no file outside the project."""
+    import re
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    rc, out, err = cli(*([command] if command else []), "--help")
+    assert rc == 0, err
+    assert len(out.split()) > 30
+    assert "../" not in out and "~/" not in out
+    assert not re.search(r"(^|[\s(`'\"])/[A-Za-z]", out), "absolute path in the help"
+    for token in re.findall(r"[\w./<>-]+\.(?:md|txt|pdf|yaml|yml|sdf|py|toml)\b", out):
+        if "/" in token or token.endswith((".md", ".txt", ".pdf")):
+            assert (root / token).exists(), f"help names {token}, which is not in the project"

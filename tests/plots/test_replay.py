@@ -56,7 +56,7 @@ def test_rods_join_their_bodies(kick):
                            "chromium with apt; here apt could not (no network or no root)")
 def test_browser_draws_the_linkage_framed_pedals_to_rudder(html, tmp_path):
     path, _ = html
-    png = replay.screenshot(path, tmp_path / "replay.png", size=(800, 450), at_s=1.0)
+    png = replay.screenshot(path, tmp_path / "replay.png", size=(800, 450), at_s=0.5)
     import matplotlib.pyplot as plt
     rgb = plt.imread(png)[..., :3]
     h, s, v = np.moveaxis(rgb_to_hsv(rgb), -1, 0)

@@ -252,7 +252,7 @@ def browser() -> str:
 
 
 def screenshot(html_path, png_path, size=(1280, 720), at_s: float = 1.5,
-               timeout_s: float = 120.0) -> Path:
+               timeout_s: float = 600.0) -> Path:
     """A PNG of the replay ``html_path`` as a browser shows it ``at_s`` seconds after opening
     (the page's virtual time: the recording plays from its start). Chromium runs headless with
     a fresh profile and without its background network services (which otherwise hang it

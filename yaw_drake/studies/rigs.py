@@ -339,14 +339,26 @@ def table_5_2_factorial(f_dynamic=0.9, ratios=(1.1, 1.5), presliding=(1e-6, 5e-6
             "steps": steps, "derivative_evaluations": evals}
 
 
-def write_plots(out_dir, factorial=True):
-    """Run the rigs and write all plots; returns the list of PNG paths."""
+def write_plots(out_dir, factorial=True, progress=False):
+    """Run the rigs and write all plots; returns the list of PNG paths. ``progress``: one
+    line on stderr per rig as it starts."""
+    import sys
     from ..plots import friction as pf
-    paths = [pf.plot_stick_slip(stick_slip_simple(), out_dir),
-             pf.plot_stick_slip(lugre_stick_slip(), out_dir, "lugre_stick_slip.png",
-                             "LuGre stick-slip (App. E.3)"),
-             pf.plot_hysteresis(presliding_hysteresis(), out_dir),
-             pf.plot_backlash(three_rod_clearance(), out_dir)]
+
+    def say(what):
+        if progress:
+            print(f"  rig: {what}", file=sys.stderr, flush=True)
+
+    say("stick-slip, sec. 4.4.2 (ADAMS friction)")
+    paths = [pf.plot_stick_slip(stick_slip_simple(), out_dir)]
+    say("stick-slip, App. E.3 (LuGre)")
+    paths.append(pf.plot_stick_slip(lugre_stick_slip(), out_dir, "lugre_stick_slip.png",
+                                    "LuGre stick-slip (App. E.3)"))
+    say("pre-sliding hysteresis, sec. 4.4.2")
+    paths.append(pf.plot_hysteresis(presliding_hysteresis(), out_dir))
+    say("three-rod linkage with one clearance, sec. 4.4.1")
+    paths.append(pf.plot_backlash(three_rod_clearance(), out_dir))
     if factorial:
+        say("Table 5.2 factorial (2^3 runs of the mass-spring rig)")
         paths.append(pf.plot_main_effects(table_5_2_factorial(), out_dir))
     return paths

@@ -28,6 +28,136 @@ TARGETS = {
 }
 
 
+# How far each figure may be from its target and still agree with the thesis, and why. Where
+# the thesis compared its own model with the test, that model's error is the yardstick: a
+# model that misses the test by no more than the thesis' validated model did is as good a match
+# as the thesis accepted. kind: "abs" |model - target| <= tol; "max" model <= target; "min"
+# model >= target; "rel" |model / target - 1| <= tol. "tag": the source in a word or two (the
+# stdout table), "source": in full.
+_T = TARGETS
+TOLERANCES = {
+    "kinematic_gradient_deg_per_in": {
+        "kind": "abs", "tag": "thesis model",
+        "tol": abs(_T["kinematic_gradient_thesis_model_deg_per_in"] -
+                   _T["kinematic_gradient_deg_per_in"]),
+        "source": "the thesis model's own error against the ground test, 6.8 vs 6.3 deg/in "
+                  "(T:2464-2465, 'within the tolerances of the VPFCS requirements')"},
+    "kinematic_nonlinearity_fraction_of_span": {
+        "kind": "max", "tag": "assumed", "tol": 0.01, "target_text": "linear",
+        "source": "assumed: the test is 'linear' (T:2462); 1 % of the span is about the "
+                  "least a plotted rudder-vs-pedal line shows"},
+    "friction_at_pedal_N": {
+        "kind": "max", "tag": "limit", "tol": 0.0,
+        "source": "a limit: total friction at the pedals below 5 lbf (T:1639)"},
+    "pedal_release_one_third_settle_time_s": {
+        "kind": "abs", "tag": "thesis model",
+        "tol": abs(_T["pedal_release"]["one_third"]["thesis_model_settle_time_s"] -
+                   _T["pedal_release"]["one_third"]["settle_time_s"]),
+        "source": "the thesis model's own error against the test, 0.344 vs 0.30 s (Table 4.11; "
+                  "'reasonable', T:2572; the settle time 'was very hard to measure', T:2576)"},
+    "pedal_release_two_thirds_settle_time_s": {
+        "kind": "abs", "tag": "thesis model",
+        "tol": abs(_T["pedal_release"]["two_thirds"]["thesis_model_settle_time_s"] -
+                   _T["pedal_release"]["two_thirds"]["settle_time_s"]),
+        "source": "the thesis model's own error against the test, 0.40 vs 0.35 s (Table 4.11)"},
+    "pedal_release_overshoot_deg": {
+        "kind": "max", "tag": "5 % band", "tol": 0.0,
+        "source": "the test shows no overshoot (Table 4.11); an excursion inside the 5 % "
+                  "settle band is not counted as one (pedal_release_figures)"},
+    "stick_slip_cycles": {
+        "kind": "abs", "tag": "window", "tol": 1.0,
+        "source": "against the closed-form Coulomb count of the same rig (rigs."
+                  "coulomb_stick_slip); the 30 s window can cut the last cycle"},
+    "pcu_stall_load_N": {
+        "kind": "rel", "tag": "assumed", "tol": 0.01,
+        "source": "assumed: the stall load is three pistons times the supply-return "
+                  "difference, less only the leakage losses (no thesis value)"},
+    "dutch_roll_yd_off_zeta": {
+        "kind": "rel", "tag": "eigenvalue", "tol": 0.02,
+        "source": "the eigenvalue's parts within 1 % each (the derivatives were chosen to "
+                  "reproduce -0.0580 +- 1.7618i, T:458): 2 % on zeta = -Re/|lambda|"},
+    "dutch_roll_yd_off_wn_radps": {
+        "kind": "rel", "tag": "eigenvalue", "tol": 0.01,
+        "source": "the eigenvalue's parts within 1 % each (T:458-460)"},
+    "dutch_roll_yd_on_zeta": {
+        "kind": "min", "tag": "requirement", "tol": 0.0,
+        "source": "a requirement of this project (zeta >= 0.3 with the yaw damper on; the "
+                  "supplier's law is unknown, sec. 1.2)"},
+    "rudder_step_0p5deg_peak_ay_g": {
+        "kind": "rel", "tag": "'about'", "tol": 0.5,
+        "source": "'about 0.01 g' (T:154, from earlier flight-model work) read as +-50 %; "
+                  "the thesis' own A and B matrices give 0.04-0.05 g (README)"},
+}
+
+
+def _at(tree, path):
+    for key in path.split("."):
+        tree = tree[key]
+    return tree
+
+
+# The rows of the check table: (label, figure path, target path, tolerance key, unit).
+# Paths index the ``validate`` figures (targets under "targets").
+CHECKS = (
+    ("kinematic gradient near neutral", "kinematic_gradient_deg_per_in",
+     "targets.kinematic_gradient_deg_per_in", "kinematic_gradient_deg_per_in", "deg/in"),
+    ("kinematic nonlinearity (of span)", "kinematics.nonlinearity_fraction_of_span", None,
+     "kinematic_nonlinearity_fraction_of_span", ""),
+    ("friction at the pedal (Fig. 4.11)", "static_sweep.friction_at_pedal_N",
+     "targets.static_sweep.friction_at_pedal_N_max", "friction_at_pedal_N", "N"),
+    ("pedal release 1/3: settle time", "pedal_release.one_third.settle_time_s",
+     "targets.pedal_release.one_third.settle_time_s", "pedal_release_one_third_settle_time_s",
+     "s"),
+    ("pedal release 2/3: settle time", "pedal_release.two_thirds.settle_time_s",
+     "targets.pedal_release.two_thirds.settle_time_s",
+     "pedal_release_two_thirds_settle_time_s", "s"),
+    ("pedal release 1/3: overshoot", "pedal_release.one_third.overshoot_deg",
+     "targets.pedal_release.one_third.overshoot_deg", "pedal_release_overshoot_deg", "deg"),
+    ("pedal release 2/3: overshoot", "pedal_release.two_thirds.overshoot_deg",
+     "targets.pedal_release.two_thirds.overshoot_deg", "pedal_release_overshoot_deg", "deg"),
+    ("stick-slip cycles, sec. 4.4.2 rig", "stick_slip_simple.cycles",
+     "stick_slip_simple.closed_form_cycles", "stick_slip_cycles", ""),
+    ("PCU stall load (3 units)", "pcu.stall_load_N", "pcu.stall_load_closed_form_N",
+     "pcu_stall_load_N", "N"),
+    ("Dutch roll, YD off: zeta", "dutch_roll.yd_off.zeta", "targets.dutch_roll.yd_off.zeta",
+     "dutch_roll_yd_off_zeta", ""),
+    ("Dutch roll, YD off: wn", "dutch_roll.yd_off.wn_radps",
+     "targets.dutch_roll.yd_off.wn_radps", "dutch_roll_yd_off_wn_radps", "rad/s"),
+    ("Dutch roll, YD on: zeta (cruise)", "dutch_roll.yd_on.zeta",
+     "targets.dutch_roll.yd_on.zeta_min", "dutch_roll_yd_on_zeta", ""),
+    ("Dutch roll, YD on: zeta (yaw-kick case)", "dutch_roll.yaw_kick_case.yd_on.zeta",
+     "targets.dutch_roll.yd_on.zeta_min", "dutch_roll_yd_on_zeta", ""),
+    ("peak ay, 0.5 deg rudder step", "rudder_step_0p5deg_peak_ay_g",
+     "targets.rudder_step_0p5deg_peak_ay_g", "rudder_step_0p5deg_peak_ay_g", "g"),
+)
+
+
+def check_figures(figures: dict) -> list:
+    """Each ``CHECKS`` row against its target and tolerance: dicts with figure, model, target,
+    unit, kind, tolerance, inside (bool), source."""
+    rows = []
+    for label, path, target_path, tol_key, unit in CHECKS:
+        tol = TOLERANCES[tol_key]
+        model = float(_at(figures, path))
+        target = tol["tol"] if target_path is None else float(_at(figures, target_path))
+        kind, t = tol["kind"], tol["tol"]
+        if target_path is None:           # the tolerance is the bound itself
+            inside = model <= t if kind == "max" else model >= t
+        elif kind == "abs":
+            inside = abs(model - target) <= t
+        elif kind == "rel":
+            inside = abs(model / target - 1.0) <= t
+        elif kind == "max":
+            inside = model <= target + t
+        else:
+            inside = model >= target - t
+        rows.append({"figure": label, "key": path, "model": model, "target": target,
+                     "target_text": tol.get("target_text", ""), "unit": unit, "kind": kind,
+                     "tolerance": t, "tag": tol["tag"], "inside": bool(inside),
+                     "source": tol["source"]})
+    return rows
+
+
 def kinematic_figures(res: Result, rudder_window_deg: float = 1.0) -> dict:
     """Rudder per pedal displacement (deg/in) near neutral and the linearity over the travel."""
     x_in = res["pedal_pos_m"] / INCH
@@ -147,27 +277,47 @@ def pcu_figures(overrides=()):
 
 def validate(overrides=(), progress=False) -> dict:
     """Ground validation. The kinematics come from the frictionless sweep (the test's gearing);
-    the static sweep figures from the sweep with the friction of Fig. 4.11 distributed."""
-    from .rigs import stick_slip_simple
+    the static sweep figures from the sweep with the friction of Fig. 4.11 distributed.
+    ``progress``: one line on stderr per test as it starts."""
+    import sys
+    from .rigs import WEIGHT_1N_KG, coulomb_stick_slip, stick_slip_simple
+
+    def say(what):
+        if progress:
+            print(f"  validate: {what}", file=sys.stderr, flush=True)
+
+    say("static sweep, frictionless (kinematics, 60 s)")
     sweep = run_static_sweep(overrides)
+    say("static sweep with the Fig. 4.11 friction")
     sweep_f = run_static_sweep_friction(overrides)
     kin = kinematic_figures(sweep)
+    say("sec. 4.4.2 stick-slip rig (30 s)")
     rig = stick_slip_simple()
+    p = rig["params"]      # the rig's own friction; its default spring, pull speed and window
+    closed_form = coulomb_stick_slip(p.mu_static * p.preload, p.mu_dynamic * p.preload,
+                                     WEIGHT_1N_KG, 1.0, 0.1, 30.0)[2]
     releases = {}
+    say("pedal releases at 1/3 and 2/3 (Table 4.11)")
+    release_figures = run_pedal_release(overrides, releases)
+    say("Dutch roll of the linearized closed loop, yaw damper off and on")
     out = {"kinematic_gradient_deg_per_in": kin["gradient_deg_per_in"],
            "kinematics": kin,
            "kinematics_with_friction": kinematic_figures(sweep_f),
            "static_sweep": static_sweep_figures(sweep_f),
            "static_sweep_frictionless": static_sweep_figures(sweep),
-           "pedal_release": run_pedal_release(overrides, releases),
+           "pedal_release": release_figures,
            "dutch_roll": dutch_roll_figures(),
            "stick_slip_simple": {"cycles": int(rig["cycles"]), "steps": int(rig["steps"]),
-                                 "derivative_evals": int(rig["derivative_evaluations"])},
+                                 "derivative_evals": int(rig["derivative_evaluations"]),
+                                 "closed_form_cycles": int(closed_form)},
            "targets": TARGETS}
+    say("PCU stall load and rate; take-off rudder sweep (Fig. 4.36)")
     out["pcu"], takeoff = pcu_figures(overrides)
+    say("0.5 deg rudder steps, aircraft alone")
     steps = rudder_step_figures()
     out["rudder_step_0p5deg_peak_ay_g"] = steps["yaw_kick"]["peak_ay_g"]
     out["rudder_step_0p5deg"] = steps
+    out["checks"] = check_figures(out)
     return out, {"static_sweep": sweep, "static_sweep_friction": sweep_f, "releases": releases,
                  "rudder_sweep_takeoff": takeoff}
 
@@ -189,3 +339,24 @@ def pedal_release_figures(res: Result, release_time_s: float, band: float = 0.05
     return {"settle_time_s": settle, "overshoot_deg": overshoot, "held_rudder_deg": float(held),
             "final_rudder_deg": float(final), "beyond_neutral_deg": beyond_neutral,
             "settled_within_run": settled}
+
+
+def write_outputs(figures: dict, runs: dict, out_dir) -> list:
+    """The validation's plots and ``validation.json`` in ``out_dir``; returns the paths."""
+    import json
+    from pathlib import Path
+    from ..jsonable import jsonable
+    from ..plots import linkage as plots
+    out = Path(out_dir)
+    files = [plots.static_sweep(runs["static_sweep_friction"], figures["static_sweep"],
+                                out / "static_sweep.png"),
+             plots.kinematics(runs["static_sweep"], figures["kinematics"],
+                              TARGETS["kinematic_gradient_deg_per_in"], out / "kinematics.png"),
+             plots.pcu_force_vs_rudder(runs["rudder_sweep_takeoff"],
+                                       out / "pcu_force_vs_rudder.png"),
+             plots.pedal_release({"1/3 deflection": runs["releases"]["one_third"],
+                                  "2/3 deflection": runs["releases"]["two_thirds"]}, 1.5,
+                                 out / "pedal_release.png")]
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "validation.json").write_text(json.dumps(jsonable(figures), indent=2))
+    return [Path(f) for f in files] + [out / "validation.json"]

@@ -1,0 +1,103 @@
+"""The checks of the validation figures against their targets and tolerances, and the
+readable table of `yaw-drake run` (the run itself takes minutes: not run here)."""
+import copy
+
+import pytest
+
+from yaw_drake.studies import validate
+from yaw_drake.studies.main_run import table
+
+
+def _set(tree, path, value):
+    keys = path.split(".")
+    for k in keys[:-1]:
+        tree = tree.setdefault(k, {})
+    tree[keys[-1]] = value
+
+
+def figures_at_target():
+    """Figures equal to their targets (the nonlinearity at zero)."""
+    f = {"targets": copy.deepcopy(validate.TARGETS)}
+    _set(f, "stick_slip_simple.closed_form_cycles", 7)
+    _set(f, "pcu.stall_load_closed_form_N", 38_700.0)
+    for _, path, target, _, _ in validate.CHECKS:
+        _set(f, path, 0.0 if target is None else validate._at(f, target))
+    return f
+
+
+def test_every_check_has_a_tolerance_with_its_source():
+    for label, path, target, key, unit in validate.CHECKS:
+        tol = validate.TOLERANCES[key]
+        assert tol["kind"] in ("abs", "rel", "max", "min")
+        assert tol["tol"] >= 0 and len(tol["source"]) > 20 and tol["tag"]
+
+
+def test_figures_at_their_targets_are_inside():
+    rows = validate.check_figures(figures_at_target())
+    assert len(rows) == len(validate.CHECKS)
+    assert all(r["inside"] for r in rows), [r["figure"] for r in rows if not r["inside"]]
+
+
+def test_tolerance_is_the_thesis_models_own_error():
+    tol = validate.TOLERANCES["kinematic_gradient_deg_per_in"]["tol"]
+    assert tol == pytest.approx(0.5)          # 6.8 (thesis model) - 6.3 (test) deg/in
+    assert validate.TOLERANCES["pedal_release_one_third_settle_time_s"]["tol"] == \
+        pytest.approx(0.044)
+
+
+@pytest.mark.parametrize("path,value,inside", [
+    ("kinematic_gradient_deg_per_in", 6.75, True),
+    ("kinematic_gradient_deg_per_in", 5.75, False),
+    ("static_sweep.friction_at_pedal_N", 22.3, False),
+    ("kinematics.nonlinearity_fraction_of_span", 0.02, False),
+    ("dutch_roll.yd_on.zeta", 0.29, False),
+    ("dutch_roll.yd_off.wn_radps", 1.76 * 1.009, True),
+    ("rudder_step_0p5deg_peak_ay_g", 0.05, False),
+])
+def test_a_figure_moved_off_its_target(path, value, inside):
+    f = figures_at_target()
+    _set(f, path, value)
+    (row,) = [r for r in validate.check_figures(f) if r["key"] == path]
+    assert row["inside"] is inside
+
+
+def fake_summary():
+    f = figures_at_target()
+    _set(f, "pedal_release.two_thirds.settle_time_s", 0.416)
+    summary = dict(f, checks=validate.check_figures(f), wall_s=130.0,
+                   summary_json="out/summary.json",
+                   bench={"simulated_s": 60.0, "realtime_factor_closed_loop": 18.9,
+                          "steps": 8323, "derivative_evals": 205635,
+                          "rudder_error_vs_reference_deg": 4.5e-4, "speedup_vs_default": 3.6},
+                   replay={"scenario": "kick_and_rest", "path": "out/kick_and_rest_replay.html",
+                           "bytes": 4.9e6, "frames": 1801},
+                   files={"validation": ["out/kinematics.png", "out/validation.json"],
+                          "rigs": ["out/stick_slip.png"], "yaw_damper_study": ["out/yd"],
+                          "bench": ["out/bench_kick_and_rest.json"],
+                          "replay": ["out/kick_and_rest_replay.html"]})
+    return summary
+
+
+def test_table_fits_one_screen_and_names_outside_rows():
+    text = table(fake_summary())
+    lines = text.splitlines()
+    assert len(lines) <= 45 and max(map(len, lines)) <= 100
+    for label, *_ in validate.CHECKS:
+        assert label in text
+    outside = [ln for ln in lines if ln.rstrip().endswith("OUTSIDE")]
+    assert len(outside) == 1 and outside[0].startswith("pedal release 2/3: settle time")
+    assert "13 of 14 inside" in text and "8,323 steps" in text and "summary.json" in text
+
+
+@pytest.mark.parametrize("as_json", [True, False])
+def test_run_prints_the_table_or_one_json_object(monkeypatch, capsys, as_json, tmp_path):
+    import json
+    from yaw_drake import cli
+    from yaw_drake.studies import main_run
+    monkeypatch.setattr(main_run, "run_all", lambda out, overrides: fake_summary())
+    assert cli.main(["run", "--out", str(tmp_path)] + (["--json"] if as_json else [])) == 0
+    out = capsys.readouterr().out
+    if as_json:
+        assert json.loads(out)["checks"][0]["figure"] == "kinematic gradient near neutral"
+    else:
+        assert out.startswith("yaw-drake run: the model against the thesis")

@@ -1,0 +1,149 @@
+"""The main job (``yaw-drake run``, ``make run``): every study in turn, into one directory.
+
+Stages, each announced on stderr with its progress: the thesis validation (figures, checks
+against the targets within ``validate.TOLERANCES``, plots), the friction and clearance rigs,
+the yaw-damper on/off study, the benchmark, and a Meshcat replay of ``kick_and_rest``.
+``summary.json`` holds every figure; ``table`` is what a person reads on stdout.
+"""
+import json
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+from ..jsonable import jsonable
+
+REPLAY_CASE = "kick_and_rest"
+BENCH_KEYS = ("realtime_factor_closed_loop", "steps", "derivative_evals", "wall_s",
+              "rudder_error_vs_reference_deg", "speedup_vs_default", "simulated_s", "plot")
+
+
+def run_all(out_dir, overrides=()) -> dict:
+    """Run every stage into ``out_dir``; return the summary (also written to summary.json).
+    The validation figures sit at the top level, as ``validate --json`` prints them."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    stages, files = [], {}
+    t_start = time.perf_counter()
+
+    def stage(name, n):
+        print(f"[{n}/5] {name}", file=sys.stderr, flush=True)
+        stages.append({"stage": name, "t0": time.perf_counter()})
+
+    def done():
+        s = stages[-1]
+        s["wall_s"] = time.perf_counter() - s.pop("t0")
+        print(f"      done in {s['wall_s']:.0f} s", file=sys.stderr, flush=True)
+
+    from .validate import validate, write_outputs
+    stage("thesis validation: sweeps, pedal releases, stick-slip rig, PCU, Dutch roll", 1)
+    figures, runs = validate(overrides, progress=True)
+    files["validation"] = [str(p) for p in write_outputs(figures, runs, out)]
+    done()
+
+    from .rigs import write_plots as rig_plots
+    stage("friction and clearance test rigs (sec. 4.4.1, 4.4.2, App. E.3, Table 5.2)", 2)
+    files["rigs"] = [str(p) for p in rig_plots(out, progress=True)]
+    done()
+
+    from .yaw_damper import run_study
+    stage("yaw-damper on/off study (closed loop, cruise and yaw-kick cases)", 3)
+    study_dir = out / "yaw_damper_study"
+    study = run_study(study_dir, progress=True)
+    files["yaw_damper_study"] = [str(study_dir)]
+    done()
+
+    from .bench import bench
+    stage("benchmark kick_and_rest: run, Drake's defaults, 10x tighter reference", 4)
+    b = bench("kick_and_rest", out_dir=out)
+    files["bench"] = [str(out / "bench_kick_and_rest.json"), b["plot"]]
+    done()
+
+    from ..config import load_scenario
+    from ..plots.replay import write_replay
+    from ..simulate import run
+    stage(f"Meshcat replay of {REPLAY_CASE}", 5)
+    res = run(load_scenario(REPLAY_CASE, overrides=overrides), progress=True)
+    replay = write_replay(res, out / f"{REPLAY_CASE}_replay.html")
+    replay.update(scenario=REPLAY_CASE, steps=res.steps, derivative_evals=res.derivative_evals,
+                  wall_s=res.wall_s)
+    files["replay"] = [replay["path"]]
+    done()
+
+    summary = dict(figures)
+    summary.update(rig_plots=files["rigs"], yaw_damper_study=dict(study, out=str(study_dir)),
+                   bench={k: b[k] for k in BENCH_KEYS}, replay=replay,
+                   stages=stages, wall_s=time.perf_counter() - t_start,
+                   summary_json=str(out / "summary.json"), files=files)
+    files["summary"] = [summary["summary_json"]]
+    (out / "summary.json").write_text(json.dumps(jsonable(summary), indent=2))
+    return summary
+
+
+def _num(v: float) -> str:
+    a = abs(v)
+    if a >= 1000:
+        return f"{v:,.0f}"
+    if a == 0 or a >= 0.01:
+        return f"{v:.3g}"
+    return f"{v:.2g}"
+
+
+def _tolerance(row) -> str:
+    k, t = row["kind"], row["tolerance"]
+    if row["target_text"]:                 # the tolerance is the bound itself
+        bound = f"<= {_num(t)}"
+    else:
+        bound = {"abs": f"+-{_num(t)}", "rel": f"+-{t * 100:g} %", "max": "at most",
+                 "min": "at least"}[k]
+    return f"{bound} ({row['tag']})"
+
+
+def _wrap(text, indent=""):
+    return textwrap.wrap(text, width=96, initial_indent=indent,
+                         subsequent_indent=indent + "    ")
+
+
+def table(summary: dict) -> str:
+    """The readable result of a run: one line per validation check (model, thesis target,
+    tolerance, inside or OUTSIDE), the bench line, the replay, where the files are."""
+    rows = summary["checks"]
+    w = max(len(r["figure"]) for r in rows) + 2
+    head = f"{'figure':<{w}}{'model':>12}  {'thesis':>8}  {'tolerance':<24}"
+    lines = ["yaw-drake run: the model against the thesis", "", head, "-" * (len(head) + 7)]
+    for r in rows:
+        model = f"{_num(r['model'])} {r['unit']}".rstrip()
+        target = r["target_text"] or _num(r["target"])
+        tol = _tolerance(r)
+        verdict = "inside" if r["inside"] else "OUTSIDE"
+        lines.append(f"{r['figure']:<{w}}{model:>12}  {target:>8}  {tol:<24}{verdict}")
+    n_in = sum(r["inside"] for r in rows)
+    lines += ["", f"{n_in} of {len(rows)} inside the tolerance (each tolerance's source: "
+              "summary.json, 'checks')."]
+    for r in rows:
+        if not r["inside"]:
+            lines += _wrap(f"OUTSIDE {r['figure']}: tolerance from {r['source']}.")
+    b = summary["bench"]
+    lines += ["", f"bench kick_and_rest ({b['simulated_s']:g} s, closed loop, every effect): "
+              f"{b['realtime_factor_closed_loop']:.1f}x real time,",
+              f"  {b['steps']:,} steps, {b['derivative_evals']:,} evaluations, "
+              f"{b['rudder_error_vs_reference_deg']:.2g} deg from the 10x tighter reference, "
+              f"{b['speedup_vs_default']:.1f}x faster",
+              "  than Drake's default integrator (the wall-clock figures vary with the "
+              "machine's load)"]
+    rp = summary["replay"]
+    lines += _wrap(f"replay {rp['scenario']}: {rp['path']} ({rp['bytes'] / 1e6:.1f} MB, "
+                   f"{rp['frames']} frames; opens offline in a browser)")
+    out = Path(summary["summary_json"]).parent
+    f = summary["files"]
+    names = lambda paths: ", ".join(Path(p).name for p in paths)   # noqa: E731
+    lines += ["", f"written to {out}/:"]
+    for text in (f"summary.json (every figure), {names(f['validation'][-1:])}",
+                 f"validation plots: {names(f['validation'][:-1])}",
+                 f"rig plots: {names(f['rigs'])}",
+                 "yaw_damper_study/ (on/off time histories, root loci, turbulence PSD, "
+                 "summary.json)",
+                 f"bench: {names(f['bench'])}; replay: {names(f['replay'])}"):
+        lines += _wrap(text, indent="  ")
+    lines += ["", f"done in {summary['wall_s'] / 60:.1f} min"]
+    return "\n".join(lines)
