@@ -31,6 +31,7 @@ from .systems.plant_io import GeneralizedForces, JointStates
 from .systems.rod import Difference, JointSpring, Lever, Mixer, PushPullRod, Scale
 from .systems.pcu import make_actuator_block
 from .systems.stops import EndStop
+from .systems.two_mass import TwoMassLinkage
 
 # Body-axes stations (x fwd, y right, z down; m from the aircraft c.g.) of the bodies that feel
 # the aircraft's accelerations (assumed for a ~20 m business jet: pedals in the cockpit, the PCUs
@@ -305,7 +306,12 @@ def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
     builder = DiagramBuilder()
     gravity = (0.0, 0.0, -G0) if isinstance(sc.accelerations, OneGDown) else (0.0, 0.0, 0.0)
     fuse_plant = fused and sc.simulation.fuse_plant and meshcat is None
-    if fuse_plant:
+    if isinstance(sc.plant, TwoMassLinkage):     # thesis App. E's simplified plant
+        from .build_simplified import add_two_mass_plant
+        plant = scene_graph = None
+        ji, w, ins, outs, state_port = add_two_mass_plant(builder, sc, fused, _hinge_for_case(sc),
+                                                          BODY_STATIONS_M)
+    elif fuse_plant:
         plant, scene_graph = make_linkage_plant(gravity), None
         plant_context = plant.CreateDefaultContext()
         apply_inertia_overrides(plant, plant_context, sc.linkage)
@@ -347,4 +353,4 @@ def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
     diagram = builder.Build()
     diagram.set_name("yaw_drake")
     return Model(diagram, plant, ji, sc.linkage, loggers, sc, w, state_port,
-                 plant_in_diagram=not fuse_plant)
+                 plant_in_diagram=plant is not None and not fuse_plant)

@@ -32,6 +32,7 @@ from .systems.pilot import PedalPositionProfile, PilotProfile
 from .systems.pcu import Actuator
 from .systems.servo import IdealServo
 from .systems.stops import StopParams
+from .systems.two_mass import FullLinkage, Plant
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 SCENARIOS_FILE = DATA_DIR / "scenarios.yaml"
@@ -133,6 +134,8 @@ class Scenario:
     turbulence: Turbulence = dc.field(default_factory=NoTurbulence)
     accelerations: Accelerations = dc.field(default_factory=NoGravity)
     simulation: Simulation = dc.field(default_factory=Simulation)
+    plant: Plant = dc.field(default_factory=FullLinkage)   # !FullLinkage (the MultibodyPlant) or
+    # !TwoMassLinkage (thesis App. E's simplified model, the fast screening plant: systems/two_mass.py)
 
     def check(self, path="scenario"):
         from .systems.aircraft import flight_case, known_cases

@@ -275,7 +275,8 @@ def write_parquet(path, t, columns: dict, metadata: dict = None) -> Path:
 
 # ---------------------------------------------------------------------------
 # simulate.Result -> columns
-_JOINT_UNITS = {"pcu_piston_slide": ("m", "mps")}
+_JOINT_UNITS = {"pcu_piston_slide": ("m", "mps"), "front_mass": ("m", "mps"),
+                "aft_mass": ("m", "mps")}     # the last two: the simplified plant's coordinates
 
 
 def result_columns(res) -> dict:

@@ -10,7 +10,7 @@ from .build import Model, build
 from .config import Scenario
 from .errors import RunError
 from .engine.stepping import Stepper
-from .linkage import JOINTS, apply_inertia_overrides
+from .linkage import JointIndex, apply_inertia_overrides
 from .systems.turbulence import seed_turbulence
 from .units import DEG
 
@@ -78,11 +78,10 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
 
 def _failure_message(model, ctx, err):
     x = model.linkage_state(ctx)
-    nq = model.joint_index.nq
-    state = ", ".join(f"{j}={x[model.joint_index.q[j]]:.4g}" for j in JOINTS)
+    ji = model.joint_index
+    state = ", ".join(f"{j}={x[ji.q[j]]:.4g}" for j in ji.q)
     first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
-    bad = [j for j in JOINTS if not np.isfinite(x[model.joint_index.q[j]]) or
-           not np.isfinite(x[nq + model.joint_index.v[j]])]
+    bad = [j for j in ji.q if not np.isfinite(x[ji.q[j]]) or not np.isfinite(x[ji.nq + ji.v[j]])]
     nan = f"; non-finite: {', '.join(bad)}" if bad else ""
     return (f"integrator gave up at t = {ctx.get_time():.6g} s ({first}); "
             f"linkage state: {state}{nan}")
@@ -96,14 +95,15 @@ def collect(model: Model, root_context, steps=0, evals=0, wall=0.0) -> Result:
     ji, g = model.joint_index, model.geometry
     x = logs["linkage_state"].data()[:, keep]
     sig = {}
-    for j in JOINTS:
+    for j in ji.q:
         sig[f"q:{j}"] = x[ji.q[j]]
         sig[f"v:{j}"] = x[ji.nq + ji.v[j]]
-    sig["pedal_pos_m"] = g.pedal_arm_m * sig["q:pedal_pivot"]
-    sig["rudder_deg"] = sig["q:rudder_hinge"] / DEG
-    sig["rudder_rate_degps"] = sig["v:rudder_hinge"] / DEG
-    sig["pcu_xa_m"] = sig["q:pcu_piston_slide"]
-    sig["pcu_command_m"] = g.input_link_arm_m * sig["q:pcu_input_link_pivot"]
+    if isinstance(ji, JointIndex):
+        sig["pedal_pos_m"] = g.pedal_arm_m * sig["q:pedal_pivot"]
+        sig["rudder_deg"] = sig["q:rudder_hinge"] / DEG
+        sig["rudder_rate_degps"] = sig["v:rudder_hinge"] / DEG
+        sig["pcu_xa_m"] = sig["q:pcu_piston_slide"]
+        sig["pcu_command_m"] = g.input_link_arm_m * sig["q:pcu_input_link_pivot"]
     if "aircraft" in logs:
         y = logs.pop("aircraft").data()[:, keep]
         for i, name in enumerate(("beta_rad", "phi_rad", "roll_rate_radps", "psi_rad",
@@ -114,4 +114,6 @@ def collect(model: Model, root_context, steps=0, evals=0, wall=0.0) -> Result:
             continue
         d = log.data()[:, keep]
         sig[k] = d[0] if d.shape[0] == 1 else d.T
+    if not isinstance(ji, JointIndex):     # the simplified plant (systems.two_mass.TwoMassIndex)
+        sig.update(ji.signals(sig))
     return Result(t, sig, steps, evals, wall, model.scenario)

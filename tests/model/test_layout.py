@@ -13,7 +13,7 @@ import pytest
 
 PKG = Path(__file__).resolve().parents[2] / "yaw_drake"
 BASICS = {"errors", "units", "jsonable"}
-MODEL = {"config", "linkage", "build", "simulate", "measured"}
+MODEL = {"config", "linkage", "build", "build_simplified", "simulate", "measured"}
 
 
 def layer(module: str) -> int:
