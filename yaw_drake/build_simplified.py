@@ -28,7 +28,7 @@ import functools
 
 from .engine.blocks import Wiring
 from .config import Scenario
-from .linkage import JointIndex, apply_inertia_overrides, make_linkage_plant
+from .linkage import JointIndex, LinkageGeometry, apply_inertia_overrides, make_linkage_plant
 from .systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
 from .systems.cable import CableRuns
 from .systems.clearance import RodEndClearance
@@ -53,7 +53,6 @@ def _sdf_bodies(overrides: tuple):
     model's linkage (``sdf/linkage.sdf``, inertia overrides applied)."""
     plant = make_linkage_plant()
     ctx = plant.CreateDefaultContext()
-    from .linkage import LinkageGeometry
     apply_inertia_overrides(plant, ctx, LinkageGeometry(inertia_overrides_kg_m2=dict(overrides)))
     piston = plant.GetBodyByName("pcu_piston").CalcSpatialInertiaInBodyFrame(ctx).get_mass()
     rudder = plant.GetBodyByName("rudder").CalcSpatialInertiaInBodyFrame(ctx)
@@ -78,8 +77,8 @@ def two_mass_index(sc: Scenario) -> TwoMassIndex:
 
 
 class _TwoMassWiring:
-    """Adds the simplified plant's Blocks to a Wiring, part by part; collects the forces on each
-    coordinate ("block.port" -> coordinate) for ``close``."""
+    """Adds the simplified plant's Blocks to a Wiring, part by part, and collects the forces on
+    each coordinate ("block.port" -> coordinate) that ``two_mass_wiring`` sums."""
 
     def __init__(self, sc: Scenario, idx: TwoMassIndex, w: Wiring, hinge, stations):
         self.sc, self.idx, self.w, self.k = sc, idx, w, idx.kin
