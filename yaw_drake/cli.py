@@ -18,10 +18,14 @@ _jsonable = jsonable
 
 
 def cmd_validate(args):
+    from .studies.simplified import simplified_validation, write_simplified_outputs
     from .studies.validate import validate, write_outputs
     figures, runs = validate(args.set, progress=True)
+    figures["simplified_model"], simplified = simplified_validation(figures, runs, args.set,
+                                                                    progress=True)
     if args.out:
         write_outputs(figures, runs, Path(args.out))
+        write_simplified_outputs(runs, simplified, Path(args.out))
     return figures
 
 
