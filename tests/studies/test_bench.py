@@ -84,3 +84,18 @@ def test_perf_helpers_on_the_full_case():
     assert len(modes) == 3 and all(m["eig"].real < 0 for m in modes)   # at rest: stable
     nodes = perf.expression_nodes(model.wiring)
     assert nodes["total"] > nodes["d/dt linkage_dynamics.rudder_hinge_w"] > 1
+
+
+def test_bench_has_the_simplified_plant_beside_the_full_one():
+    """A full-linkage case gets a ``simplified`` section; ``<case>_simplified`` benches the
+    simplified plant itself (and has no such section)."""
+    from yaw_drake.systems.two_mass import TwoMassLinkage
+    out = bn.bench("kick_and_rest", duration_s=0.3, progress=False)
+    s = out["simplified"]
+    assert s["derivative_evals"] > 0 and s["realtime_factor"] > 0
+    assert s["derivative_evals_full_model"] == out["derivative_evals"]
+    assert 0.0 <= s["rudder_difference_vs_full_model_deg"] < 0.2      # 0.3 s into the kick
+    sc = bn.case_scenario("kick_and_rest_simplified", 0.3)
+    assert isinstance(sc.plant, TwoMassLinkage) and sc.simulation.duration_s == 0.3
+    own = bn.bench("kick_and_rest_simplified", duration_s=0.3, progress=False)
+    assert "simplified" not in own and own["derivative_evals"] == s["derivative_evals"]

@@ -100,7 +100,10 @@ def tick_step_deg(gain: float) -> float:
 
 def write_replay(res, html_path, fps: float = FPS) -> dict:
     """Write the replay of ``res`` (a ``simulate.Result``) to ``html_path``; return what was
-    written: path, bytes, frames, the indicator's gain."""
+    written: path, bytes, frames, the indicator's gain. The simplified plant is shown on the
+    linkage (``replay_bodies``); in flight the aircraft is drawn beside it."""
+    from .replay_bodies import add_aircraft, with_linkage_joints
+    res = with_linkage_joints(res)
     g = res.scenario.linkage
     meshcat = Meshcat()
     builder = DiagramBuilder()
@@ -144,9 +147,10 @@ def write_replay(res, html_path, fps: float = FPS) -> dict:
         turn = RotationMatrix.MakeYRotation(np.radians(gain * rudder_frames[i]))
         meshcat.SetTransform(f"{EXTRAS}/rudder_indicator/needle",
                              RigidTransform(turn, GAUGE_M), float(t))
+    aircraft_labels = add_aircraft(meshcat, res, t_frames)
     meshcat.StopRecording()
     meshcat.PublishRecording()
-    html = _with_labels(meshcat.StaticHtml(), gain, tick_step_deg(gain))
+    html = _with_labels(meshcat.StaticHtml(), gain, tick_step_deg(gain), aircraft_labels)
     html_path = Path(html_path)
     html_path.parent.mkdir(parents=True, exist_ok=True)
     tmp = html_path.with_name(html_path.name + ".tmp")
@@ -211,12 +215,13 @@ def _segment(meshcat, path, p, q, radius, rgba):
     meshcat.SetTransform(path, _along(p, q))
 
 
-def _with_labels(html: str, gain: float, step: float) -> str:
+def _with_labels(html: str, gain: float, step: float, extra=None) -> str:
     """``html`` with a script that adds a text sprite per label to the page's Meshcat viewer
     (``viewer.handle_command``, the meshcat viewer's own command API; canvas-text textures are
     its ``_text`` type). Drake's Meshcat has no text call, hence the script."""
     labels = dict(LABELS, rudder_indicator=(f"rudder x{gain:g}, {step:g} deg/tick",
-                                            (GAUGE_M[0], 0.0, GAUGE_M[2] + DIAL_R_M + 0.45)))
+                                            (GAUGE_M[0], 0.0, GAUGE_M[2] + DIAL_R_M + 0.45)),
+                  **(extra or {}))
     commands = [_label_command(f"/labels/{key}", text, pos) for key, (text, pos) in labels.items()]
     script = ("<script>\n  // yaw_drake: body labels (text sprites)\n"
               f"  for (const cmd of {json.dumps(commands)}) {{ viewer.handle_command(cmd); }}\n"

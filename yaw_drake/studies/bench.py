@@ -11,7 +11,13 @@ process, on the same systems and the same window:
 Cases: ``linkage_kick`` (the linkage alone with every effect on: hydraulic PCU, rod-end
 clearances at front/summing/input, friction at every Fig. 4.11 location, the ``pedal_kick``
 force kick then rest to 60 s) and ``kick_and_rest`` (the scenario of that name, the closed
-loop, when the scenarios file has it). Any other name is loaded as a scenario.
+loop, when the scenarios file has it). Any other name is loaded as a scenario; a name ending
+in ``_simplified`` is that case on the simplified plant (thesis App. E, ``plant:
+!TwoMassLinkage`` with the scenario's clearances, ``studies.simplified.LIKE_FOR_LIKE``).
+
+On a full-linkage case the output also has a ``simplified`` section: the same case run once on
+the simplified plant with the same integrator, its real-time factor, evaluations and its
+rudder difference from the full model's run and reference (the screening error).
 
 Profile and figures (README, Performance, for the numbers and how they were reached):
 
@@ -38,6 +44,7 @@ import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
 from ..config import Scenario, load_scenario, scenario_names
+from ..systems.two_mass import FullLinkage
 from ..jsonable import jsonable
 from ..errors import InputError
 
@@ -71,13 +78,26 @@ def with_integrator(sc: Scenario, integrator: SimulatorConfig) -> Scenario:
     return dc.replace(sc, simulation=dc.replace(sc.simulation, integrator=cfg))
 
 
+SIMPLIFIED_SUFFIX = "_simplified"
+
+
+def simplified_scenario(sc: Scenario) -> Scenario:
+    """``sc`` on the simplified plant (its own clearances as the dead bands)."""
+    from .simplified import LIKE_FOR_LIKE
+    return dc.replace(sc, plant=load_scenario("default", overrides=[LIKE_FOR_LIKE]).plant)
+
+
 def case_scenario(case: str, duration_s: float = None) -> Scenario:
-    """The Scenario of a bench case name (``linkage_kick``, ``kick_and_rest`` or any scenario)."""
+    """The Scenario of a bench case name (``linkage_kick``, ``kick_and_rest`` or any scenario,
+    each also with ``_simplified``)."""
+    if case.endswith(SIMPLIFIED_SUFFIX) and len(case) > len(SIMPLIFIED_SUFFIX):
+        return simplified_scenario(case_scenario(case[:-len(SIMPLIFIED_SUFFIX)], duration_s))
     if case == "linkage_kick":
         return linkage_kick_scenario(60.0 if duration_s is None else duration_s)
     if case not in scenario_names():
         raise InputError("bench", f"no case '{case}' (known: linkage_kick, or a scenario name: "
-                                  f"{', '.join(scenario_names())})")
+                                  f"{', '.join(scenario_names())}; each also with "
+                                  f"'{SIMPLIFIED_SUFFIX}')")
     sc = load_scenario(case)
     if duration_s is not None:
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
@@ -128,11 +148,12 @@ def tighter(cfg: SimulatorConfig, factor: float = 10.0) -> SimulatorConfig:
 
 def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = None,
           scenario: Scenario = None, integrator: SimulatorConfig = None, runner=None,
-          progress: bool = True, out_dir=None) -> dict:
+          progress: bool = True, out_dir=None, simplified: bool = True) -> dict:
     """Bench figures of ``case`` (or of ``scenario``); see the module doc. ``json``: also print
     one JSON object on stdout. ``runner(sc) -> simulate.Result`` replaces ``simulate.run``
     (e.g. for a closed loop built elsewhere). ``out_dir``: also write ``bench_<case>.json``
-    and ``bench_<case>.png`` (rudder traces, differences from the reference, step sizes)."""
+    and ``bench_<case>.png`` (rudder traces, differences from the reference, step sizes).
+    ``simplified``: on a full-linkage case, add the ``simplified`` section."""
     sc = scenario if scenario is not None else case_scenario(case, duration_s)
     if scenario is not None and duration_s is not None:
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
@@ -161,6 +182,12 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         "reference_runs": {k: {kk: vv for kk, vv in runs[k].items() if not kk.startswith("_")}
                            for k in ("default", "reference")},
     }
+    if simplified and isinstance(sc.plant, FullLinkage):
+        if progress:
+            print(f"bench {case}: simplified plant ({cfg.integration_scheme}, accuracy "
+                  f"{cfg.accuracy:g})", file=sys.stderr, flush=True)
+        runs["simplified"] = run_figures(simplified_scenario(sc), None, runner)
+        out["simplified"] = simplified_section(runs)
     if case != "kick_and_rest":
         # the key is the closed-loop name of the spec; for another case it is this case's figure
         out["realtime_factor_note"] = f"figure of case '{case}', not of the closed loop"
@@ -180,6 +207,28 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
 
 
 _jsonable = jsonable
+
+
+def simplified_section(runs: dict) -> dict:
+    """The simplified plant's figures beside the full model's run (``runs``: run, reference,
+    simplified): real-time factors, evaluations, the rudder difference (the screening error)."""
+    from .simplified import LIKE_FOR_LIKE
+    simp, main, ref = runs["simplified"], runs["run"], runs["reference"]
+    d = rudder_difference_deg(simp, main)[1]
+    return {
+        "realtime_factor": simp["realtime_factor"],
+        "realtime_factor_full_model": main["realtime_factor"],
+        "speedup_vs_full_model": main["wall_s"] / simp["wall_s"] if simp["wall_s"] > 0 else None,
+        "derivative_evals": simp["derivative_evals"], "steps": simp["steps"],
+        "derivative_evals_full_model": main["derivative_evals"],
+        "us_per_eval": simp["us_per_eval"], "us_per_eval_full_model": main["us_per_eval"],
+        "rudder_difference_vs_full_model_deg": float(d.max()),
+        "rudder_rms_difference_vs_full_model_deg": float(np.sqrt(np.mean(d * d))),
+        "rudder_difference_vs_full_reference_deg": rudder_error_deg(simp, ref),
+        "full_model_rudder_deg_max": main["rudder_deg_max"],
+        "plant": LIKE_FOR_LIKE.split("=", 1)[1],
+        "integrator": simp["integrator"],
+    }
 
 
 def main(argv=None):
