@@ -42,8 +42,8 @@ from .systems.pilot import PilotInput
 from .systems.plant_io import GeneralizedForces, JointStates
 from .systems.rod import Difference, JointSpring, Lever, Mixer, Scale
 from .systems.stops import EndStop
-from .systems.two_mass import (CommandPoint, TwoMassDynamics, TwoMassIndex, TwoMassLinkage,
-                               make_kinematics)
+from .systems.two_mass import (CommandPoint, OneGStations, TwoMassDynamics, TwoMassIndex,
+                               TwoMassLinkage, make_kinematics)
 from .systems.yaw_damper import NoYawDamper, YawDamperBlock
 
 
@@ -262,9 +262,12 @@ class _TwoMassWiring:
         w, k = self.w, self.k
         if not acc.stations_m:
             acc = dc.replace(acc, stations_m=[list(v) for v in self.stations.values()])
-        w.add("station_acceleration", StationAcceleration(acc))
-        w.export_input("aircraft_output", 7, "station_acceleration.aircraft_output")
-        w.export_input("aircraft_input", 3, "station_acceleration.aircraft_input")
+        if isinstance(acc, OneGDown):        # the full model has it as the plant's gravity
+            w.add("station_acceleration", OneGStations(len(acc.stations_m)))
+        else:
+            w.add("station_acceleration", StationAcceleration(acc))
+            w.export_input("aircraft_output", 7, "station_acceleration.aircraft_output")
+            w.export_input("aircraft_input", 3, "station_acceleration.aircraft_input")
         _, _, props = _sdf_bodies(tuple(sorted(self.sc.linkage.inertia_overrides_kg_m2.items())))
         w.add("inertial_loads", LinkageInertialLoads(*props))
         w.connect("station_acceleration.station_acceleration",

@@ -137,3 +137,25 @@ def test_closed_loop_runs_with_every_effect():
     assert 0.5 < np.abs(r["rudder_deg"]).max() < 3.0
     m = build(load_scenario("kick_and_rest", overrides=ov))
     assert m.plant is None and not m.plant_in_diagram
+
+
+def test_gravity_on_the_pedal_as_the_full_model():
+    """accelerations: !OneGDown: the full model's plant gravity and the simplified plant's
+    station field add the same force to the held pedal (the pedal's pendulum, 4 kg at 0.3 m:
+    m g r sin(q) / arm = 2.2 N at 1.2 in)."""
+    def held(*ov):
+        r = run(load_scenario("pedal_release_one_third", overrides=list(ov) + [
+            "simulation.duration_s=1.4"]))
+        return r["pedal_force_N"][-1]
+    g, like = "accelerations=!OneGDown {}", "plant=!TwoMassLinkage {backlash: !ClearanceLaw {}}"
+    full, simp = held(g) - held(), held(g, like) - held(like)
+    assert full == pytest.approx(2.2, rel=0.1)
+    assert simp == pytest.approx(full, rel=0.05)
+
+
+@pytest.mark.parametrize("name", ["static_sweep", "rate_sweep", "pedal_release_two_thirds",
+                                  "pedal_kick", "static_sweep_friction", "rudder_doublet",
+                                  "sustained_pedal", "rudder_sweep_takeoff"])
+def test_every_scenario_runs_on_the_simplified_plant(name):
+    r = run(load_scenario(name, overrides=[PLANT, "simulation.duration_s=0.3"]))
+    assert r.t[-1] == pytest.approx(0.3) and np.all(np.isfinite(r["rudder_deg"]))

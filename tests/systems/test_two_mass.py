@@ -86,3 +86,9 @@ def test_bad_parameters():
         TwoMassLinkage(gearing="summing").check("plant")
     with pytest.raises(InputError, match="plant.front_mass_kg"):
         TwoMassLinkage(front_mass_kg=0.0).check("plant")
+
+
+def test_one_g_stations():
+    from yaw_drake.systems.two_mass import OneGStations
+    outs, _ = eval_block(OneGStations(2), {})
+    np.testing.assert_allclose(outs["station_acceleration"], [0, 0, 9.80665] * 2)

@@ -35,7 +35,7 @@ import numpy as np
 from ..engine import mathfn as m
 from ..engine.blocks import Block
 from ..errors import require, require_positive
-from ..units import DEG, INCH
+from ..units import DEG, G0, INCH
 from .deadband import Backlash, ClearanceLaw, DeadBands, NoBacklash
 
 GEARINGS = ("full_model", "table_e1")
@@ -198,3 +198,16 @@ class CommandPoint(Block):
         if self.with_offset:
             c, cd = c + u["offset"][0], cd + u["offset"][1]
         return m.vector(c, cd)
+
+
+class OneGStations(Block):
+    """1 g down at ``count`` stations (``accelerations.OneGDown``'s field, body axes, m/s^2)
+    without the aircraft's ports, for a plant with no gravity field of its own on the ground.
+    Output ``station_acceleration`` (3 per station)."""
+
+    def __init__(self, count: int):
+        super().__init__(inputs={}, outputs={"station_acceleration": (3 * int(count), False)})
+        self.count = int(count)
+
+    def output(self, name, t, x, u):
+        return m.vector(*([0.0, 0.0, G0] * self.count))
