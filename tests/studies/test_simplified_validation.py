@@ -47,6 +47,7 @@ def test_kick_figures_and_difference():
     r = np.where(t > 5.0, 0.14, 0.0) + np.where(t < 1.0, 2.0, 0.0)   # the pedal's own 2 deg first
     k = kick_figures(_res(r, t), twin)
     assert k["kick_objective_deg"] == pytest.approx(0.14)            # only after the kick ends
+    assert k["objective_in_rest_deg"] == pytest.approx(0.14)
     assert k["kick_time_s"] > 5.0 and k["rest_rudder_deg"] == pytest.approx(0.14)
     assert k["peak_rudder_deg"] == 2.0 and k["peak_ay_g"] == pytest.approx(0.5 / 9.80665)
     d = rudder_difference(_res(r, t), _res(r + 0.01, t))

@@ -35,6 +35,7 @@ DEFAULT_LIMIT_PCT = 10.0
 ABS_TOL = {"overshoot_deg": 0.05}
 KICK_SCENARIO = "kick_and_rest"
 KICK_AFTER_S = 2.0             # the pedal kick of kick_and_rest ends at 2.0 s
+REST_AFTER_S = 5.0             # ... and its rudder transient is over by 5 s: the rest
 TWIN = ["friction={" + ", ".join(f"{loc}: !NullFriction {{}}" for loc in (
     "forward_cable", "aft_cable", "pedal", "summing", "input_link", "pcu_valve")) + "}",
     "rods.front=!RigidConnection {}", "rods.summing=!RigidConnection {}",
@@ -77,12 +78,15 @@ def kick_runs(overrides=(), twin_overrides=TWIN):
 
 def kick_figures(res, twin) -> dict:
     """Kick responses of one plant: the thesis objective (T:2866-2868) after the pedal kick,
-    when it happens, the rest angle, the peaks; with the run's cost."""
+    when it happens, the same over the rest only (from ``REST_AFTER_S``), the rest angle, the
+    peaks; with the run's cost."""
     t, r = res.t, res["rudder_deg"]
     d = np.abs(r - np.interp(t, twin.t, twin["rudder_deg"]))
     after = t > KICK_AFTER_S
     i = int(np.argmax(np.where(after, d, -1.0)))
+    rest = t >= REST_AFTER_S
     return {"kick_objective_deg": float(d[i]), "kick_time_s": float(t[i]),
+            "objective_in_rest_deg": float(d[rest].max()) if rest.any() else None,
             "rest_rudder_deg": float(r[-1]), "peak_rudder_deg": float(np.abs(r).max()),
             "peak_yaw_rate_radps": float(np.abs(res["yaw_rate_radps"]).max()),
             "peak_ay_g": float(np.abs(res["ay_mps2"]).max() / G0),
