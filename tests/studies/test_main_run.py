@@ -101,3 +101,17 @@ def test_run_prints_the_table_or_one_json_object(monkeypatch, capsys, as_json, t
         assert json.loads(out)["checks"][0]["figure"] == "kinematic gradient near neutral"
     else:
         assert out.startswith("yaw-drake run: the model against the thesis")
+
+
+def test_table_has_the_simplified_plant_line():
+    s = fake_summary()
+    bad = ["dutch_roll.yd_on.zeta", "dutch_roll.yaw_kick_case.yd_on.zeta"]
+    s["simplified_model"] = {
+        "plant": "!TwoMassLinkage {backlash: !ClearanceLaw {}}", "outside_limits": bad,
+        "comparison": {"a": {"within": True}, "dutch_roll": {
+            "yd_on": {"zeta": {"within": False}},
+            "yaw_kick_case": {"yd_on": {"zeta": {"within": False}}}}}}
+    text = table(s)
+    flat = " ".join(line.strip() for line in text.splitlines())
+    assert "1 of 3 figures" in flat and "outside: " + ", ".join(bad) in flat
+    assert max(map(len, text.splitlines())) <= 100

@@ -35,10 +35,15 @@ def run_all(out_dir, overrides=()) -> dict:
         s["wall_s"] = time.perf_counter() - s.pop("t0")
         print(f"      done in {s['wall_s']:.0f} s", file=sys.stderr, flush=True)
 
+    from .simplified import simplified_validation, write_simplified_outputs
     from .validate import validate, write_outputs
-    stage("thesis validation: sweeps, pedal releases, stick-slip rig, PCU, Dutch roll", 1)
+    stage("thesis validation: sweeps, pedal releases, stick-slip rig, PCU, Dutch roll; the "
+          "simplified plant (App. E) beside the full one", 1)
     figures, runs = validate(overrides, progress=True)
-    files["validation"] = [str(p) for p in write_outputs(figures, runs, out)]
+    figures["simplified_model"], simplified = simplified_validation(figures, runs, overrides,
+                                                                    progress=True)
+    files["validation"] = [str(p) for p in write_simplified_outputs(runs, simplified, out)]
+    files["validation"] += [str(p) for p in write_outputs(figures, runs, out)]
     done()
 
     from .rigs import write_plots as rig_plots
@@ -104,6 +109,10 @@ def _wrap(text, indent=""):
                          subsequent_indent=indent + "    ")
 
 
+def _count(comparison) -> int:
+    return sum(1 if "within" in v else _count(v) for v in comparison.values())
+
+
 def table(summary: dict) -> str:
     """The readable result of a run: one line per validation check (model, thesis target,
     tolerance, inside or OUTSIDE), the bench line, the replay, where the files are."""
@@ -131,6 +140,13 @@ def table(summary: dict) -> str:
               f"{b['speedup_vs_default']:.1f}x faster",
               "  than Drake's default integrator (the wall-clock figures vary with the "
               "machine's load)"]
+    sm = summary.get("simplified_model")
+    if sm:
+        n = _count(sm["comparison"])
+        bad = sm["outside_limits"]
+        lines += [""] + _wrap(f"simplified plant (App. E, {sm['plant']}) beside the full one: "
+                              f"{n - len(bad)} of {n} figures within 3 % (kinematics) / 10 % "
+                              f"(the rest)" + (f"; outside: {', '.join(bad)}" if bad else ""))
     rp = summary["replay"]
     lines += _wrap(f"replay {rp['scenario']}: {rp['path']} ({rp['bytes'] / 1e6:.1f} MB, "
                    f"{rp['frames']} frames; opens offline in a browser)")
