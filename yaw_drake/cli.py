@@ -138,7 +138,8 @@ def parser() -> argparse.ArgumentParser:
             "Kinematics and static sweeps (with the Fig. 4.11 friction), pedal releases "
             "(Table 4.11), the sec. 4.4.2 stick-slip rig, PCU stall load and rate, Dutch roll "
             "with the yaw damper off and on, rudder steps; each figure with its thesis target "
-            "and tolerance ('checks').")
+            "and tolerance ('checks'). Then the same tests and kick_and_rest on the simplified "
+            "two-mass plant of App. E beside the full linkage ('simplified_model').")
     p.add_argument("--out", default=None, help="directory for plots and validation.json")
     p = add("simulate", cmd_simulate, "run one named scenario (or a YAML file)",
             "Integrate one scenario with its error-controlled integrator and report steps, "
@@ -159,8 +160,11 @@ def parser() -> argparse.ArgumentParser:
             "Run a case three times in one process: with its own integrator, with Drake's "
             "default integrator settings (the speed-up) and at 10x tighter accuracy (the "
             "accuracy reference); report real-time factor, steps, evaluations and the rudder "
-            "difference.")
-    p.add_argument("--case", default="kick_and_rest", help="kick_and_rest, linkage_kick or a scenario")
+            "difference; and once on the simplified two-mass plant of App. E ('simplified': "
+            "its real-time factor and rudder difference from the full model).")
+    p.add_argument("--case", default="kick_and_rest",
+                   help="kick_and_rest, linkage_kick or a scenario; add _simplified for the "
+                        "two-mass plant")
     p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the case's)")
     p.add_argument("--out", default=None, help="directory for bench_<case>.json and .png")
     p = add("diagram", cmd_diagram, "render the Drake diagrams (Graphviz)",
