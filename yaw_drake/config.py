@@ -25,6 +25,7 @@ from .systems.accelerations import Accelerations, AircraftAccelerations, NoGravi
 from .systems.friction import Friction, NullFriction
 from .systems.linkage_dynamics import StateScales
 from .engine.stepping import JacobianRefresh
+from .engine.cvode import BACKENDS, CvodeConfig
 from .systems.hinge_moment import HingeMoment, NullHingeMoment
 from .systems.turbulence import NoTurbulence, Turbulence, VonKarmanLateral
 from .systems.yaw_damper import NoYawDamper, YawDamper, YawDamperParams
@@ -105,12 +106,21 @@ class Simulation:
     jacobian_refresh: JacobianRefresh = dc.field(default_factory=JacobianRefresh)
                                 # implicit schemes: refresh the Jacobian where steps crowd
                                 # (yaw_drake.engine.stepping)
+    backend: str = "cvode"      # cvode: the diagram flattened and compiled, integrated by
+                                # SUNDIALS CVODE with its exact Jacobian (yaw_drake.engine.cvode;
+                                # measured faster at the same accuracy, README Performance);
+                                # drake: Drake's Simulator with ``integrator``. A diagram that
+                                # cannot be flattened (readable form) runs on Drake's
+    cvode: CvodeConfig = dc.field(default_factory=CvodeConfig)
 
     def check(self, path):
         require_positive(self, path, "duration_s")
         require_positive(self, path, "log_period_s", allow_zero=True)
         self.state_scales.check(f"{path}.state_scales", JOINTS)
         self.jacobian_refresh.check(f"{path}.jacobian_refresh")
+        self.cvode.check(f"{path}.cvode")
+        require(self.backend in BACKENDS, f"{path}.backend",
+                f"must be one of {', '.join(BACKENDS)}, got {self.backend!r}")
         require(self.integrator.accuracy > 0, f"{path}.integrator.accuracy",
                 f"must be > 0, got {self.integrator.accuracy}")
 

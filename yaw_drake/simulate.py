@@ -1,5 +1,6 @@
 """Run a scenario: build, integrate with the scenario's error-controlled integrator, collect signals."""
 import dataclasses as dc
+import sys
 import time
 
 import numpy as np
@@ -54,29 +55,99 @@ def make_simulator(model: Model):
 
 def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bool = False) \
         -> Result:
+    """Build and run ``sc`` on its backend (``simulation.backend``: CVODE on the flattened
+    diagram, or Drake's Simulator; a diagram that cannot be flattened runs on Drake's)."""
     if duration_s is not None:       # the smooth gust is computed over the run's duration
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
     wall_build = time.perf_counter()
     model = build(sc, fused=fused)
     sim = make_simulator(model)
+    if sc.simulation.backend == "cvode":
+        from .engine.flatten import NotFlattenable
+        try:
+            ode = compiled_ode(model, sim.get_context())
+        except NotFlattenable as e:
+            if progress:
+                print(f"backend cvode: {e}; running Drake's Simulator", file=sys.stderr)
+        else:
+            return run_cvode(model, sim.get_mutable_context(), ode, progress,
+                             time.perf_counter() - wall_build)
+    warm_up(model.diagram)
     wall_build = time.perf_counter() - wall_build
     t_end = sc.simulation.duration_s
-    wall0 = time.perf_counter()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
     ctx = sim.get_mutable_context()
     stepper = Stepper(sim, sc.simulation.integrator, sc.simulation.jacobian_refresh)
     try:
         sim.Initialize()
         stepper.advance_to(t_end, progress)
     except RuntimeError as e:
-        raise RunError(_failure_message(model, ctx, e)) from None
-    wall = time.perf_counter() - wall0
+        raise RunError(failure_message(model, ctx, e)) from None
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     res = collect(model, ctx, stepper.steps, stepper.evals, wall)
     res.statistics = stepper.statistics()
+    res.statistics["cpu_s"] = cpu     # s of this process's CPU: what a loaded machine's wall
+                                      # time hides
     res.build_s = wall_build
     return res
 
 
-def _failure_message(model, ctx, err):
+def warm_up(diagram):
+    """Compile (or load) every compiled system's code now, not inside the timed run."""
+    from .engine.compiled import CompiledVectorSystem
+    for s in diagram.GetSystems():
+        if isinstance(s, CompiledVectorSystem):
+            s.warm_up()
+
+
+def compiled_ode(model: Model, root_context):
+    """The model's diagram flattened and compiled (``yaw_drake.engine.ode``); raises
+    ``NotFlattenable`` when it cannot be."""
+    from .engine.flatten import flatten
+    from .engine.ode import CompiledOde
+    ode = CompiledOde(flatten(model.diagram), root_context)
+    x0 = root_context.get_continuous_state_vector().CopyToVector()
+    ode.rhs(root_context.get_time(), x0, np.zeros(len(x0)))     # compile or load now
+    ode.jacobian(root_context.get_time(), x0)
+    ode.evaluations = ode.jacobian_evaluations = 0
+    return ode
+
+
+def run_cvode(model: Model, ctx, ode, progress: bool = False, build_s: float = 0.0) -> Result:
+    """Integrate the model from the state in ``ctx`` with CVODE (``simulation.cvode``) to the
+    scenario's duration; the same Result as Drake's Simulator gives (every step logged, or
+    every ``log_period_s``), failures as ``RunError`` with the time and the linkage state."""
+    from .engine.cvode import CvodeIntegrator, IntegrationFailed
+    sim = model.scenario.simulation
+    ig = sim.integrator
+    rtol, atol = sim.cvode.tolerances(ig.accuracy)
+    integ = CvodeIntegrator(ode, rtol, atol, sim.cvode.max_step_s, sim.cvode.jacobian,
+                            sim.cvode.max_order, sim.cvode.min_step_s)
+    t0 = ctx.get_time()
+    x0 = ctx.get_continuous_state_vector().CopyToVector()
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    try:
+        out = integ.integrate(t0, sim.duration_s, x0, progress, sim.log_period_s)
+    except IntegrationFailed as e:
+        ctx.SetTime(e.t)
+        ctx.SetContinuousState(e.x)
+        raise RunError(failure_message(model, ctx, e)) from None
+    data = ode.logged_many(out.t, out.x)
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    ctx.SetTime(float(out.t[-1]))
+    ctx.SetContinuousState(out.x[-1])
+    names = {lg.get_name(): k for k, lg in model.loggers.items()}
+    res = collect_arrays(model, out.t, {names[n]: d for n, d in data.items() if n in names},
+                         out.steps, out.evaluations, wall)
+    res.statistics = {"backend": "cvode", "rtol": rtol, "atol": atol,
+                      "jacobian": sim.cvode.jacobian,
+                      "jacobian_evaluations": out.jacobian_evaluations,
+                      "segments": out.segments, "cpu_s": cpu}
+    res.build_s = build_s
+    return res
+
+
+def failure_message(model, ctx, err):
     x = model.linkage_state(ctx)
     ji = model.joint_index
     state = ", ".join(f"{j}={x[ji.q[j]]:.4g}" for j in ji.q)
@@ -88,12 +159,21 @@ def _failure_message(model, ctx, err):
 
 
 def collect(model: Model, root_context, steps=0, evals=0, wall=0.0) -> Result:
+    """The Result of a run from the loggers' logs in ``root_context``."""
     logs = {k: lg.FindLog(root_context) for k, lg in model.loggers.items()}
     t = logs["linkage_state"].sample_times()
+    return collect_arrays(model, t, {k: log.data() for k, log in logs.items()}, steps, evals,
+                          wall)
+
+
+def collect_arrays(model: Model, t, data: dict, steps=0, evals=0, wall=0.0) -> Result:
+    """The Result of a run from its sample times ``t`` and each logger's data (by the names of
+    ``model.loggers``: (size, len(t)) arrays)."""
     keep = np.concatenate([[True], np.diff(t) > 0])    # drop repeated sample times
     t = t[keep]
     ji, g = model.joint_index, model.geometry
-    x = logs["linkage_state"].data()[:, keep]
+    logs = dict(data)
+    x = logs["linkage_state"][:, keep]
     sig = {}
     for j in ji.q:
         sig[f"q:{j}"] = x[ji.q[j]]
@@ -105,14 +185,14 @@ def collect(model: Model, root_context, steps=0, evals=0, wall=0.0) -> Result:
         sig["pcu_xa_m"] = sig["q:pcu_piston_slide"]
         sig["pcu_command_m"] = g.input_link_arm_m * sig["q:pcu_input_link_pivot"]
     if "aircraft" in logs:
-        y = logs.pop("aircraft").data()[:, keep]
+        y = logs.pop("aircraft")[:, keep]
         for i, name in enumerate(("beta_rad", "phi_rad", "roll_rate_radps", "psi_rad",
                                   "yaw_rate_radps", "ay_mps2", "ay_sensor_mps2")):
             sig[name] = y[i]
     for k, log in logs.items():
         if k == "linkage_state":
             continue
-        d = log.data()[:, keep]
+        d = log[:, keep]
         sig[k] = d[0] if d.shape[0] == 1 else d.T
     if not isinstance(ji, JointIndex):     # the simplified plant (systems.two_mass.TwoMassIndex)
         sig.update(ji.signals(sig))

@@ -14,7 +14,8 @@ from yaw_drake.systems.friction import AdamsFriction
 from yaw_drake.systems.pcu import HydraulicPcu
 
 KEYS = ("realtime_factor_closed_loop", "derivative_evals", "steps",
-        "rudder_error_vs_reference_deg", "speedup_vs_default", "reference_runs")
+        "rudder_error_vs_reference_deg", "speedup_vs_default", "reference_runs",
+        "rudder_error_vs_tight_reference_deg", "peers", "speedup_vs_lsoda")
 
 
 def test_full_effects_case_has_every_effect():
@@ -34,7 +35,17 @@ def test_bench_smoke_keys_and_reference(capsys):
     printed = json.loads(capsys.readouterr().out)
     for k in KEYS:
         assert k in out and k in printed
-    assert set(out["reference_runs"]) == {"default", "reference"}
+    assert set(out["reference_runs"]) == {"default", "reference", "tight_reference"}
+    lsoda = out["peers"]["lsoda"]
+    for k in ("realtime_factor", "derivative_evals", "rtol", "rudder_error_vs_reference_deg"):
+        assert k in lsoda, k
+    # LSODA at the loosest rung that is as accurate as the run (or the last rung tried)
+    assert lsoda["meets_accuracy"] or lsoda["rtol"] == bn.LSODA_RTOLS[-1]
+    if lsoda["meets_accuracy"]:
+        assert lsoda["rudder_error_vs_reference_deg"] <= out["rudder_error_vs_tight_reference_deg"]
+    assert [r["tolerance"] for r in lsoda["ladder"]] == list(bn.LSODA_RTOLS[:len(lsoda["ladder"])])
+    assert out["peers"]["lsoda_compiled"]["rtol"] == lsoda["rtol"]
+    assert out["speedup_vs_lsoda"] > 0 and out["peers"]["drake_radau3"]["derivative_evals"] > 0
     ref = out["reference_runs"]["reference"]
     assert ref["integrator"]["accuracy"] == pytest.approx(fast.accuracy / 10)
     assert out["reference_runs"]["default"]["integrator"]["scheme"] == SimulatorConfig().integration_scheme
@@ -52,7 +63,8 @@ def test_bench_closed_loop_smoke_writes_figures(tmp_path):
     saved = json.loads((tmp_path / "bench_kick_and_rest.json").read_text())
     for k in KEYS:
         assert saved[k] == pytest.approx(out[k]) if isinstance(out[k], float) else saved[k] == out[k]
-    assert out["integrator"]["scheme"] == "radau3" and "realtime_factor_note" not in out
+    assert out["integrator"]["backend"] == "cvode" and "realtime_factor_note" not in out
+    assert out["integrator"]["rtol"] == pytest.approx(1e-3 * 0.003)
     assert out["rudder_error_vs_reference_deg"] < 0.005
     assert (tmp_path / "bench_kick_and_rest.png").stat().st_size > 10_000
 

@@ -117,6 +117,10 @@ class _Writer:
         self._local[i] = name
         return name
 
+    def outputs(self, roots) -> list:
+        """The sources of ``roots`` (the writer's lines computing them appended)."""
+        return [self.ref(r) for r in roots]
+
     def const(self, c: float) -> str:
         if c in _LITERALS:
             return repr(c)
@@ -157,14 +161,14 @@ class _Writer:
             if k in _BINARY:
                 return f"{_BINARY[k]}({a[0]}, {a[1]})"
             if k == _EK.IfThenElse:
-                return f"{a[1]} if {a[0]} else {a[2]}"
+                return f"_sel({a[0]}, {a[1]}, {a[2]})"
         else:
             if k in _COMPARE:
                 return f"{a[0]} {_COMPARE[k]} {a[1]}"
             if k == _FK.And:
-                return "(" + ") and (".join(a) + ")"
+                return "(" + ") & (".join(a) + ")"
             if k == _FK.Or:
-                return "(" + ") or (".join(a) + ")"
+                return "(" + ") | (".join(a) + ")"
             if k == _FK.Not:
                 return f"not ({a[0]})"
             if k == _FK.True_:
@@ -180,19 +184,29 @@ def generate(name: str, t, inputs, roots) -> tuple[str, np.ndarray]:
     and the Variables ``inputs``, read from u) into out; and its parameter array p."""
     names = {t.get_id(): "t"}
     names.update({v.get_id(): f"u[{i}]" for i, v in enumerate(inputs)})
+    return generate_function(name, "t, u, p, out", names, roots)
+
+
+def generate_function(name: str, args: str, names: dict, roots, bindings: dict = None,
+                      writer=None) -> tuple[str, np.ndarray]:
+    """Source of ``def name(<args>)`` writing ``roots`` into ``out``: ``names`` maps each
+    Variable id read to its source (``"t"``, ``"x[3]"``), ``bindings`` Variable ids to the
+    Expressions they stand for (``cse.Dag``); and its parameter array ``p``. ``writer(dag,
+    names)`` replaces the plain ``_Writer`` (``yaw_drake.engine.jacobian``)."""
     with _deep_recursion():
-        dag = Dag(list(roots))
-        w = _Writer(dag, names)
-        outs = [w.ref(r) for r in dag.roots]
+        dag = Dag(list(roots), bindings)
+        w = (writer or _Writer)(dag, names)
+        outs = w.outputs(dag.roots)
     body = w.lines + [f"    out[{i}] = {o}" for i, o in enumerate(outs)]
-    src = f"def {name}(t, u, p, out):\n" + ("\n".join(body) if body else "    pass") + "\n"
+    src = f"def {name}({args}):\n" + ("\n".join(body) if body else "    pass") + "\n"
     return src, np.array(w.params, dtype=float)
 
 
 def compile_functions(sources: dict) -> dict:
     """numba-compile ``{name: source}`` (one module, cached on disk by content hash)."""
     header = ("import math\nimport numba\n\n"
-              "_jit = numba.njit(cache=True, error_model='numpy', nogil=True)\n\n")
+              "_jit = numba.njit(cache=True, error_model='numpy', nogil=True)\n\n\n"
+              "@_jit\ndef _sel(c, a, b):\n    return a if c else b\n\n")
     text = header + "\n\n".join(f"@_jit\n{s}" for s in sources.values())
     digest = hashlib.sha1(text.encode()).hexdigest()[:16]
     mod_name = f"yaw_drake_compiled_{digest}"
@@ -223,10 +237,15 @@ class CompiledVectorSystem(LeafSystem):
         src, self._p = generate(fname, t, inputs, roots)
         self._f = compile_functions({fname: src})[fname]
         self._yaw_exprs = roots
+        self._yaw_t, self._yaw_inputs = t, inputs         # for yaw_drake.engine.flatten
         self._nu, self._ny = len(inputs), len(roots)
         self._u = self.DeclareVectorInputPort("u", self._nu) if inputs else None
         self.DeclareVectorOutputPort("y", self._ny, self._calc)
-        self._f(0.0, np.zeros(self._nu), self._p, np.zeros(self._ny))   # compile/load now
+
+    def warm_up(self):
+        """Compile (or load from the cache) now; numba otherwise does it at the first call,
+        which a run on another backend may never make."""
+        self._f(0.0, np.zeros(self._nu), self._p, np.zeros(self._ny))
 
     def _calc(self, context, output):
         u = self._u.Eval(context) if self._u is not None else _EMPTY

@@ -64,10 +64,13 @@ class _Lit:
 class Dag:
     """Hash-consed DAG of a list of Expressions/Formulas (node ids in topological order)."""
 
-    def __init__(self, roots):
+    def __init__(self, roots, bindings: dict = None):
+        """``bindings``: Variable id -> Expression, read in place of that Variable wherever it
+        occurs (a substitution done while hash-consing: shared once, like any subexpression)."""
         self.nodes: list[_Node] = []
         self._ids: dict = {}
         self._leaf_expr: dict = {}
+        self._bindings = bindings or {}
         with _deep_recursion():
             self.roots = [self._intern(r) for r in roots]
 
@@ -75,7 +78,10 @@ class Dag:
         is_expr = isinstance(e, sym.Expression)
         kind = e.get_kind()
         if is_expr and kind == _EK.Var:
-            key = ("v", e.Unapply()[1][0].get_id())
+            vid = e.Unapply()[1][0].get_id()
+            key = ("v", vid)
+            if vid in self._bindings and key not in self._ids:
+                self._ids[key] = self._intern(self._bindings[vid])
         elif is_expr and kind == _EK.Constant:
             key = ("c", float(e.Evaluate()).hex())
         else:

@@ -1,38 +1,36 @@
-"""Performance figures: one case run with the bench integrator and with two reference settings.
+"""Performance figures: one case on the project's backend, beside Drake's defaults, two
+references and the integrators a Python user would try instead, in one process.
 
-``bench(case, json=...)`` runs a case (a named case or any ``Scenario``) three times in one
-process, on the same systems and the same window:
+``bench(case, json=...)`` runs, on the same systems and the same window:
 
-* ``run``: the case's own integrator settings (what the product uses);
-* ``default``: Drake's default integrator settings (``SimulatorConfig()``), for the speed-up;
-* ``reference``: the case's scheme, error-controlled, at ten times tighter accuracy: the
-  accuracy reference (max rudder difference, deg, at the run's step times).
+* ``run``: the case as the product runs it (``simulation.backend``, default CVODE with the
+  compiled exact Jacobian, ``yaw_drake.engine.cvode``);
+* ``default``: Drake's Simulator with its default settings (``SimulatorConfig()``, RK3 1e-4):
+  ``speedup_vs_default``;
+* ``reference``: the case at ten times tighter accuracy on its own backend
+  (``rudder_error_vs_reference_deg``, interfaces.md);
+* ``tight_reference``: CVODE at rtol = atol = 1e-8, the bar every run and peer is measured
+  against (``*_vs_tight_reference_deg``; on kick_and_rest 0.00006 deg from Drake's Radau3 at
+  1e-5, an independent method);
+* ``peers`` (``peers=True``): scipy's LSODA on the diagram's own derivatives, and Drake's
+  Radau3 with the Jacobian refresh (the previous default), each at the loosest tolerance of
+  its ladder whose rudder is as close to the tight reference as the run's
+  (``yaw_drake.studies.peers``): ``speedup_vs_lsoda``, ``speedup_vs_drake_radau3``; and
+  LSODA at that tolerance on the compiled ODE CVODE integrates, which shows how much of the
+  gain is the integrator and how much the cheaper evaluation.
 
-Cases: ``linkage_kick`` (the linkage alone with every effect on: hydraulic PCU, rod-end
-clearances at front/summing/input, friction at every Fig. 4.11 location, the ``pedal_kick``
-force kick then rest to 60 s) and ``kick_and_rest`` (the scenario of that name, the closed
-loop, when the scenarios file has it). Any other name is loaded as a scenario; a name ending
-in ``_simplified`` is that case on the simplified plant (thesis App. E, ``plant:
-!TwoMassLinkage`` with the scenario's clearances, ``studies.simplified.LIKE_FOR_LIKE``).
+Wall times depend on the machine's load (``load_average`` is reported with the figures);
+steps and evaluations do not. Cases: ``linkage_kick`` (the linkage alone with every effect
+on, the ``pedal_kick`` force kick then rest to 60 s) and ``kick_and_rest`` (the closed loop);
+any other name is loaded as a scenario, and a name ending in ``_simplified`` is that case on
+the simplified plant (thesis App. E, ``plant: !TwoMassLinkage`` with the scenario's
+clearances, ``studies.simplified.LIKE_FOR_LIKE``).
 
 On a full-linkage case the output also has a ``simplified`` section: the same case run once on
 the simplified plant with the same integrator, its real-time factor, evaluations and its
 rudder difference from the full model's run and reference (the screening error).
 
-Profile and figures (README, Performance, for the numbers and how they were reached):
-
-* ``kick_and_rest`` 60 s, Radau3 1e-3, compiled fused form: ~19-23x real time, 8.3k steps,
-  206k evaluations at ~13-15 us (8.4 us of them the diagram: the numba-compiled expressions
-  0.8 us, one Python callback and Drake's plumbing the rest; Drake's SymbolicVectorSystem
-  took ~44 us for the same expressions); rudder ~0.0005 deg from the reference; Drake's
-  default settings (RK3 1e-4) 5.8x real time, held by the -1e4 1/s piston mode to 2.4e-4 s
-  steps.
-* the steps' cost is in the rod-end contact onsets (~1,600 Newton failures per 60 s, each a
-  fresh 32-evaluation Jacobian) and in stale Jacobians, which ``yaw_drake.engine.stepping``
-  refreshes where steps crowd.
-* Drake's Python API exposes no integrator error weights; the state scaling in the model
-  (pressures / supply, bristle deflection / d_max, ``simulation.state_scales``) is what error
-  control sees.
+Figures and how they were reached: README, Performance.
 """
 from __future__ import annotations
 
@@ -104,6 +102,13 @@ def case_scenario(case: str, duration_s: float = None) -> Scenario:
     return sc
 
 
+def with_backend(sc: Scenario, backend: str, **cvode) -> Scenario:
+    """``sc`` on ``backend`` (``cvode`` settings overridden by ``cvode``)."""
+    sim = dc.replace(sc.simulation, backend=backend,
+                     cvode=dc.replace(sc.simulation.cvode, **cvode))
+    return dc.replace(sc, simulation=sim)
+
+
 def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -> dict:
     """Run ``sc`` (with ``integrator`` if given); figures plus the rudder trace (key ``_trace``)."""
     from ..simulate import run
@@ -111,14 +116,23 @@ def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -
         sc = with_integrator(sc, integrator)
     res = (runner or run)(sc)
     ig = sc.simulation.integrator
+    backend = res.statistics.get("backend", "drake")
     sim_s = float(res.t[-1] - res.t[0])
     evals = int(res.derivative_evals)
+    desc = {"backend": backend, "scheme": ig.integration_scheme, "accuracy": ig.accuracy,
+            "max_step_size_s": ig.max_step_size, "error_control": ig.use_error_control}
+    if backend == "cvode":
+        desc.update(scheme="cvode bdf", rtol=res.statistics["rtol"], atol=res.statistics["atol"],
+                    jacobian=res.statistics["jacobian"])
     return {
-        "integrator": {"scheme": ig.integration_scheme, "accuracy": ig.accuracy,
-                       "max_step_size_s": ig.max_step_size, "error_control": ig.use_error_control},
+        "integrator": desc,
         "simulated_s": sim_s, "wall_s": res.wall_s, "build_s": res.build_s,
         "realtime_factor": sim_s / res.wall_s if res.wall_s > 0 else float("inf"),
+        "cpu_s": float(res.statistics.get("cpu_s", float("nan"))),
+        "realtime_factor_cpu": sim_s / res.statistics["cpu_s"]
+        if res.statistics.get("cpu_s", 0) > 0 else float("nan"),
         "steps": int(res.steps), "derivative_evals": evals,
+        "jacobian_evaluations": int(res.statistics.get("jacobian_evaluations", 0)),
         "jacobian_refreshes": int(res.statistics.get("jacobian_refreshes", 0)),
         "newton_failures": int(res.statistics.get("integrator_num_substep_failures", 0)),
         "us_per_eval": res.wall_s / evals * 1e6 if evals else float("nan"),
@@ -146,41 +160,77 @@ def tighter(cfg: SimulatorConfig, factor: float = 10.0) -> SimulatorConfig:
                            max_step_size=cfg.max_step_size, use_error_control=True)
 
 
+TIGHT_TOLERANCE = 1e-8     # CVODE rtol = atol of the tight reference (kick_and_rest 60 s: 63k
+                           # steps; 0.00006 deg from Drake's Radau3 at 1e-5)
+ACCURACY_TARGET_DEG = 0.001   # a peer must be this close to the tight reference, and no
+                              # farther than the project's run
+LSODA_RTOLS = (3e-3, 1e-3, 3e-4, 1e-4)    # the peer's ladder, atol = rtol / 1000 (issue 15)
+RADAU3_ACCURACIES = (1e-3, 3e-4, 1e-4)    # Drake's Radau3 (with the Jacobian refresh)
+
+
+def _summary(figs: dict) -> dict:
+    return {k: v for k, v in figs.items() if not k.startswith("_")}
+
+
 def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = None,
           scenario: Scenario = None, integrator: SimulatorConfig = None, runner=None,
-          progress: bool = True, out_dir=None, simplified: bool = True) -> dict:
+          progress: bool = True, out_dir=None, simplified: bool = True,
+          peers: bool = True) -> dict:
     """Bench figures of ``case`` (or of ``scenario``); see the module doc. ``json``: also print
     one JSON object on stdout. ``runner(sc) -> simulate.Result`` replaces ``simulate.run``
     (e.g. for a closed loop built elsewhere). ``out_dir``: also write ``bench_<case>.json``
     and ``bench_<case>.png`` (rudder traces, differences from the reference, step sizes).
-    ``simplified``: on a full-linkage case, add the ``simplified`` section."""
+    ``simplified``: on a full-linkage case, add the ``simplified`` section. ``peers``: also
+    scipy's LSODA and Drake's Radau3, each at the loosest tolerance of its ladder that is as
+    accurate as the run against the tight reference."""
+    import os
+    from .peers import ladder, lsoda_figures
     sc = scenario if scenario is not None else case_scenario(case, duration_s)
     if scenario is not None and duration_s is not None:
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
     if integrator is not None:
         sc = with_integrator(sc, integrator)
     cfg = sc.simulation.integrator
-    runs = {}
-    for name, ig in (("run", None), ("default", SimulatorConfig()), ("reference", tighter(cfg))):
+    load0 = os.getloadavg()
+
+    def say(name, what):
         if progress:
-            print(f"bench {case}: {name} ({(ig or cfg).integration_scheme}, accuracy "
-                  f"{(ig or cfg).accuracy:g})", file=sys.stderr, flush=True)
-        runs[name] = run_figures(sc, ig, runner)
-    main, ref, dflt = runs["run"], runs["reference"], runs["default"]
+            print(f"bench {case}: {name} ({what})", file=sys.stderr, flush=True)
+    runs = {}
+    plan = (("run", sc, None), ("default", with_backend(sc, "drake"), SimulatorConfig()),
+            ("reference", sc, tighter(cfg)),
+            ("tight_reference", with_backend(sc, "cvode", rtol=TIGHT_TOLERANCE,
+                                             atol=TIGHT_TOLERANCE), None))
+    for name, s, ig in plan:
+        c = ig or s.simulation.integrator
+        if s.simulation.backend == "cvode":
+            rtol, _ = s.simulation.cvode.tolerances(c.accuracy)
+            say(name, f"CVODE, rtol {rtol:g}")
+        else:
+            say(name, f"Drake's {c.integration_scheme}, accuracy {c.accuracy:g}")
+        runs[name] = run_figures(s, ig, runner)
+    main, ref, dflt, tight = (runs[k] for k in ("run", "reference", "default", "tight_reference"))
+    err_tight = rudder_error_deg(main, tight)
     out = {
         "case": case, "simulated_s": main["simulated_s"],
+        "backend": sc.simulation.backend,
         "realtime_factor_closed_loop": main["realtime_factor"],
         "derivative_evals": main["derivative_evals"], "steps": main["steps"],
+        "jacobian_evaluations": main["jacobian_evaluations"],
         "us_per_eval": main["us_per_eval"], "wall_s": main["wall_s"], "build_s": main["build_s"],
         "jacobian_refreshes": main["jacobian_refreshes"], "newton_failures": main["newton_failures"],
         "rudder_error_vs_reference_deg": rudder_error_deg(main, ref),
+        "rudder_error_vs_tight_reference_deg": err_tight,
         "speedup_vs_default": dflt["wall_s"] / main["wall_s"] if main["wall_s"] > 0 else None,
+        "cpu_s": main["cpu_s"], "realtime_factor_cpu": main["realtime_factor_cpu"],
+        "speedup_vs_default_cpu": dflt["cpu_s"] / main["cpu_s"] if main["cpu_s"] > 0 else None,
         "default_rudder_error_vs_reference_deg": rudder_error_deg(dflt, ref),
+        "default_rudder_error_vs_tight_reference_deg": rudder_error_deg(dflt, tight),
         # cross-check on an explicit scheme, whose embedded error estimate has no Newton solve
         "rudder_error_vs_default_deg": rudder_error_deg(main, dflt),
         "integrator": main["integrator"],
-        "reference_runs": {k: {kk: vv for kk, vv in runs[k].items() if not kk.startswith("_")}
-                           for k in ("default", "reference")},
+        "reference_runs": {k: _summary(runs[k]) for k in ("default", "reference",
+                                                         "tight_reference")},
     }
     if simplified and isinstance(sc.plant, FullLinkage):
         if progress:
@@ -188,6 +238,39 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
                   f"{cfg.accuracy:g})", file=sys.stderr, flush=True)
         runs["simplified"] = run_figures(simplified_scenario(sc), None, runner)
         out["simplified"] = simplified_section(runs)
+    if peers:
+        target = max(err_tight, 1e-12)
+        out["peers"] = {}
+        free = sc.turbulence.__class__.__name__ == "NoTurbulence" or \
+            getattr(sc.turbulence, "realization", "smooth") == "smooth"
+        if free:
+            lsoda, rungs = ladder(lambda r: lsoda_figures(sc, r, r * 1e-3), LSODA_RTOLS,
+                                  lambda f: rudder_error_deg(f, tight), target, "lsoda", progress)
+            lsoda["ladder"] = rungs
+            runs["lsoda"] = lsoda
+            out["peers"]["lsoda"] = _summary(lsoda)
+            out["speedup_vs_lsoda"] = lsoda["wall_s"] / main["wall_s"]
+            out["speedup_vs_lsoda_cpu"] = lsoda["cpu_s"] / main["cpu_s"]
+            say("lsoda_compiled", f"LSODA rtol {lsoda['rtol']:g} on the compiled ODE")
+            lc = lsoda_figures(sc, lsoda["rtol"], lsoda["atol"], on="compiled")
+            lc["rudder_error_vs_tight_reference_deg"] = rudder_error_deg(lc, tight)
+            lc["rudder_error_vs_reference_deg"] = lc["rudder_error_vs_tight_reference_deg"]
+            out["peers"]["lsoda_compiled"] = _summary(lc)
+        else:
+            out["peers_note"] = "LSODA skipped: the case has discrete events (held noise)"
+        drake = with_backend(sc, "drake")
+        r3, rungs = ladder(lambda a: run_figures(drake, SimulatorConfig(
+            integration_scheme="radau3", accuracy=a, max_step_size=cfg.max_step_size,
+            use_error_control=True), runner), RADAU3_ACCURACIES,
+            lambda f: rudder_error_deg(f, tight), target, "drake_radau3", progress)
+        r3["ladder"] = rungs
+        runs["drake_radau3"] = r3
+        out["peers"]["drake_radau3"] = _summary(r3)
+        out["speedup_vs_drake_radau3"] = r3["wall_s"] / main["wall_s"]
+        out["speedup_vs_drake_radau3_cpu"] = r3["cpu_s"] / main["cpu_s"]
+    out["load_average"] = {"start": list(load0), "end": list(os.getloadavg()),
+                           "cores": os.cpu_count(),
+                           "pinned_to": sorted(os.sched_getaffinity(0))}
     if case != "kick_and_rest":
         # the key is the closed-loop name of the spec; for another case it is this case's figure
         out["realtime_factor_note"] = f"figure of case '{case}', not of the closed loop"
@@ -198,8 +281,10 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         d.mkdir(parents=True, exist_ok=True)
         stem = f"bench_{case}"
         (d / f"{stem}.json").write_text(_json.dumps(_jsonable(out), indent=1))
-        diffs = {k: rudder_difference_deg(runs[k], ref) for k in ("run", "default")}
-        out["plot"] = str(plot_bench(runs, diffs, d / f"{stem}.png",
+        shown = [k for k in ("run", "default", "lsoda", "drake_radau3") if k in runs]
+        diffs = {k: rudder_difference_deg(runs[k], tight) for k in shown}
+        out["plot"] = str(plot_bench({k: runs[k] for k in shown + ["tight_reference"]}, diffs,
+                                     d / f"{stem}.png",
                                      f"yaw-drake bench: {case}, {main['simulated_s']:g} s"))
     if json:
         print(_json.dumps(_jsonable(out)))

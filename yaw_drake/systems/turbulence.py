@@ -169,10 +169,13 @@ def add_turbulence(builder, params: Turbulence, airspeed_m_per_s: float, name: s
         require(duration_s is not None and duration_s > 0, "turbulence.realization",
                 "smooth needs the run's duration (add_turbulence(..., duration_s=...))")
         pp, _, _ = smooth_gust(params, airspeed_m_per_s, duration_s)
-        return builder.AddNamedSystem(f"{name}_gust", TrajectorySource(pp, 0, True)).get_output_port()
+        src = builder.AddNamedSystem(f"{name}_gust", TrajectorySource(pp, 0, True))
+        src._yaw_trajectory = pp          # for integrators outside Drake (engine.flatten)
+        return src.get_output_port()
     src = builder.AddNamedSystem(f"{name}_noise", RandomSource(
         RandomDistribution.kGaussian, 1, params.sample_period_s))
     src._yaw_seed = int(params.seed)
+    src._yaw_sample_period_s = float(params.sample_period_s)   # its events (engine.flatten)
     A, B, C, D = shaping_filter(params, airspeed_m_per_s, 1.0 / np.sqrt(params.sample_period_s))
     filt = builder.AddNamedSystem(f"{name}_filter", LinearSystem(A, B, C, D))
     builder.Connect(src.get_output_port(), filt.get_input_port())
