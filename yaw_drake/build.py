@@ -10,17 +10,18 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, MatrixGain,
-                                        Multiplexer)
+                                        Multiplexer, TrajectorySource)
+from pydrake.trajectories import PiecewisePolynomial
 
 from .engine.blocks import Wiring
 from .config import Scenario
 from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
-                      make_linkage_plant)
+                      joint_inertias, make_linkage_plant)
 from .units import G0
 from .systems.cable import CableRuns
 from .systems.feel import FeelUnit
 from .systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
-from .systems.friction import NullFriction, make_friction_block
+from .systems.friction import NullFriction, critical_stiction_damping, make_friction_block
 from .systems.inertial_loads import LinkageInertialLoads
 from .systems.hinge_moment import HingeMomentBlock, LinearHingeMoment, NullHingeMoment
 from .systems.turbulence import add_turbulence
@@ -66,10 +67,11 @@ class _LinkageWiring:
     """Adds the linkage's force elements to a Wiring, subsystem by subsystem, and collects the
     generalized-force contributions ("block.port" -> joint) for ``close``."""
 
-    def __init__(self, sc: Scenario, ji: JointIndex, w: Wiring):
+    def __init__(self, sc: Scenario, ji: JointIndex, w: Wiring, prescribed_mixer: bool = False):
         self.sc, self.ji, self.w, self.g = sc, ji, w, sc.linkage
         self.gains = self.g.gains_per_pedal_m()
         self.forces = {}
+        self.prescribed_mixer = prescribed_mixer   # the mixer offset comes from outside (replay)
 
     @staticmethod
     def joint(name):
@@ -102,7 +104,7 @@ class _LinkageWiring:
 
     def yaw_damper(self):
         w = self.w
-        if isinstance(self.sc.yaw_damper, NoYawDamper):
+        if isinstance(self.sc.yaw_damper, NoYawDamper) or self.prescribed_mixer:
             w.export_input("mixer_offset", 2, "input_rod.offset")
             return
         w.add("yaw_damper", YawDamperBlock(self.sc.yaw_damper))
@@ -112,6 +114,7 @@ class _LinkageWiring:
         w.connect("yaw_damper.yd_command_rate", "mixer.yd_command_rate")
         w.connect("mixer.offset", "input_rod.offset")
         w.export_output("yd_cmd_m", "yaw_damper.yd_command")
+        w.export_output("yd_cmd_rate_mps", "yaw_damper.yd_command_rate")
 
     def hinge_moment(self):
         if isinstance(self.sc.hinge_moment, NullHingeMoment):
@@ -167,12 +170,18 @@ class _LinkageWiring:
         locations = (("forward_cable", "forward_quadrant_pivot"),
                      ("aft_cable", "aft_quadrant_pivot"), ("pedal", "pedal_pivot"),
                      ("summing", "torque_tube_pivot"), ("input_link", "pcu_input_link_pivot"))
+        inertia = None
         for loc, jname in locations:
-            params = getattr(fr, loc)
+            params = fr.pedal_referred(loc, self.g)
             if isinstance(params, NullFriction):
                 continue      # the null variant adds nothing; leaving it out keeps the loop cheap
             name = f"friction_{loc}"
             gj = self.gains[jname]
+            if getattr(params, "stiction_damping_ratio", 0.0) > 0:
+                inertia = inertia or joint_inertias(self.g)
+                params.check(f"friction.{loc}")
+                params = dc.replace(params, stiction_damping=params.stiction_damping_ratio *
+                                    critical_stiction_damping(params, inertia[jname] * gj ** 2))
             w.add(f"{name}_motion", Scale(1.0 / gj))
             w.connect(self.joint(jname), f"{name}_motion.motion")
             w.add(name, make_friction_block(params, f"friction.{loc}"))
@@ -227,10 +236,13 @@ class _LinkageWiring:
             w.connect("generalized_forces.generalized_force", "linkage_dynamics.generalized_force")
 
 
-def linkage_wiring(sc: Scenario, ji: JointIndex, dynamics: LinkageDynamics = None) -> Wiring:
+def linkage_wiring(sc: Scenario, ji: JointIndex, dynamics: LinkageDynamics = None,
+                   prescribed_mixer: bool = False) -> Wiring:
     """All force elements of the linkage as one Wiring: plant state in (exported input
     ``linkage_state``), generalized force out. With ``dynamics`` (the plant's own equations as a
-    Block) the loop is closed inside: ``linkage_state`` becomes an exported output."""
+    Block) the loop is closed inside: ``linkage_state`` becomes an exported output.
+    ``prescribed_mixer``: no yaw-damper Block; the mixer offset is an exported input (the
+    two-step replay prescribes the recorded yaw-damper actuator motion there)."""
     w = Wiring()
     w.add("joint_states", JointStates(ji))
     if dynamics is None:
@@ -239,7 +251,7 @@ def linkage_wiring(sc: Scenario, ji: JointIndex, dynamics: LinkageDynamics = Non
         w.add("linkage_dynamics", dynamics)
         w.connect("linkage_dynamics.linkage_state", "joint_states.linkage_state")
         w.export_output("linkage_state", "linkage_dynamics.linkage_state")
-    lw = _LinkageWiring(sc, ji, w)
+    lw = _LinkageWiring(sc, ji, w, prescribed_mixer)
     # the order fixes the order of the fused states; keep it
     for part in (lw.pilot, lw.rods, lw.yaw_damper, lw.hinge_moment, lw.cables_feel_stops,
                  lw.pcu, lw.friction, lw.inertial_loads):
@@ -270,7 +282,8 @@ def _selector(n, *rows):
 
 def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
     """The lateral aircraft in the loop: rudder from the plant state, gust from the turbulence,
-    sideslip to the hinge moment, yaw rate to the yaw damper. Returns the aircraft system."""
+    sideslip to the hinge moment, yaw rate to the yaw damper. Returns the aircraft system and
+    the multiplexer of its input [aileron, rudder, gust]."""
     from .systems.aircraft import flight_case, make_aircraft
     case = flight_case(sc.flight_case)
     aircraft = builder.AddNamedSystem("aircraft", make_aircraft(sc.flight_case))
@@ -294,36 +307,84 @@ def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
             sel = builder.AddNamedSystem(f"aircraft_{name}", _selector(7, row))
             builder.Connect(aircraft.get_output_port(), sel.get_input_port())
             builder.Connect(sel.get_output_port(), ins[name])
-    return aircraft
+    return aircraft, u
 
 
-def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
+@dc.dataclass
+class Recording:
+    """What step 1 of the thesis' two-step replay (sec. 5.2.2) hands to step 2: the aircraft's
+    motion and the yaw-damper actuator command, sampled at step 1's integrator steps (SI).
+    Step 2 (``build(sc, replay=...)``) drives the linkage alone with them: the aircraft output
+    and input feed the station accelerations (Eqn. 22) and the hinge moment's sideslip input,
+    the yaw-damper actuator motion (times ratio4) is prescribed at the mixer. The pedal is the
+    scenario's own (displacement) profile, the same in both steps."""
+    t: np.ndarray                  # s, strictly increasing
+    aircraft_output: np.ndarray    # (n, 7): [beta, phi, p, psi, r, ay_cg, ay_sensor]
+    aircraft_input: np.ndarray     # (n, 3): [aileron, rudder, side gust] (rad, rad, m/s)
+    yd_cmd_m: np.ndarray = None    # (n,): yaw-damper actuator displacement (m); None: no damper
+    yd_cmd_rate_mps: np.ndarray = None   # (n,): its rate (m/s)
+
+    def trajectory(self, values):
+        """C1 shape-preserving cubic through the samples (no overshoot between steps)."""
+        y = np.atleast_2d(np.asarray(values, dtype=float).T)
+        return PiecewisePolynomial.CubicShapePreserving(self.t, y, False)
+
+
+def add_replay(builder, sc: Scenario, rec: Recording, ins, prescribe_yaw_damper=True):
+    """Step 2 of the replay: the recorded aircraft motion and yaw-damper command as sources into
+    the linkage's exported inputs. Returns the aircraft-output source (for logging)."""
+    src = {}
+    for name, values in (("aircraft_output", rec.aircraft_output),
+                         ("aircraft_input", rec.aircraft_input),
+                         ("sideslip", rec.aircraft_output[:, :1])):
+        src[name] = builder.AddNamedSystem(f"recorded_{name}",
+                                           TrajectorySource(rec.trajectory(values)))
+        if name in ins:
+            builder.Connect(src[name].get_output_port(), ins[name])
+    if "mixer_offset" in ins:
+        if prescribe_yaw_damper and rec.yd_cmd_m is not None:
+            r4 = sc.linkage.ratio4
+            yd = PiecewisePolynomial.CubicHermite(
+                rec.t, r4 * np.atleast_2d(rec.yd_cmd_m), r4 * np.atleast_2d(rec.yd_cmd_rate_mps))
+            offset = builder.AddNamedSystem("recorded_yaw_damper", TrajectorySource(yd, 1))
+        else:
+            offset = builder.AddNamedSystem("no_yaw_damper", ConstantVectorSource(np.zeros(2)))
+        builder.Connect(offset.get_output_port(), ins["mixer_offset"])
+    return src["aircraft_output"], src["aircraft_input"]
+
+
+def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = None,
+          prescribe_yaw_damper: bool = True) -> Model:
     """The diagram of ``sc``. ``fused`` (default ``sc.simulation.fused``): the Blocks as fused C++
     systems; with ``sc.simulation.fuse_plant`` (and no ``meshcat``, which needs the plant's
     poses) the plant's own equations join them (``LinkageDynamics``) and the MultibodyPlant is
-    the source of those equations rather than a system in the diagram."""
+    the source of those equations rather than a system in the diagram.
+    ``replay``: step 2 of the two-step replay: no aircraft, turbulence or yaw damper in the
+    diagram; the linkage is driven by the recorded signals (``Recording``; the yaw-damper motion
+    only with ``prescribe_yaw_damper``)."""
     fused = sc.simulation.fused if fused is None else fused
     builder = DiagramBuilder()
     gravity = (0.0, 0.0, -G0) if isinstance(sc.accelerations, OneGDown) else (0.0, 0.0, 0.0)
     fuse_plant = fused and sc.simulation.fuse_plant and meshcat is None
+    prescribed = replay is not None
     if isinstance(sc.plant, TwoMassLinkage):     # thesis App. E's simplified plant
         from .build_simplified import add_two_mass_plant
         plant = scene_graph = None
         ji, w, ins, outs, state_port = add_two_mass_plant(builder, sc, fused, _hinge_for_case(sc),
-                                                          BODY_STATIONS_M)
+                                                          BODY_STATIONS_M, prescribed)
     elif fuse_plant:
         plant, scene_graph = make_linkage_plant(gravity), None
         plant_context = plant.CreateDefaultContext()
         apply_inertia_overrides(plant, plant_context, sc.linkage)
         ji = JointIndex(plant)
         w = linkage_wiring(sc, ji, LinkageDynamics(plant, plant_context, ji,
-                                                   sc.simulation.state_scales))
+                                                   sc.simulation.state_scales), prescribed)
         ins, outs, _ = w.build_fused(builder, compiled=sc.simulation.compiled)
         state_port = outs["linkage_state"]
     else:
         plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage, gravity)
         ji = JointIndex(plant)
-        w = linkage_wiring(sc, ji)
+        w = linkage_wiring(sc, ji, prescribed_mixer=prescribed)
         if fused:
             ins, outs, _ = w.build_fused(builder, compiled=sc.simulation.compiled)
         else:
@@ -331,18 +392,23 @@ def build(sc: Scenario, fused: bool = None, meshcat=None) -> Model:
         state_port = plant.get_state_output_port()
         builder.Connect(state_port, ins["linkage_state"])
         builder.Connect(outs["generalized_force"], plant.get_applied_generalized_force_input_port())
-    if "mixer_offset" in ins:
+    if "mixer_offset" in ins and not prescribed:
         zero2 = builder.AddNamedSystem("no_yaw_damper", ConstantVectorSource(np.zeros(2)))
         builder.Connect(zero2.get_output_port(), ins["mixer_offset"])
     period = sc.simulation.log_period_s
     loggers = {"linkage_state": LogVectorOutput(state_port, builder, period)}
-    if sc.flight_case != "ground":
-        aircraft = add_aircraft(builder, sc, state_port, ji, ins)
+    if prescribed:
+        out_src, in_src = add_replay(builder, sc, replay, ins, prescribe_yaw_damper)
+        loggers["aircraft"] = LogVectorOutput(out_src.get_output_port(), builder, period)
+        loggers["aircraft_input"] = LogVectorOutput(in_src.get_output_port(), builder, period)
+    elif sc.flight_case != "ground":
+        aircraft, u = add_aircraft(builder, sc, state_port, ji, ins)
         loggers["aircraft"] = LogVectorOutput(aircraft.get_output_port(), builder, period)
+        loggers["aircraft_input"] = LogVectorOutput(u.get_output_port(), builder, period)
     elif "sideslip" in ins:
         zero1 = builder.AddNamedSystem("no_sideslip", ConstantVectorSource(np.zeros(1)))
         builder.Connect(zero1.get_output_port(), ins["sideslip"])
-    for name in list(LOGGED) + [n for n in ("yd_cmd_m",) if n in outs]:
+    for name in list(LOGGED) + [n for n in ("yd_cmd_m", "yd_cmd_rate_mps") if n in outs]:
         loggers[name] = LogVectorOutput(outs[name], builder, period)
     for name, lg in loggers.items():
         lg.set_name(f"log:{name}")

@@ -40,7 +40,7 @@ from .systems.inertial_loads import LinkageInertialLoads
 from .systems.pcu import make_actuator_block
 from .systems.pilot import PilotInput
 from .systems.plant_io import GeneralizedForces, JointStates
-from .systems.rod import Difference, JointSpring, Lever, Mixer, Scale
+from .systems.rod import JointSpring, Lever, Mixer, Scale
 from .systems.stops import EndStop
 from .systems.two_mass import (CommandPoint, OneGStations, TwoMassDynamics, TwoMassIndex,
                                TwoMassLinkage, make_kinematics)
@@ -80,9 +80,11 @@ class _TwoMassWiring:
     """Adds the simplified plant's Blocks to a Wiring, part by part, and collects the forces on
     each coordinate ("block.port" -> coordinate) that ``two_mass_wiring`` sums."""
 
-    def __init__(self, sc: Scenario, idx: TwoMassIndex, w: Wiring, hinge, stations):
+    def __init__(self, sc: Scenario, idx: TwoMassIndex, w: Wiring, hinge, stations,
+                 prescribed_mixer: bool = False):
         self.sc, self.idx, self.w, self.k = sc, idx, w, idx.kin
         self.hinge, self.stations = hinge, stations
+        self.prescribed_mixer = prescribed_mixer   # the mixer offset comes from outside (replay)
         self.forces = {}
 
     @staticmethod
@@ -177,7 +179,7 @@ class _TwoMassWiring:
     def friction_at(self, loc, motion, per_pedal):
         """The friction of ``friction.<loc>`` (referred to the pedal) on ``motion``, which moves
         ``per_pedal`` m per m of pedal: its force on ``motion``, or None for NullFriction."""
-        params = getattr(self.sc.friction, loc)
+        params = self.sc.friction.resolved(loc, self.sc.linkage)   # referred to the pedal
         if isinstance(params, NullFriction):
             return None
         name = f"friction_{loc}"
@@ -193,9 +195,11 @@ class _TwoMassWiring:
         command-point forces back the same way)."""
         sc, w, k = self.sc, self.w, self.k
         yd = not isinstance(sc.yaw_damper, NoYawDamper)
-        w.add("command_point", CommandPoint(k.command_per_aft_m, yd))
+        w.add("command_point", CommandPoint(k.command_per_aft_m, yd or self.prescribed_mixer))
         w.connect(self.gap("aft_play", k.aft_play_m, self.coord("aft_mass")), "command_point.motion")
-        if yd:
+        if self.prescribed_mixer:          # the two-step replay prescribes the mixer offset
+            w.export_input("mixer_offset", 2, "command_point.offset")
+        elif yd:
             w.add("yaw_damper", YawDamperBlock(sc.yaw_damper))
             w.export_input("yaw_rate", 1, "yaw_damper.yaw_rate")
             w.add("mixer", Mixer(k.ratio4))
@@ -229,16 +233,7 @@ class _TwoMassWiring:
             w.add("rudder_hinge_damping", JointSpring(0.0, c.rudder_hinge_damping_N_m_s_per_rad))
             w.connect(self.coord("rudder_hinge"), "rudder_hinge_damping.motion")
             self.on("rudder_hinge_damping.force", "rudder_hinge")
-        fr = self.sc.friction.pcu_valve
-        if not isinstance(fr, NullFriction):
-            w.add("valve_error", Difference())
-            w.connect(cmd, "valve_error.a")
-            w.connect(self.piston, "valve_error.b")
-            w.add("friction_pcu_valve", make_friction_block(fr, "friction.pcu_valve"))
-            w.connect("valve_error.difference", "friction_pcu_valve.motion")
-            self.point_forces["friction_pcu_valve.force"] = "point"
-            self.on(self.lever("valve_friction_on_rudder", -r_h, "friction_pcu_valve.force"),
-                    "rudder_hinge")
+        # (the control valve's friction is the actuator's own: actuator.friction)
         _sum_into(w, "command_reaction", _PointIndex(), self.point_forces)
         k = self.k
         f = self.back_through_gap("input_play", k.input_play_m, "command_point.command",
@@ -295,7 +290,8 @@ def _sum_into(w: Wiring, name: str, index, forces: dict):
         w.connect(bp, f"{name}.{port}")
 
 
-def two_mass_wiring(sc: Scenario, idx: TwoMassIndex, hinge, stations) -> Wiring:
+def two_mass_wiring(sc: Scenario, idx: TwoMassIndex, hinge, stations,
+                    prescribed_mixer: bool = False) -> Wiring:
     """The simplified plant of ``sc`` as one Wiring: its dynamics inside, ``linkage_state``
     ([x1, x2, delta, rates]) and the logged signals out. ``hinge``: the hinge-moment parameters
     for the flight case; ``stations``: body name -> station (m) for the inertial loads."""
@@ -306,7 +302,7 @@ def two_mass_wiring(sc: Scenario, idx: TwoMassIndex, hinge, stations) -> Wiring:
     w.add("coordinates", JointStates(idx))
     w.connect("two_mass_dynamics.linkage_state", "coordinates.linkage_state")
     w.export_output("linkage_state", "two_mass_dynamics.linkage_state")
-    tw = _TwoMassWiring(sc, idx, w, hinge, stations)
+    tw = _TwoMassWiring(sc, idx, w, hinge, stations, prescribed_mixer)
     for part in (tw.pilot, tw.cables, tw.feel_stops, tw.friction, tw.command, tw.pcu,
                  tw.rudder_loads, tw.inertial_loads):
         part()
@@ -319,11 +315,13 @@ def two_mass_wiring(sc: Scenario, idx: TwoMassIndex, hinge, stations) -> Wiring:
     return w
 
 
-def add_two_mass_plant(builder, sc: Scenario, fused: bool, hinge, stations):
+def add_two_mass_plant(builder, sc: Scenario, fused: bool, hinge, stations,
+                       prescribed_mixer: bool = False):
     """The simplified plant in ``builder``: returns (index, wiring, inputs, outputs, the port of
-    its state [x1, x2, delta, x1', x2', delta'])."""
+    its state [x1, x2, delta, x1', x2', delta']). ``prescribed_mixer``: the yaw-damper mixer
+    offset is an exported input (the two-step replay), no yaw-damper Block."""
     idx = two_mass_index(sc)
-    w = two_mass_wiring(sc, idx, hinge, stations)
+    w = two_mass_wiring(sc, idx, hinge, stations, prescribed_mixer)
     if fused:
         ins, outs, _ = w.build_fused(builder, name="fused_two_mass",
                                      compiled=sc.simulation.compiled)

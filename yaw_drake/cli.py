@@ -34,12 +34,21 @@ def cmd_simulate(args):
     from .config import load_scenario
     from .simulate import run
     sc = load_scenario(args.scenario, overrides=args.set)
-    res = run(sc, progress=True)
+    kick = None
+    if sc.kick is not None:      # the ch. 5 kick responses: the run and its "without" twin
+        from .studies.kick import run_kick, summary as kick_summary
+        out = run_kick(sc, progress=True)
+        res, kick = out["with_run"], kick_summary(out)
+    else:
+        res = run(sc, progress=True)
     summary = {"scenario": args.scenario, "duration_s": float(res.t[-1]), "steps": res.steps,
                "derivative_evals": res.derivative_evals, "wall_s": res.wall_s,
                "build_s": res.build_s,
                "rudder_deg_max": float(abs(res["rudder_deg"]).max()),
                "pedal_force_N_max": float(abs(res["pedal_force_N"]).max())}
+    if kick is not None:
+        summary["kick_loop"] = sc.kick.loop
+        summary.update(kick)
     if args.replay:
         from .plots.replay import write_replay
         print(f"writing the Meshcat replay to {args.replay}", file=sys.stderr)

@@ -22,7 +22,7 @@ from .systems.cable import CableParams
 from .systems.clearance import Connection, RigidConnection
 from .systems.feel import FeelParams
 from .systems.accelerations import Accelerations, AircraftAccelerations, NoGravity
-from .systems.friction import Friction, NullFriction
+from .systems.friction import Friction, LuGreFriction, NullFriction
 from .systems.linkage_dynamics import StateScales
 from .engine.stepping import JacobianRefresh
 from .engine.cvode import BACKENDS, CvodeConfig
@@ -55,11 +55,25 @@ class RodsConfig:
             getattr(self, f.name).check(f"{path}.{f.name}")
 
 
+FRICTION_JOINTS = {"forward_cable": "forward_quadrant_pivot", "aft_cable": "aft_quadrant_pivot",
+                   "pedal": "pedal_pivot", "summing": "torque_tube_pivot",
+                   "input_link": "pcu_input_link_pivot"}   # friction location -> its joint
+
+
 @dc.dataclass
 class FrictionConfig:
     """Friction at the locations of thesis Fig. 4.11, each referred to the pedal: forces in N at
     the pedal, displacements in m of pedal travel, velocities in m/s of pedal travel (the
-    block sees the joint's motion divided by its gearing, and its torque is F / gearing)."""
+    block sees the joint's motion divided by its gearing, and its torque is F / gearing).
+
+    ``referred_to: joint`` (the thesis' ch. 5 setting, sec. 5.3.2.1: stiction transition velocity
+    and maximum stiction deformation "local to each joint", ADAMS measuring them at the friction
+    surface): the velocity and deformation fields of each location (AdamsFriction
+    ``transition_velocity``, ``max_stiction_deformation``; LuGre ``vs``) are then local to the
+    joint's friction surface, at ``surface_radius_m`` from its axis, and are referred to the
+    pedal by ``joint_to_pedal``: x_pedal = x_surface / (r_surface * g_joint), g_joint the joint's
+    rad per m of pedal (``LinkageGeometry.gains_per_pedal_m``). Forces and damping stay referred
+    to the pedal (the Fig. 4.11 friction "as seen at the pedals")."""
     forward_cable: Friction = dc.field(default_factory=NullFriction)  # cable/pulley friction as a
     # constant preload at the forward quadrant (sec. 4.2.5.6: not tension dependent)
     aft_cable: Friction = dc.field(default_factory=NullFriction)      # the same at the aft quadrant
@@ -68,10 +82,57 @@ class FrictionConfig:
     input_link: Friction = dc.field(default_factory=NullFriction)     # PCU input mechanism
     pcu_valve: Friction = dc.field(default_factory=NullFriction)      # spool in its sleeve: on the
     # error between command and piston, NOT referred to the pedal (N, m, m/s at the valve input)
+    referred_to: str = "pedal"    # "pedal" or "joint" (velocity and deformation fields local
+                                  # to each joint's friction surface; class docstring)
+    surface_radius_m: typing.Dict[str, float] = dc.field(default_factory=dict)
+    # location -> radius (m) of its friction surface for ``referred_to: joint``; a location not
+    # named takes ``LinkageGeometry.friction_surface_radius_m`` (the joint's rod or cable arm)
+
+    def joint_to_pedal(self, location: str, geometry: LinkageGeometry) -> float:
+        """m of pedal travel per m of travel at the location's friction surface: 1 / (r g)."""
+        joint = FRICTION_JOINTS[location]
+        r = self.surface_radius_m.get(location, geometry.friction_surface_radius_m(joint))
+        return 1.0 / (r * geometry.gains_per_pedal_m()[joint])
+
+    def pedal_referred(self, location: str, geometry: LinkageGeometry) -> Friction:
+        """The location's friction with every field referred to the pedal (``referred_to``)."""
+        p = getattr(self, location)
+        if self.referred_to == "pedal" or isinstance(p, NullFriction):
+            return p
+        k = self.joint_to_pedal(location, geometry)
+        if isinstance(p, LuGreFriction):
+            return dc.replace(p, vs=p.vs * k)
+        return dc.replace(p, transition_velocity=p.transition_velocity * k,
+                          max_stiction_deformation=p.max_stiction_deformation * k)
+
+    def resolved(self, location: str, geometry: LinkageGeometry, inertias: dict = None) -> Friction:
+        """The location's friction as the linkage uses it: referred to the pedal
+        (``pedal_referred``) and, with ``stiction_damping_ratio`` > 0, its stiction damping that
+        fraction of critical for the joint's body referred to the pedal (``inertias``: joint ->
+        kg m^2, default ``linkage.joint_inertias(geometry)``)."""
+        from .linkage import joint_inertias
+        from .systems.friction import critical_stiction_damping
+        p = self.pedal_referred(location, geometry)
+        if getattr(p, "stiction_damping_ratio", 0.0) <= 0:
+            return p
+        p.check(f"friction.{location}")
+        joint = FRICTION_JOINTS[location]
+        inertia = (inertias or joint_inertias(geometry))[joint]
+        g = geometry.gains_per_pedal_m()[joint]
+        return dc.replace(p, stiction_damping=p.stiction_damping_ratio *
+                          critical_stiction_damping(p, inertia * g * g))
 
     def check(self, path):
-        for f in dc.fields(self):
-            getattr(self, f.name).check(f"{path}.{f.name}")
+        for name in FRICTION_JOINTS:
+            getattr(self, name).check(f"{path}.{name}")
+        self.pcu_valve.check(f"{path}.pcu_valve")
+        require(self.referred_to in ("pedal", "joint"), f"{path}.referred_to",
+                f"must be 'pedal' or 'joint', got {self.referred_to!r}")
+        for loc, r in self.surface_radius_m.items():
+            require(loc in FRICTION_JOINTS, f"{path}.surface_radius_m.{loc}",
+                    f"unknown location; known: {', '.join(FRICTION_JOINTS)}")
+            require(isinstance(r, (int, float)) and r > 0, f"{path}.surface_radius_m.{loc}",
+                    f"must be a positive number (m), got {r!r}")
 
 
 @dc.dataclass
@@ -126,6 +187,38 @@ class Simulation:
 
 
 @dc.dataclass
+class KickConfig:
+    """The thesis' ch. 5 kick responses of a scenario (``yaw_drake.studies.kick``): how its
+    "without" twin is made and how the pair is run.
+
+    The twin has the nonlinearities of T:3070 off: every rod-end clearance made rigid
+    (``RigidConnection``, the null variant) and every stiction off: ADAMS friction keeps only
+    its sliding (Coulomb) part (``effect: sliding``) when ``keep_coulomb``, or no friction at
+    all; the same for the control-valve friction. The thesis does not say whether Coulomb
+    friction stayed in its reference (thesis-ch5.md): both are offered."""
+    loop: str = "two_step"     # "two_step": the thesis' replay (sec. 5.2.2): step 1 flies the
+                               # aircraft with the twin's linkage, step 2 drives each linkage with
+                               # the recorded pedal, yaw-damper motion and accelerations;
+                               # "closed": both runs in the closed loop (rudder -> aircraft)
+    after_s: float = 4.0       # s; the objective is taken over t >= after_s ("after the initial
+                               # pedal motion", T:2866); assumed: the end of the pedal motion
+    keep_coulomb: bool = True  # the twin keeps the sliding friction (True) or has none (False)
+    prescribe_yaw_damper: bool = True   # two_step: step 2 gets the recorded yaw-damper actuator
+                               # motion; False: none (the aircraft data still from step 1 as
+                               # recorded: thesis sec. 5.3.3.2's likelier reading of "yaw damper
+                               # off")
+    end_s: float = 0.0         # s; > 0: the responses ignore t > end_s (0: the whole run)
+
+    def check(self, path):
+        require(self.loop in KICK_LOOPS, f"{path}.loop",
+                f"must be one of {', '.join(KICK_LOOPS)}, got {self.loop!r}")
+        require_positive(self, path, "after_s", "end_s", allow_zero=True)
+
+
+KICK_LOOPS = ("two_step", "closed")
+
+
+@dc.dataclass
 class Scenario:
     description: str = ""
     linkage: LinkageGeometry = dc.field(default_factory=LinkageGeometry)
@@ -146,6 +239,8 @@ class Scenario:
     simulation: Simulation = dc.field(default_factory=Simulation)
     plant: Plant = dc.field(default_factory=FullLinkage)   # !FullLinkage (the MultibodyPlant) or
     # !TwoMassLinkage (thesis App. E's simplified model, the fast screening plant: systems/two_mass.py)
+    kick: typing.Optional[KickConfig] = None   # the ch. 5 kick responses and how the "without"
+                                               # twin is made (None: the scenario defines none)
 
     def check(self, path="scenario"):
         from .systems.aircraft import flight_case, known_cases
@@ -162,6 +257,9 @@ class Scenario:
             v = getattr(self, f.name)
             if hasattr(v, "check"):
                 v.check(f"{path}.{f.name}")
+        if self.kick is not None and self.kick.loop == "two_step":
+            require(self.flight_case != "ground", f"{path}.kick.loop",
+                    "two_step replays a flight: needs a flight case (flight_case is 'ground')")
 
 
 # ---------------------------------------------------------------------------

@@ -83,6 +83,19 @@ class LinkageGeometry:
                 "pcu_input_link_pivot": xc / self.input_link_arm_m, "pcu_piston_slide": xc,
                 "rudder_hinge": xc / self.horn_radius_m}
 
+    def friction_surface_radius_m(self, joint: str) -> float:
+        """Radius (m) of a joint's friction surface for joint-local friction (``FrictionConfig``
+        ``referred_to: joint``). Assumed: the arm at which the joint meets its neighbour, the
+        pedal at its 16 in arm, a quadrant at its cable groove (cable speed), the summing
+        mechanism at its rod lever, the PCU input link at its command-rod arm. (ADAMS measures
+        a revolute joint's slip at its pin radius; pins of ~5 mm would put the surfaces 10-50x
+        closer to the axes and every joint of the rest in stiction.)"""
+        return {"pedal_pivot": self.pedal_arm_m,
+                "forward_quadrant_pivot": self.forward_groove_radius_m,
+                "aft_quadrant_pivot": self.aft_groove_radius_m,
+                "torque_tube_pivot": self.summing_lever_m,
+                "pcu_input_link_pivot": self.input_link_arm_m}[joint]
+
     def rudder_per_pedal_deg_per_in(self) -> float:
         return self.gains_per_pedal_m()["rudder_hinge"] / DEG * INCH
 
@@ -150,6 +163,18 @@ def apply_inertia_overrides(plant: MultibodyPlant, plant_context, geometry: Link
                                  f"{value} kg m^2 is below the c.g. offset term {mass * d2:.3g}")
         new = SpatialInertia.MakeFromCentralInertia(mass, com, RotationalInertia(i_c, i_c, i_c))
         body.SetSpatialInertiaInBodyFrame(plant_context, new)
+
+
+def joint_inertias(geometry: LinkageGeometry) -> dict:
+    """Each joint's inertia about its own axis (kg m^2; the piston slide: kg), SDF values with
+    ``geometry.inertia_overrides_kg_m2``: the diagonal of the plant's mass matrix (every body
+    sits on its own joint to the world, so the matrix is diagonal)."""
+    plant = make_linkage_plant()
+    ctx = plant.CreateDefaultContext()
+    apply_inertia_overrides(plant, ctx, geometry)
+    M = plant.CalcMassMatrix(ctx)
+    return {j: float(M[i, i]) for j, i in
+            ((j, plant.GetJointByName(j).velocity_start()) for j in JOINTS)}
 
 
 class JointIndex:

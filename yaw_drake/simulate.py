@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from .engine.blocks import set_fused_default_state
-from .build import Model, build
+from .build import Model, Recording, build
 from .config import Scenario
 from .errors import RunError
 from .engine.stepping import Stepper
@@ -53,14 +53,19 @@ def make_simulator(model: Model):
     return sim
 
 
-def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bool = False) \
-        -> Result:
+def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bool = False,
+        replay: Recording = None, prescribe_yaw_damper: bool = True) -> Result:
     """Build and run ``sc`` on its backend (``simulation.backend``: CVODE on the flattened
-    diagram, or Drake's Simulator; a diagram that cannot be flattened runs on Drake's)."""
+    diagram, or Drake's Simulator; a diagram that cannot be flattened runs on Drake's).
+    ``replay`` (a ``Recording``, see ``recording``): step 2 of the two-step replay, the linkage
+    alone driven by the recorded aircraft motion and yaw-damper command."""
     if duration_s is not None:       # the smooth gust is computed over the run's duration
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
+    if replay is not None and replay.t[-1] < sc.simulation.duration_s - 1e-9:
+        raise RunError(f"the recording ends at {replay.t[-1]:.6g} s, before the replay's "
+                       f"{sc.simulation.duration_s:.6g} s")
     wall_build = time.perf_counter()
-    model = build(sc, fused=fused)
+    model = build(sc, fused=fused, replay=replay, prescribe_yaw_damper=prescribe_yaw_damper)
     sim = make_simulator(model)
     if sc.simulation.backend == "cvode":
         from .engine.flatten import NotFlattenable
@@ -147,6 +152,21 @@ def run_cvode(model: Model, ctx, ode, progress: bool = False, build_s: float = 0
     return res
 
 
+def recording(res: Result) -> Recording:
+    """Step 1's signals for step 2 (``build.Recording``) from a closed-loop Result."""
+    if "aircraft_input" not in res.signals:
+        raise RunError("the run to record has no aircraft (flight_case 'ground')")
+    y = np.stack([res[n] for n in AIRCRAFT_OUTPUTS], 1)
+    yd = res.signals.get("yd_cmd_m")
+    return Recording(np.asarray(res.t, dtype=float), y, np.asarray(res["aircraft_input"]),
+                     None if yd is None else np.asarray(yd),
+                     None if yd is None else np.asarray(res["yd_cmd_rate_mps"]))
+
+
+AIRCRAFT_OUTPUTS = ("beta_rad", "phi_rad", "roll_rate_radps", "psi_rad", "yaw_rate_radps",
+                    "ay_mps2", "ay_sensor_mps2")
+
+
 def failure_message(model, ctx, err):
     x = model.linkage_state(ctx)
     ji = model.joint_index
@@ -186,8 +206,7 @@ def collect_arrays(model: Model, t, data: dict, steps=0, evals=0, wall=0.0) -> R
         sig["pcu_command_m"] = g.input_link_arm_m * sig["q:pcu_input_link_pivot"]
     if "aircraft" in logs:
         y = logs.pop("aircraft")[:, keep]
-        for i, name in enumerate(("beta_rad", "phi_rad", "roll_rate_radps", "psi_rad",
-                                  "yaw_rate_radps", "ay_mps2", "ay_sensor_mps2")):
+        for i, name in enumerate(AIRCRAFT_OUTPUTS):
             sig[name] = y[i]
     for k, log in logs.items():
         if k == "linkage_state":

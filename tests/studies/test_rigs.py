@@ -14,16 +14,23 @@ def simple():
     return rigs.stick_slip_simple(duration=30.0)
 
 
-def test_stick_slip_cycles_match_coulomb_closed_form(simple):
+def test_stick_slip_matches_coulomb_closed_form(simple):
+    """Sec. 4.4.2 rig against the closed-form Coulomb stick-slip: period within 1 % (any period
+    from 2.86 to 3.33 s gives the same 7 cycles, so the count alone proves little), breakaway
+    at the static force within 0.5 %, peak slip velocity within 2 %."""
     t0, period, n = rigs.coulomb_stick_slip(1.0, 0.9, rigs.WEIGHT_1N_KG, 1.0, 0.1, 30.0)
+    assert period == pytest.approx(3.2006, abs=1e-4)
+    assert rigs.stick_slip_period(simple) == pytest.approx(period, rel=0.01)
     assert simple["cycles"] == n                       # 7 slips in 30 s
     assert simple["steps"] > 0 and simple["derivative_evaluations"] >= simple["steps"]
-    v, spring = simple["v"], simple["spring"]
-    first = simple["t"][np.argmax(v > 0.1)]
-    assert first == pytest.approx(t0, abs=0.5)         # breakaway at the static force
-    assert spring.max() == pytest.approx(1.0, abs=0.02)
-    v_peak = 0.1 + math.hypot(0.1, 0.1 * math.sqrt(1.0 / rigs.WEIGHT_1N_KG))
-    assert v.max() == pytest.approx(v_peak, rel=0.1)
+    b = rigs.breakaway(simple)
+    assert b["force_N"] == pytest.approx(1.0, rel=5e-3)
+    assert b["t_s"] == pytest.approx(t0, rel=5e-3)
+    assert b["creep_m"] <= simple["params"].max_stiction_deformation * 1.001
+    # closed form: slip starts at V with (Fs - Fd) w / k of velocity amplitude on top of the pull
+    w = math.sqrt(1.0 / rigs.WEIGHT_1N_KG)
+    v_peak = 0.1 + math.hypot(0.1, 0.1 * w)
+    assert simple["v"].max() == pytest.approx(v_peak, rel=0.02)
 
 
 def test_readable_form_gives_same_stick_slip():

@@ -9,9 +9,10 @@ from yaw_drake.errors import InputError
 from yaw_drake.studies.rigs import WEIGHT_1N_KG, SpringMass, simulate
 from yaw_drake.systems.friction import (AdamsFriction, LuGreFriction, NullFriction, adams_mu,
                                         adams_steady_force, critical_stiction_damping,
-                                        lugre_g, lugre_steady_force, make_friction_block)
+                                        lugre_g, lugre_steady_force, make_friction_block,
+                                        plastic_creep, saturate)
 
-VARIANTS = [NullFriction(), AdamsFriction(), LuGreFriction()]
+VARIANTS = [NullFriction(), AdamsFriction(), LuGreFriction(), AdamsFriction(effect="sliding")]
 
 
 def eval_block(block, x, q, v):
@@ -25,7 +26,7 @@ def eval_block(block, x, q, v):
     return f, d
 
 
-@pytest.mark.parametrize("params,states", list(zip(VARIANTS, [0, 1, 1])))
+@pytest.mark.parametrize("params,states", list(zip(VARIANTS, [0, 1, 1, 0])))
 def test_ports_and_states(params, states):
     b = make_friction_block(params)
     assert b.num_input_ports() == 1 and b.get_input_port(0).get_name() == "motion"
@@ -59,14 +60,46 @@ def test_adams_coefficient_step():
 
 
 def test_adams_stick_is_elastic_below_breakaway():
-    """In stick the bristle is a spring k_b = F_s / d_max: no creep, force proportional to z."""
+    """In stick the bristle is elastic below the elastic fraction: dz/dt = v exactly (no creep),
+    force F_s sat(z / z_sat), never above the static force."""
     p = AdamsFriction()
     b = make_friction_block(p)
+    z_sat = p.saturation_deformation
     for w in (-0.45, 0.1, 0.45):            # below the elastic fraction
         f, d = eval_block(b, w, 0.0, 0.0)
-        assert f == pytest.approx(-p.static_force * w)
+        assert f == pytest.approx(-p.static_force * saturate(w))
         f, d = eval_block(b, w, 0.0, 3e-5)     # moving slowly: dz/dt = v exactly
-        assert d[0] * p.max_stiction_deformation == pytest.approx(3e-5)
+        assert d[0] * z_sat == pytest.approx(3e-5)
+    for w in (0.999, 1.1, 1.25):            # at and beyond z_sat: the static force, no more
+        f, _ = eval_block(b, w, 0.0, 5e-5)
+        assert -f == pytest.approx(p.static_force)
+    # small-deflection stiffness and the creep budget: z_sat (1 + P) = d_max
+    assert p.stiction_stiffness == pytest.approx(1.5 * p.static_force / z_sat)
+    assert z_sat * (1.0 + plastic_creep(p.elastic_fraction)) == pytest.approx(
+        p.max_stiction_deformation)
+
+
+def test_adams_sliding_effect_is_stateless_coulomb():
+    """effect: sliding (stiction excluded) is the Coulomb friction mu_d N sat(v / v_s) + b v."""
+    p = AdamsFriction(mu_static=1.4, mu_dynamic=1.0, preload=2.0, viscous=0.3, effect="sliding")
+    b = make_friction_block(p)
+    assert b.num_continuous_states() == 0
+    for v in (-1.0, -1e-4, 0.0, 3e-5, 2e-4, 0.2):
+        f, _ = eval_block(b, None, 0.0, v)
+        assert -f == pytest.approx(2.0 * saturate(v / p.transition_velocity) + 0.3 * v)
+    assert -eval_block(b, None, 0.0, 0.5)[0] == pytest.approx(2.0 + 0.15)
+
+
+@pytest.mark.parametrize("pull_speed", [0.02, 0.1, 0.3])
+def test_adams_breaks_away_at_the_static_force(pull_speed):
+    """Sec. 4.4.2 rig pulled at 0.02/0.1/0.3 m/s: the spring force when the mass first slips
+    (|v| > v_s) is the static force within 0.5 %, and the mass has crept at most d_max."""
+    from yaw_drake.studies.rigs import stick_slip_simple, breakaway
+    t0 = 1.0 / pull_speed
+    r = stick_slip_simple(pull_speed=pull_speed, duration=t0 + 0.5)
+    b = breakaway(r)
+    assert b["force_N"] == pytest.approx(1.0, rel=5e-3)
+    assert b["creep_m"] <= r["params"].max_stiction_deformation * 1.001
 
 
 def test_adams_holds_below_breakaway_and_slips_above():
@@ -83,7 +116,7 @@ def test_adams_holds_below_breakaway_and_slips_above():
         res = simulate(w, 2.0, accuracy=1e-4, max_step=0.1)     # force ramped to its peak
         x_end = res["motion"][-1, 0]
         if held:
-            assert abs(x_end) < 2 * p.max_stiction_deformation
+            assert abs(x_end) < p.max_stiction_deformation     # creep bounded by d_max
             assert np.max(np.abs(res["motion"][:, 1])) < p.transition_velocity
         else:
             assert x_end > 1e-3
@@ -146,6 +179,7 @@ def test_fused_form_matches_readable(params):
     (AdamsFriction(transition_velocity=0.0), "transition_velocity", "must be > 0"),
     (AdamsFriction(max_stiction_deformation=-1e-6), "max_stiction_deformation", "> 0"),
     (AdamsFriction(stiction_damping=-1.0), "stiction_damping", ">= 0"),
+    (AdamsFriction(effect="stiction"), "effect", "must be one of"),
     (LuGreFriction(sigma0=-1.0), "sigma0", "> 0"),
     (LuGreFriction(vs=0.0), "vs", "> 0"),
     (LuGreFriction(a1=-0.1), "a1", ">= 0"),

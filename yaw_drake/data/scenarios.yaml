@@ -141,3 +141,77 @@ rudder_sweep_takeoff:
   simulation:
     duration_s: 20.0
     integrator: {integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.1, use_error_control: true}
+
+# ---------------------------------------------------------------------------------------------
+# Thesis chapter 5 (the yaw-kick study, thesis-ch5.md): scenarios that define the kick responses
+# (kick: ..., yaw_drake/studies/kick.py). Every amplitude and duration the thesis does not print
+# is assumed and says so.
+ch5_kick:
+  description: >
+    Thesis ch. 5 combined model (sec. 5.3.3) at the Table 5.4 trial 12 levels (cable static
+    ratio 1.4, valve 1.05, summing clearance 0.0104 in, input-mechanism clearance 0.0052 in), in
+    the thesis' two-step replay (sec. 5.2.2): 275 kt at 15,000 ft (yaw_kick case), light Von
+    Karman turbulence, both yaw dampers on, aircraft accelerations on every body (Eqn. 22),
+    hinge moment of rudder angle only. Pedal driven in displacement throughout (a "Pedal
+    Displacement Curve", Fig. 5.5, illegible): assumed 0 -> 1 in over 0.5-1.5 s, held, back to
+    0.5 in by 3.8 s (the end of the pedal input in Fig. 5.16's timeline), held there to the
+    end. Friction: the Fig. 4.11 distribution of nominal_friction, transition velocity 0.4 in/s
+    and maximum stiction deformation 0.0002 in local to each joint (sec. 5.3.2.1), added
+    (connection) friction static ratio 1.2 (assumed, nominal_friction's), stiction damping
+    critical for each joint's body. Clearances at the thesis' places (Fig. 4.24, T:2166-2172:
+    none past the secondary feel unit): the lumped summing mechanism on rods.summing (aft
+    quadrant to torque tube), the input mechanism (pedals to the forward quadrant) on rods.front;
+    the torque tube / PCU input rod rigid. The kick responses against the twin without
+    clearance and stiction (Coulomb kept), after the pedal motion (t >= 4 s).
+  base: nominal_friction
+  flight_case: yaw_kick
+  pilot: !PedalPositionProfile
+    times_s: [0.0, 0.5, 1.5, 2.5, 3.8]
+    positions_m: [0.0, 0.0, 0.0254, 0.0254, 0.0127]
+  actuator: !HydraulicPcu {}
+  hinge_moment: !LinearHingeMoment {C_h_beta_per_rad: 0.0}
+  yaw_damper: !YawDamper {}
+  turbulence: !VonKarmanLateral {sigma_m_per_s: 1.0, seed: 1}
+  # light turbulence at 15,000 ft (MIL-F-8785C: ~1-1.5 m/s); the thesis gives no level
+  accelerations: !AircraftAccelerations {flight_case: yaw_kick}
+  rods:
+    front: !RodEndClearance {clearance_m: 1.3208e-4}     # F4 input mechanism, 0.0052 in (2 joints lumped)
+    summing: !RodEndClearance {clearance_m: 2.6416e-4}   # F3 summing mechanism, 0.0104 in (4 joints lumped)
+  friction:
+    referred_to: joint
+    forward_cable: !AdamsFriction {mu_static: 1.4, mu_dynamic: 1.0, preload: 6.67, transition_velocity: 0.01016, max_stiction_deformation: 5.08e-6, stiction_damping_ratio: 1.0}
+    aft_cable: !AdamsFriction {mu_static: 1.4, mu_dynamic: 1.0, preload: 4.45, transition_velocity: 0.01016, max_stiction_deformation: 5.08e-6, stiction_damping_ratio: 1.0}
+    pedal: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 0.01016, max_stiction_deformation: 5.08e-6, stiction_damping_ratio: 1.0}
+    summing: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 2.22, transition_velocity: 0.01016, max_stiction_deformation: 5.08e-6, stiction_damping_ratio: 1.0}
+    input_link: !AdamsFriction {mu_static: 1.2, mu_dynamic: 1.0, preload: 1.33, transition_velocity: 0.01016, max_stiction_deformation: 5.08e-6, stiction_damping_ratio: 1.0}
+  kick: {loop: two_step, after_s: 4.0, keep_coulomb: true}
+  simulation:
+    duration_s: 20.0
+    integrator: {integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.01, use_error_control: true}
+
+ch5_kick_closed_loop:
+  description: ch5_kick in the closed loop (rudder -> aircraft -> yaw damper) instead of the two-step replay
+  base: ch5_kick
+  kick: {loop: closed}
+
+ch5_kick_yd_off:
+  description: >
+    ch5_kick with the yaw damper off (sec. 5.3.3.2, Fig. 5.17) as the thesis most likely ran it:
+    the aircraft data as recorded with the damper on, the prescribed actuator motion removed
+    (kick.prescribe_yaw_damper false; yaw_damper=!NoYawDamper {} regenerates step 1 without it)
+  base: ch5_kick
+  kick: {prescribe_yaw_damper: false}
+
+ch5_kick_gravity:
+  description: ch5_kick with 1 g down on every body instead of the aircraft accelerations (sec. 5.3.3.3, Fig. 5.18)
+  base: ch5_kick
+  accelerations: !OneGDown {}
+
+ch5_kick_input_at_pcu:
+  description: >
+    ch5_kick with the input-mechanism clearance at the earlier placement of this model, the
+    torque tube / PCU input rod (rods.input, downstream of the mixer), and the pedal-side rod rigid
+  base: ch5_kick
+  rods:
+    front: !RigidConnection {}
+    input: !RodEndClearance {clearance_m: 1.3208e-4}

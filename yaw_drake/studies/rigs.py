@@ -152,13 +152,40 @@ def _mass_friction_rig(friction: Friction, mass, stiffness, **drive):
 
 def count_slips(v, v_slip, v_stick):
     """Slip events in a velocity history: |v| above v_slip after having been below v_stick."""
-    n, stuck = 0, True
-    for s in np.abs(v):
+    return len(slip_starts(np.zeros(len(v)), v, v_slip, v_stick))
+
+
+def slip_starts(t, v, v_slip, v_stick):
+    """Times at which slips start (|v| above v_slip after having been below v_stick)."""
+    out, stuck = [], True
+    for ti, s in zip(t, np.abs(v)):
         if stuck and s > v_slip:
-            n, stuck = n + 1, False
+            out.append(float(ti))
+            stuck = False
         elif not stuck and s < v_stick:
             stuck = True
-    return n
+    return out
+
+
+def stick_slip_period(res) -> float:
+    """Mean time between slip starts after the first (s); nan with fewer than two slips."""
+    starts = slip_starts(res["t"], res["v"], res["v_slip"], res["v_stick"])
+    return float(np.mean(np.diff(starts))) if len(starts) >= 2 else float("nan")
+
+
+def breakaway(res) -> dict:
+    """The first breakaway of a stick-slip run: ``force_N``, the spring force when the mass first
+    moves faster than the stiction transition velocity (slip starts); ``t_s``, that time; and
+    ``creep_m``, how far the mass had crept when the spring force first reached the static force
+    (or at the slip start, if that came first)."""
+    p = res["params"]
+    vs = getattr(p, "transition_velocity", getattr(p, "vs", 0.0))
+    f_s = getattr(p, "static_force", float("nan"))
+    i = int(np.argmax(np.abs(res["v"]) > vs))
+    reached = np.nonzero(res["spring"][:i + 1] >= f_s)[0]
+    j = int(reached[0]) if len(reached) else i
+    return {"force_N": float(res["spring"][i]), "t_s": float(res["t"][i]),
+            "creep_m": float(abs(res["x"][j] - res["x"][0]))}
 
 
 def coulomb_stick_slip(f_static, f_dynamic, mass, stiffness, pull_speed, duration):
@@ -181,7 +208,8 @@ def coulomb_stick_slip(f_static, f_dynamic, mass, stiffness, pull_speed, duratio
 def _stick_slip_result(res, friction, v_slip, v_stick):
     x, v = res["motion"][:, 0], res["motion"][:, 1]
     res.update(x=x, v=v, spring=res["spring_force"][:, 0], friction=res["friction_force"][:, 0],
-               cycles=count_slips(v, v_slip, v_stick), params=friction)
+               cycles=count_slips(v, v_slip, v_stick), params=friction, v_slip=v_slip,
+               v_stick=v_stick)
     return res
 
 

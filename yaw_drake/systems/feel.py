@@ -53,6 +53,19 @@ class FeelParams:
         return share * (self.breakout_N * s + (k_mean + k_half * s) * x + self.damping_N_s_per_m * v)
 
 
+    def stored_energy(self, x, share=1.0, points: int = 4001):
+        """Potential energy (J) stored in a unit carrying ``share`` of the total at pedal-equivalent
+        displacements x (m, array): int_0^x F(s) ds of the centering force without damping
+        (numerically, on a grid over the range of x)."""
+        import numpy as np
+        x = np.asarray(x, dtype=float)
+        top = max(float(np.max(np.abs(x))) if x.size else 0.0, self.breakout_width_m)
+        grid = np.linspace(-top, top, points)
+        f = np.array([float(self.force(g, share)) for g in grid])
+        e = np.concatenate([[0.0], np.cumsum(0.5 * (f[1:] + f[:-1]) * np.diff(grid))])
+        return np.interp(x, grid, e - np.interp(0.0, grid, e))
+
+
 class FeelUnit(Block):
     """Input ``motion`` (2: [q, qdot] of the joint). Output ``force`` (1: generalized force)."""
 

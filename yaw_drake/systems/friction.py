@@ -16,24 +16,34 @@ Variants (YAML tags ``!NullFriction``, ``!AdamsFriction``, ``!LuGreFriction``):
 
 * ``NullFriction``: no friction, no state, outputs 0.
 * ``AdamsFriction``: the ADAMS joint friction the thesis used (sec. 4.3.4.2,
-  Fig. 4.28): mu_s below the stiction transition velocity v_s, mu_d above
-  1.5 v_s, an ADAMS STEP in between, times a constant preload (cable friction
-  is a preload, sec. 4.2.5.6). The stiction regime ("joint creep", max
-  stiction deformation) is a continuous elasto-plastic bristle state z
-  (Dupont et al. 2002): purely elastic, so a true stick with no drift, while
-  |z| < elastic_fraction * z_ss; creep (plastic flow) beyond, saturating at
-  the steady deflection z_ss(v) = F_ss(v) / k_b, where k_b = F_s / d_max makes
-  the pre-sliding displacement reach d_max at the static force. As in ADAMS
-  (Fig. 4.28, mu = (1 - beta) mu_dyn + beta mu_stiction), a STEP share
-  beta(|v|) (1 below v_s, 0 above 1.5 v_s) blends the bristle force with the
-  dynamic force:
-      dz/dt = beta [v - alpha max(v sgn z, 0) z / z_ss] + (1 - beta) (sgn(v) z_ss - z) / tau
-      F     = beta (k_b z + c_b dz/dt) + (1 - beta) mu(v) N sgn(v) + b v
-  alpha rises from 0 to 1 by an ADAMS STEP of |z| / z_ss. In slip the bristle
-  only follows sgn(v) z_ss at the slow rate 1/tau (tau = z_ss(1.5 v_s) / 1.5 v_s),
-  instead of the stiff plastic rate |v| / z_ss that makes LuGre-type models
-  expensive to integrate; in steady slip F = mu_d N sgn(v) exactly. The state is
-  scaled, w = z / d_max, so that error control sees it at order 1.
+  Fig. 4.28) in the three regimes MSC Adams documents for it (FRICTION statement,
+  "Friction Regime Determination"): dynamic friction mu_d above 1.5 v_s; between v_s and
+  1.5 v_s a STEP from mu_s to mu_d; below v_s static friction, "computed using the joint
+  creep, joint velocity and mu_s", the creep being at most the maximum stiction deformation
+  d_max ("the maximum displacement that can occur in a joint once the frictional force in
+  the joint enters the stiction regime"), all times a constant preload N (cable friction is
+  a preload, sec. 4.2.5.6). The creep is an elasto-plastic bristle z (Dupont et al. 2002):
+      F_stick = F_s sat(z / z_sat + c_b dz/dt / k_0),  sat(s) = s (3 - s^2) / 2 on [-1, 1],
+  so |F_stick| <= F_s and the static force is reached at z = z_sat, with a flat top: the
+  force meets F_s before the mass gets near v_s, whatever the loading rate (breakaway at
+  the static force; the earlier form, whose bristle force was blended out from |v| = v_s
+  on, broke away at 0.992 N of 1 N on the sec. 4.4.2 rig and gave a 4.4 % short stick-slip
+  period). Purely elastic below |z| = elastic_fraction z_sat; above, a share
+  alpha = STEP(|z| / z_sat, elastic_fraction, 0, 1 + PLASTIC_BAND, 1) of the outward motion
+  is plastic creep (the pre-sliding hysteresis of Fig. 4.32). z_sat = d_max / (1 + P) with
+  P the plastic creep accumulated on the way to z_sat, so that the joint has crept exactly
+  d_max (elastic z_sat plus plastic P z_sat) when it breaks away; below the static force it
+  stays within d_max. The regimes are blended by the ADAMS STEP share
+  beta(|v|) (1 below v_s, 0 above 1.5 v_s):
+      dz/dt = beta [v - alpha max(v sgn z, 0) sgn z] + (1 - beta) (sgn(v) z_sat - z) / tau
+      F     = (mu(v) / mu_s) [beta F_stick + (1 - beta) F_s sgn(v)] + b v
+  with mu(v) = STEP(|v|, v_s, mu_s, 1.5 v_s, mu_d). In slip the bristle only follows
+  sgn(v) z_sat at the slow rate 1/tau (tau = z_sat / 1.5 v_s), instead of the stiff plastic
+  rate |v| / z_sat that makes LuGre-type models expensive to integrate; in steady slip
+  F = mu_d N sgn(v) exactly. The state is scaled, w = z / z_sat, so that error control
+  sees it at order 1. ``effect: sliding`` (ADAMS' EFFECT=SLIDING, stiction excluded): no
+  state, F = mu_d N sat(v / v_s) + b v, the Coulomb friction alone (the null variant of
+  stiction, used by the ch. 5 "without" twin).
 * ``LuGreFriction``: Canudas de Wit et al. (1995), thesis App. E.3 (Eqn.
   E.7-E.10), written with g(v) as a force: g(v) = a0 + a1 exp(-(v/vs)^2),
       dz/dt = v - sigma0 |v| z / g(v),   F = sigma0 z + sigma1 dz/dt + sigma2 v,
@@ -42,8 +52,11 @@ Variants (YAML tags ``!NullFriction``, ``!AdamsFriction``, ``!LuGreFriction``):
 """
 
 import dataclasses as dc
+import functools
 import math
 import typing
+
+import numpy as np
 
 from ..engine import mathfn as m
 from ..engine.blocks import Block
@@ -70,17 +83,25 @@ class AdamsFriction:
     stiction_damping: float = 200.0           # N*s/m (N*m*s/rad); assumed: about critical for the sec. 4.4.2
                                               # rig (0.102 kg on k_b = 1e5 N/m); for another joint use
                                               # critical_stiction_damping(params, inertia)
-    elastic_fraction: float = 0.5             # -; assumed (Dupont 2002): share of z_ss that is purely elastic
+    elastic_fraction: float = 0.5             # -; assumed (Dupont 2002): share of z_sat that is purely elastic
     viscous: float = 0.0                      # N*s/m (N*m*s/rad); e.g. PCU valve 25.2 lbf*s/in (sec. 4.2.5.6)
+    stiction_damping_ratio: float = 0.0       # -; > 0 (in the linkage): stiction_damping is set to this
+                                              # fraction of critical for the joint's body referred to the
+                                              # location (build.py), following the bristle stiffness
+    effect: str = "all"                       # ADAMS EFFECT: "all" (stiction and sliding) or "sliding"
+                                              # (stiction excluded: Coulomb mu_d N sat(v / v_s), no state)
 
     def check(self, path):
         require_positive(self, path, "mu_static", "mu_dynamic", "preload", "transition_velocity",
                          "max_stiction_deformation")
-        require_positive(self, path, "stiction_damping", "viscous", allow_zero=True)
+        require_positive(self, path, "stiction_damping", "viscous", "stiction_damping_ratio",
+                         allow_zero=True)
         require(self.mu_static >= self.mu_dynamic, f"{path}.mu_static",
                 f"static friction {self.mu_static} is below dynamic friction {self.mu_dynamic}")
         require(0.0 <= self.elastic_fraction < 1.0, f"{path}.elastic_fraction",
                 f"must be in [0, 1), got {self.elastic_fraction}")
+        require(self.effect in FRICTION_EFFECTS, f"{path}.effect",
+                f"must be one of {', '.join(FRICTION_EFFECTS)}, got {self.effect!r}")
 
     @property
     def static_force(self):
@@ -91,9 +112,46 @@ class AdamsFriction:
         return self.mu_dynamic * self.preload
 
     @property
+    def saturation_deformation(self):
+        """z_sat (m or rad): the elastic bristle deflection at the static force; the plastic
+        creep on the way there makes up the rest of max_stiction_deformation."""
+        return self.max_stiction_deformation / (1.0 + plastic_creep(self.elastic_fraction))
+
+    @property
     def stiction_stiffness(self):
-        """k_b (N/m or N*m/rad): the static force reached at the max stiction deformation."""
-        return self.static_force / self.max_stiction_deformation
+        """k_0 (N/m or N*m/rad): the bristle's small-deflection stiffness, 1.5 F_s / z_sat."""
+        return 1.5 * self.static_force / self.saturation_deformation
+
+
+FRICTION_EFFECTS = ("all", "sliding")
+PLASTIC_BAND = 0.25   # -; numerical: plastic creep is complete (alpha = 1) at 1.25 z_sat, beyond
+                      # the force's flat top at z_sat, so the bristle reaches z_sat in finite
+                      # travel at any loading rate slower than (1 - alpha(z_sat)) v_s = 0.26 v_s
+
+
+def plastic_share(p_elastic_fraction, u):
+    """alpha: the plastic share of outward bristle motion at |z| / z_sat = u (float or symbolic)."""
+    return m.step(u, p_elastic_fraction, 0.0, 1.0 + PLASTIC_BAND, 1.0)
+
+
+@functools.lru_cache(maxsize=32)
+def plastic_creep(elastic_fraction: float) -> float:
+    """P: plastic creep (in units of z_sat) accumulated while the bristle loads from 0 to z_sat,
+    int_0^1 alpha / (1 - alpha) du (alpha < 1 on [0, 1] because PLASTIC_BAND > 0)."""
+    u = np.linspace(elastic_fraction, 1.0, 20001)
+    a = _step_array(u, elastic_fraction, 1.0 + PLASTIC_BAND)
+    return float(np.trapezoid(a / (1.0 - a), u))
+
+
+def _step_array(u, x0, x1):
+    s = np.clip((u - x0) / (x1 - x0), 0.0, 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+def saturate(s):
+    """sat(s) = s (3 - s^2) / 2 for |s| <= 1, sign(s) beyond: the ADAMS STEP from -1 to 1, C1,
+    slope 1.5 at 0 and 0 at +-1 (float or symbolic)."""
+    return m.step(s, -1.0, -1.0, 1.0, 1.0)
 
 
 @dc.dataclass
@@ -154,19 +212,23 @@ class NullFrictionBlock(Block):
 
 
 class AdamsFrictionBlock(Block):
-    """ADAMS-style friction with an elasto-plastic stiction state ``w`` = z / d_max (-).
+    """ADAMS-style friction with an elasto-plastic stiction state ``w`` = z / z_sat (-).
 
     Input ``motion`` [q, qdot]; output ``force`` [-F] (opposing qdot). See module doc.
+    ``effect: sliding``: no state, the Coulomb part only.
     """
 
     def __init__(self, params: AdamsFriction):
-        super().__init__(inputs={"motion": 2}, outputs={"force": (1, True)}, num_states=1,
-                         initial_state=[0.0], state_names=["w"])
+        self.sliding_only = params.effect == "sliding"
+        n = 0 if self.sliding_only else 1
+        super().__init__(inputs={"motion": 2}, outputs={"force": (1, True)}, num_states=n,
+                         initial_state=[0.0] * n, state_names=["w"][:n])
         self.params = params
-        # slip-regime relaxation time of w: the plastic rate at |v| = 1.5 v_s, so the bristle
-        # stiffness is continuous across the regimes and never stiffer than at 1.5 v_s
-        self.tau = (params.mu_dynamic / params.mu_static * params.max_stiction_deformation
-                    / (1.5 * params.transition_velocity))
+        self.z_sat = params.saturation_deformation
+        # slip-regime relaxation time of w: the plastic rate at |v| = 1.5 v_s
+        self.tau = self.z_sat / (1.5 * params.transition_velocity)
+        # bristle damping as a time constant on w: c_b z_sat / k_0 per unit w
+        self.damping_time = params.stiction_damping / params.stiction_stiffness
 
     def stiction_share(self, v):
         """beta: 1 in stiction (|v| < v_s), 0 in dynamic friction (|v| > 1.5 v_s), STEP between."""
@@ -174,30 +236,34 @@ class AdamsFrictionBlock(Block):
         return m.step(m.abs(v), vs, 1.0, 1.5 * vs, 0.0)
 
     def bristle_rate(self, w, v):
+        """dw/dt (1/s) at scaled deflection w and slip velocity v."""
         p = self.params
-        d = p.max_stiction_deformation
-        w_ss = adams_mu(p, v) / p.mu_static            # steady deflection / d_max
-        alpha = m.step(m.abs(w) / w_ss, p.elastic_fraction, 0.0, 1.0, 1.0)
-        toward = m.max(v * m.where(w >= 0.0, 1.0, -1.0), 0.0)   # speed loading the bristle further
-        stick = (v - alpha * toward * w / w_ss) / d
-        slip = (m.where(v >= 0.0, 1.0, -1.0) * w_ss - w) / self.tau
+        sgn_w = m.where(w >= 0.0, 1.0, -1.0)
+        alpha = plastic_share(p.elastic_fraction, m.abs(w))
+        outward = m.max(v * sgn_w, 0.0)                 # speed loading the bristle further
+        stick = (v - alpha * outward * sgn_w) / self.z_sat
+        slip = (m.where(v >= 0.0, 1.0, -1.0) - w) / self.tau
         beta = self.stiction_share(v)
         return beta * stick + (1.0 - beta) * slip
 
     def friction(self, w, v):
-        """F (N or N*m) along v: beta (k_b z + c_b dz/dt) + (1 - beta) mu(v) N sgn(v) + b v."""
+        """F (N or N*m) along v (module doc)."""
         p = self.params
+        sgn_v = m.where(v >= 0.0, 1.0, -1.0)
+        if self.sliding_only:
+            return p.dynamic_force * saturate(v / p.transition_velocity) + p.viscous * v
         beta = self.stiction_share(v)
-        bristle = p.static_force * w + p.stiction_damping * p.max_stiction_deformation * \
-            self.bristle_rate(w, v)
-        return beta * bristle + (1.0 - beta) * adams_mu(p, v) * p.preload * \
-            m.where(v >= 0.0, 1.0, -1.0) + p.viscous * v
+        stick = saturate(w + self.damping_time * self.bristle_rate(w, v))
+        return adams_mu(p, v) * p.preload * (beta * stick + (1.0 - beta) * sgn_v) + p.viscous * v
 
     def derivatives(self, t, x, u):
+        if self.sliding_only:
+            return np.zeros(0)
         return m.vector(self.bristle_rate(x[0], u["motion"][1]))
 
     def output(self, name, t, x, u):
-        return m.vector(-self.friction(x[0], u["motion"][1]))
+        w = 0.0 if self.sliding_only else x[0]
+        return m.vector(-self.friction(w, u["motion"][1]))
 
 
 class LuGreFrictionBlock(Block):
