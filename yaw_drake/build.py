@@ -14,7 +14,7 @@ from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, M
 from pydrake.trajectories import PiecewisePolynomial
 
 from .engine.blocks import Wiring
-from .config import Scenario
+from .config import FRICTION_JOINTS, Scenario
 from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
                       joint_inertias, make_linkage_plant)
 from .units import G0
@@ -29,7 +29,7 @@ from .systems.yaw_damper import NoYawDamper, YawDamperBlock
 from .systems.pilot import PilotInput
 from .systems.linkage_dynamics import LinkageDynamics
 from .systems.plant_io import GeneralizedForces, JointStates
-from .systems.rod import Difference, JointSpring, Lever, Mixer, PushPullRod, Scale
+from .systems.rod import JointSpring, Lever, Mixer, PushPullRod, Scale
 from .systems.pcu import make_actuator_block
 from .systems.stops import EndStop
 from .systems.two_mass import TwoMassLinkage
@@ -167,11 +167,8 @@ class _LinkageWiring:
 
     def friction(self):
         w, fr = self.w, self.sc.friction
-        locations = (("forward_cable", "forward_quadrant_pivot"),
-                     ("aft_cable", "aft_quadrant_pivot"), ("pedal", "pedal_pivot"),
-                     ("summing", "torque_tube_pivot"), ("input_link", "pcu_input_link_pivot"))
         inertia = None
-        for loc, jname in locations:
+        for loc, jname in FRICTION_JOINTS.items():
             params = fr.pedal_referred(loc, self.g)
             if isinstance(params, NullFriction):
                 continue      # the null variant adds nothing; leaving it out keeps the loop cheap
@@ -189,19 +186,6 @@ class _LinkageWiring:
             w.add(f"{name}_torque", Lever(1.0 / gj))
             w.connect(f"{name}.force", f"{name}_torque.force")
             self.on(f"{name}_torque.torque", jname)
-        if isinstance(fr.pcu_valve, NullFriction):
-            return
-        w.add("valve_error", Difference())
-        w.connect("pcu_command.scaled", "valve_error.a")
-        w.connect(self.joint("pcu_piston_slide"), "valve_error.b")
-        w.add("friction_pcu_valve", make_friction_block(fr.pcu_valve, "friction.pcu_valve"))
-        w.connect("valve_error.difference", "friction_pcu_valve.motion")
-        w.add("valve_friction_on_input", Lever(self.g.input_link_arm_m))
-        w.add("valve_friction_on_piston", Lever(-1.0))
-        w.connect("friction_pcu_valve.force", "valve_friction_on_input.force")
-        w.connect("friction_pcu_valve.force", "valve_friction_on_piston.force")
-        self.on("valve_friction_on_input.torque", "pcu_input_link_pivot")
-        self.on("valve_friction_on_piston.torque", "pcu_piston_slide")
 
     def inertial_loads(self):
         if not isinstance(self.sc.accelerations, AircraftAccelerations):

@@ -80,8 +80,7 @@ class FrictionConfig:
     pedal: Friction = dc.field(default_factory=NullFriction)          # pedal pivot and front rods
     summing: Friction = dc.field(default_factory=NullFriction)        # summing mechanism/torque tube
     input_link: Friction = dc.field(default_factory=NullFriction)     # PCU input mechanism
-    pcu_valve: Friction = dc.field(default_factory=NullFriction)      # spool in its sleeve: on the
-    # error between command and piston, NOT referred to the pedal (N, m, m/s at the valve input)
+    # (the control valve's friction is the actuator's: actuator.friction, one switch)
     referred_to: str = "pedal"    # "pedal" or "joint" (velocity and deformation fields local
                                   # to each joint's friction surface; class docstring)
     surface_radius_m: typing.Dict[str, float] = dc.field(default_factory=dict)
@@ -125,7 +124,6 @@ class FrictionConfig:
     def check(self, path):
         for name in FRICTION_JOINTS:
             getattr(self, name).check(f"{path}.{name}")
-        self.pcu_valve.check(f"{path}.pcu_valve")
         require(self.referred_to in ("pedal", "joint"), f"{path}.referred_to",
                 f"must be 'pedal' or 'joint', got {self.referred_to!r}")
         for loc, r in self.surface_radius_m.items():

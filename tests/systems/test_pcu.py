@@ -6,13 +6,14 @@ import pytest
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import Simulator
 
-from yaw_drake.engine.blocks import Wiring
+from yaw_drake.engine import mathfn as m
+from yaw_drake.engine.blocks import Block, Wiring
 from yaw_drake.errors import InputError
 from yaw_drake.studies.pcu_bench import RAD_PER_M, Rig, simulate
 from yaw_drake.systems import pcu_valve as pv
 from yaw_drake.systems.pcu import (HydraulicPcu, HydraulicPcuBlock, IdealServo, PcuUnit,
                                    ThreeHydraulicPcus, ThreeHydraulicPcusBlock, make_actuator_block)
-from yaw_drake.systems.pcu_valve import PcuHydraulics
+from yaw_drake.systems.pcu_valve import NoValveFriction, PcuHydraulics, ValveStiction
 from yaw_drake.systems.servo import IdealServoBlock
 from yaw_drake.units import DEG, PSI
 
@@ -299,3 +300,68 @@ def test_bad_unit_list_and_jam_beyond_travel_raise_input_error():
         make_actuator_block(HydraulicPcu(friction=dc.replace(HydraulicPcu().friction, location="pedal")))
     with pytest.raises(InputError, match=r"friction\.static_N"):
         make_actuator_block(HydraulicPcu(friction=dc.replace(HydraulicPcu().friction, static_N=0.1)))
+
+
+# ---- valve stiction (the one valve-friction switch, actuator.friction) -----------------------
+class _Held(Block):
+    """A piston held at 0: output ``motion`` [0, 0]."""
+
+    def __init__(self):
+        super().__init__(inputs={}, outputs={"motion": (2, False)})
+
+    def output(self, name, t, x, u):
+        return m.vector(0.0, 0.0)
+
+
+def test_valve_stiction_state_and_null_variant():
+    st = HydraulicPcuBlock(HydraulicPcu(friction=ValveStiction()))
+    assert st.num_states == 3 and st.state_names[-1] == "valve_w"
+    assert ThreeHydraulicPcusBlock(ThreeHydraulicPcus(friction=ValveStiction())).num_states == 9
+    sliding = HydraulicPcuBlock(HydraulicPcu(friction=ValveStiction(effect="sliding")))
+    assert sliding.num_states == 2
+    none = HydraulicPcuBlock(HydraulicPcu(friction=NoValveFriction()))
+    outs, _ = evaluate(none, [0.5, 0.5], [0.0, 0.05], [0.0, 0.0])
+    assert outs["input_reaction"][0] == pytest.approx(0.0, abs=1e-9)   # no valve friction at all
+    f = ValveStiction(static_N=5.0)
+    assert f.without_stiction(True).effect == "sliding"
+    assert isinstance(f.without_stiction(False), NoValveFriction)
+    with pytest.raises(InputError, match=r"friction\.static_N"):
+        make_actuator_block(HydraulicPcu(friction=ValveStiction(static_N=1.0)))
+
+
+@pytest.mark.parametrize("location", ["input", "spool"])
+def test_valve_stiction_sticks_and_breaks_away_at_its_static_force(location):
+    """The command point (a 0.1 kg mass on a 100 N/m spring pulled at twice the transition
+    velocity), the piston held: the valve holds the command point (creep within the max
+    stiction deformation at the valve), then lets go when the spring reaches the static friction
+    reflected to the input (x1 at the input, x feedback gain at the spool), and slides at the
+    dynamic one. (Pulled slower than v_s the point slides steadily at the static force: the
+    ADAMS form has no Stribeck drop below v_s.)"""
+    from yaw_drake.studies.rigs import SpringMass, simulate as rig_simulate
+    f = ValveStiction(location=location, static_N=1.4 * 0.9 * 4.4482216, viscous_N_s_per_m=0.0)
+    k = 1.0 if location == "input" else H.feedback_gain     # valve travel per command travel
+    pcu = HydraulicPcu(count=1, friction=f)
+    w = Wiring()
+    pull = 2.0 * f.transition_velocity_m_per_s / k
+    w.add("body", SpringMass(0.1, 100.0, pull_speed=pull))
+    w.add("pcu", HydraulicPcuBlock(pcu))
+    w.add("held", _Held())
+    w.connect("body.motion", "pcu.command")
+    w.connect("held.motion", "pcu.piston")
+    w.connect("pcu.input_reaction", "body.friction")
+    w.export_output("motion", "body.motion")
+    w.export_output("spring_force", "body.spring_force")
+    w.export_output("reaction", "pcu.input_reaction")
+    f_static = k * f.static_N                    # at the command point
+    t_break = f_static / (100.0 * pull)
+    r = rig_simulate(w, t_break + 0.2, accuracy=1e-5, integrator="radau3", max_step=t_break / 100)
+    v = r["motion"][:, 1]
+    slip = int(np.argmax(np.abs(v) > f.transition_velocity_m_per_s / k))
+    assert r["t"][slip] > 0.98 * t_break                      # held until then
+    held = -r["reaction"][:slip + 1, 0]
+    assert held.min() >= -1e-9                                # against the pull ...
+    assert held.max() == pytest.approx(f_static, rel=5e-3)    # ... up to the static force
+    reached = int(np.argmax(r["spring_force"][:, 0] >= f_static))
+    assert abs(r["motion"][reached, 0]) * k <= f.max_stiction_deformation_m * 1.001
+    sliding = int(np.argmax(np.abs(v) > 1.6 * f.transition_velocity_m_per_s / k))
+    assert -r["reaction"][sliding, 0] == pytest.approx(k * f.coulomb_N, rel=0.01)   # dynamic

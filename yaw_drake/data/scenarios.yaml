@@ -168,7 +168,10 @@ ch5_kick:
   pilot: !PedalPositionProfile
     times_s: [0.0, 0.5, 1.5, 2.5, 3.8]
     positions_m: [0.0, 0.0, 0.0254, 0.0254, 0.0127]
-  actuator: !HydraulicPcu {}
+  actuator: !HydraulicPcu
+    friction: !ValveStiction {static_N: 4.2034}
+    # F2 valve static ratio 1.05 x the PCU code's 0.9 lbf (4.003 N) dynamic; 25.2 lbf*s/in viscous,
+    # 0.4 in/s and 0.0002 in local to the spool (ValveStiction defaults; location: assumed spool)
   hinge_moment: !LinearHingeMoment {C_h_beta_per_rad: 0.0}
   yaw_damper: !YawDamper {}
   turbulence: !VonKarmanLateral {sigma_m_per_s: 1.0, seed: 1}

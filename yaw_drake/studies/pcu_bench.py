@@ -169,7 +169,9 @@ def stall_load_N(actuator: Actuator, hold_s=0.3) -> float:
 def _input_damping(pcu):
     """Viscous valve friction that acts on the piston at a held command (N*s/m per PCU)."""
     f = pcu.friction
-    return f.viscous_N_s_per_m * (1.0 if f.location == "input" else pcu.hydraulics.feedback_gain ** 2)
+    viscous = getattr(f, "viscous_N_s_per_m", 0.0)
+    return viscous * (1.0 if getattr(f, "location", "spool") == "input"
+                      else pcu.hydraulics.feedback_gain ** 2)
 
 
 def _hydraulics(actuator):

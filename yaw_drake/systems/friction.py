@@ -211,6 +211,36 @@ class NullFrictionBlock(Block):
         return m.vector(0.0)
 
 
+def adams_stiction_share(p: AdamsFriction, v):
+    """beta: 1 in stiction (|v| < v_s), 0 in dynamic friction (|v| > 1.5 v_s), STEP between."""
+    vs = p.transition_velocity
+    return m.step(m.abs(v), vs, 1.0, 1.5 * vs, 0.0)
+
+
+def adams_bristle_rate(p: AdamsFriction, w, v):
+    """dw/dt (1/s) of the scaled bristle w = z / z_sat at slip velocity v (module doc)."""
+    z_sat = p.saturation_deformation
+    tau = z_sat / (1.5 * p.transition_velocity)   # slip relaxation: the plastic rate at 1.5 v_s
+    sgn_w = m.where(w >= 0.0, 1.0, -1.0)
+    alpha = plastic_share(p.elastic_fraction, m.abs(w))
+    outward = m.max(v * sgn_w, 0.0)                 # speed loading the bristle further
+    stick = (v - alpha * outward * sgn_w) / z_sat
+    slip = (m.where(v >= 0.0, 1.0, -1.0) - w) / tau
+    beta = adams_stiction_share(p, v)
+    return beta * stick + (1.0 - beta) * slip
+
+
+def adams_friction(p: AdamsFriction, w, v):
+    """F (N or N*m) along v at scaled bristle w (ignored for ``effect: sliding``; module doc)."""
+    if p.effect == "sliding":
+        return p.dynamic_force * saturate(v / p.transition_velocity) + p.viscous * v
+    damping_time = p.stiction_damping / p.stiction_stiffness   # c_b z_sat / k_0 per unit w
+    beta = adams_stiction_share(p, v)
+    stick = saturate(w + damping_time * adams_bristle_rate(p, w, v))
+    sgn_v = m.where(v >= 0.0, 1.0, -1.0)
+    return adams_mu(p, v) * p.preload * (beta * stick + (1.0 - beta) * sgn_v) + p.viscous * v
+
+
 class AdamsFrictionBlock(Block):
     """ADAMS-style friction with an elasto-plastic stiction state ``w`` = z / z_sat (-).
 
@@ -224,46 +254,15 @@ class AdamsFrictionBlock(Block):
         super().__init__(inputs={"motion": 2}, outputs={"force": (1, True)}, num_states=n,
                          initial_state=[0.0] * n, state_names=["w"][:n])
         self.params = params
-        self.z_sat = params.saturation_deformation
-        # slip-regime relaxation time of w: the plastic rate at |v| = 1.5 v_s
-        self.tau = self.z_sat / (1.5 * params.transition_velocity)
-        # bristle damping as a time constant on w: c_b z_sat / k_0 per unit w
-        self.damping_time = params.stiction_damping / params.stiction_stiffness
-
-    def stiction_share(self, v):
-        """beta: 1 in stiction (|v| < v_s), 0 in dynamic friction (|v| > 1.5 v_s), STEP between."""
-        vs = self.params.transition_velocity
-        return m.step(m.abs(v), vs, 1.0, 1.5 * vs, 0.0)
-
-    def bristle_rate(self, w, v):
-        """dw/dt (1/s) at scaled deflection w and slip velocity v."""
-        p = self.params
-        sgn_w = m.where(w >= 0.0, 1.0, -1.0)
-        alpha = plastic_share(p.elastic_fraction, m.abs(w))
-        outward = m.max(v * sgn_w, 0.0)                 # speed loading the bristle further
-        stick = (v - alpha * outward * sgn_w) / self.z_sat
-        slip = (m.where(v >= 0.0, 1.0, -1.0) - w) / self.tau
-        beta = self.stiction_share(v)
-        return beta * stick + (1.0 - beta) * slip
-
-    def friction(self, w, v):
-        """F (N or N*m) along v (module doc)."""
-        p = self.params
-        sgn_v = m.where(v >= 0.0, 1.0, -1.0)
-        if self.sliding_only:
-            return p.dynamic_force * saturate(v / p.transition_velocity) + p.viscous * v
-        beta = self.stiction_share(v)
-        stick = saturate(w + self.damping_time * self.bristle_rate(w, v))
-        return adams_mu(p, v) * p.preload * (beta * stick + (1.0 - beta) * sgn_v) + p.viscous * v
 
     def derivatives(self, t, x, u):
         if self.sliding_only:
             return np.zeros(0)
-        return m.vector(self.bristle_rate(x[0], u["motion"][1]))
+        return m.vector(adams_bristle_rate(self.params, x[0], u["motion"][1]))
 
     def output(self, name, t, x, u):
         w = 0.0 if self.sliding_only else x[0]
-        return m.vector(-self.friction(w, u["motion"][1]))
+        return m.vector(-adams_friction(self.params, w, u["motion"][1]))
 
 
 class LuGreFrictionBlock(Block):

@@ -39,7 +39,8 @@ from ..engine.blocks import Block
 from ..errors import InputError, require, require_positive
 from ..units import LBF, LBF_PER_IN
 from . import pcu_valve as pv
-from .pcu_valve import PcuHydraulics, ValveFriction
+from .pcu_valve import (NoValveFriction, PcuHydraulics, ValveFriction, ValveFrictionModel,
+                        ValveStiction)
 from .servo import IdealServo, IdealServoBlock
 
 
@@ -67,7 +68,9 @@ class HydraulicPcu:
     """One PCU's hydraulics with its force times ``count``: the thesis' lumped "tripled force"."""
     count: int = 3                                    # sec. 3.3 / 4.3.2: three identical PCUs lumped
     hydraulics: PcuHydraulics = dc.field(default_factory=PcuHydraulics)
-    friction: ValveFriction = dc.field(default_factory=ValveFriction)
+    friction: ValveFrictionModel = dc.field(default_factory=ValveFriction)
+    # THE control-valve friction switch: !ValveFriction (Coulomb, no stick state), !ValveStiction
+    # (stick state; its static_N is the static friction on the control valve, N), !NoValveFriction
 
     def check(self, path):
         require(self.count >= 1, f"{path}.count", f"must be >= 1, got {self.count}")
@@ -87,7 +90,7 @@ class ThreeHydraulicPcus:
     """Three independent PCUs with input load limiters (sec. 3.2.2.5, 3.3)."""
     units: typing.List[PcuUnit] = dc.field(default_factory=lambda: [PcuUnit(), PcuUnit(), PcuUnit()])
     hydraulics: PcuHydraulics = dc.field(default_factory=PcuHydraulics)
-    friction: ValveFriction = dc.field(default_factory=ValveFriction)
+    friction: ValveFrictionModel = dc.field(default_factory=ValveFriction)   # as HydraulicPcu.friction
     load_limiter: LoadLimiter = dc.field(default_factory=LoadLimiter)
 
     def check(self, path):
@@ -106,11 +109,12 @@ class ThreeHydraulicPcus:
 Actuator = typing.Union[IdealServo, HydraulicPcu, ThreeHydraulicPcus]
 
 
-def unit_terms(h: PcuHydraulics, f: ValveFriction, ll: LoadLimiter, unit: PcuUnit,
+def unit_terms(h: PcuHydraulics, f: ValveFrictionModel, ll: LoadLimiter, unit: PcuUnit,
                command, piston, s, scale=None):
-    """One PCU: (piston force N, input reaction N, [ds_A/dt, ds_B/dt], [p_A, p_B] Pa).
+    """One PCU: (piston force N, input reaction N, [ds_A/dt, ds_B/dt (, dw/dt)], [p_A, p_B] Pa).
 
-    ``s`` are the scaled chamber pressures p / scale (default scale: supply_pressure_Pa).
+    ``s`` are the scaled chamber pressures p / scale (default scale: supply_pressure_Pa), then,
+    with ``ValveStiction``, the valve's bristle state w (its rate is the third derivative).
     """
     x_cmd, xd_cmd = command
     x_a, v_a = piston
@@ -124,14 +128,16 @@ def unit_terms(h: PcuHydraulics, f: ValveFriction, ll: LoadLimiter, unit: PcuUni
         slope = 1.0 - 0.5 * (1.0 + m.tanh(0.5 * (raw - lim) / w)) \
             - 0.5 * (1.0 + m.tanh(0.5 * (-raw - lim) / w))      # d x_v / d raw of the soft clamp
         f_link = pv.rate_stop_force(h, x_cmd, x_a)              # on the link travel ``raw``
-        if f.location == "spool":
-            f_link = f_link + slope * pv.spool_friction(f, slope * k * (xd_cmd - v_a))
-            f_in = 0.0
+        w = s[2] if len(s) > 2 else 0.0
+        if getattr(f, "location", "spool") == "spool":
+            f_sp, dw = pv.valve_friction_terms(f, slope * k * (xd_cmd - v_a), w)
+            f_link, f_in = f_link + slope * f_sp, 0.0
         else:                                                   # on the valve-input error rate
-            f_in = pv.spool_friction(f, xd_cmd - v_a)
+            f_in, dw = pv.valve_friction_terms(f, xd_cmd - v_a, w)
         reaction, force = k * f_link + f_in, -k * f_link - f_in
     else:
         x_v = unit.valve_jammed_at_m
+        dw = 0.0 if len(s) > 2 else None      # a jammed spool does not slide: its bristle rests
         d = x_cmd - (x_a + x_v / k)           # load-limiter deflection: input link moves with the piston
         f_ll = load_limiter_force(ll, d)
         reaction, force = -f_ll, f_ll
@@ -144,7 +150,14 @@ def unit_terms(h: PcuHydraulics, f: ValveFriction, ll: LoadLimiter, unit: PcuUni
         force = force + h.piston_area_m2 * (p_a - p_b)
         dpa, dpb = pv.pressure_rates(h, x_v, p_a, p_b, x_a, v_a)
         ds = [dpa / ps, dpb / ps]
+    if dw is not None:
+        ds = ds + [dw]
     return force, reaction, ds, [p_a, p_b]
+
+
+def valve_states(f: ValveFrictionModel) -> int:
+    """States the valve friction adds to each PCU unit (the ValveStiction bristle: 1)."""
+    return 1 if isinstance(f, ValveStiction) and f.has_state else 0
 
 
 def _initial_scaled_pressures(h: PcuHydraulics, lost: bool, scale):
@@ -166,10 +179,12 @@ class HydraulicPcuBlock(Block):
     def __init__(self, params: HydraulicPcu, pressure_scale_Pa=None):
         h = params.hydraulics
         self.scale = pressure_scale_Pa or h.supply_pressure_Pa
+        nw = valve_states(params.friction)
         super().__init__(**_PORTS, outputs={"piston_force": (1, True), "input_reaction": (1, True),
                                             "pressures": (2, False)},
-                         num_states=2, initial_state=_initial_scaled_pressures(h, False, self.scale),
-                         state_names=["pA_scaled", "pB_scaled"])
+                         num_states=2 + nw,
+                         initial_state=_initial_scaled_pressures(h, False, self.scale) + [0.0] * nw,
+                         state_names=["pA_scaled", "pB_scaled", "valve_w"][:2 + nw])
         self.params = params
         self._unit = PcuUnit()
 
@@ -194,19 +209,22 @@ class ThreeHydraulicPcusBlock(Block):
 
     def __init__(self, params: ThreeHydraulicPcus):
         h = params.hydraulics
+        self.n = 2 + valve_states(params.friction)         # states per unit
         x0, names = [], []
         for i, unit in enumerate(params.units):
             x0 += _initial_scaled_pressures(h, unit.system_lost, h.supply_pressure_Pa)
             names += [f"pcu{i + 1}_pA_scaled", f"pcu{i + 1}_pB_scaled"]
+            if self.n > 2:
+                x0, names = x0 + [0.0], names + [f"pcu{i + 1}_valve_w"]
         super().__init__(**_PORTS, outputs={"piston_force": (1, True), "input_reaction": (1, True),
                                             "pressures": (6, False)},
-                         num_states=6, initial_state=x0, state_names=names)
+                         num_states=3 * self.n, initial_state=x0, state_names=names)
         self.params = params
 
     def _terms(self, x, u):
-        p = self.params
+        p, n = self.params, self.n
         return [unit_terms(p.hydraulics, p.friction, p.load_limiter, unit, u["command"], u["piston"],
-                           x[2 * i:2 * i + 2]) for i, unit in enumerate(p.units)]
+                           x[n * i:n * i + n]) for i, unit in enumerate(p.units)]
 
     def derivatives(self, t, x, u):
         return m.vector(*[d for term in self._terms(x, u) for d in term[2]])
@@ -214,7 +232,7 @@ class ThreeHydraulicPcusBlock(Block):
     def output(self, name, t, x, u):
         if name == "pressures":
             ps = self.params.hydraulics.supply_pressure_Pa
-            return m.vector(*[xi * ps for xi in x])
+            return m.vector(*[x[self.n * i + j] * ps for i in range(3) for j in (0, 1)])
         terms = self._terms(x, u)
         j = 0 if name == "piston_force" else 1
         return m.vector(terms[0][j] + terms[1][j] + terms[2][j])
@@ -235,5 +253,6 @@ def make_actuator_block(params: Actuator, path: str = "actuator") -> Block:
 
 
 __all__ = ["Actuator", "HydraulicPcu", "HydraulicPcuBlock", "IdealServo", "LoadLimiter",
-           "PcuHydraulics", "PcuUnit", "ThreeHydraulicPcus", "ThreeHydraulicPcusBlock",
-           "ValveFriction", "load_limiter_force", "make_actuator_block", "unit_terms"]
+           "NoValveFriction", "PcuHydraulics", "PcuUnit", "ThreeHydraulicPcus",
+           "ThreeHydraulicPcusBlock", "ValveFriction", "ValveFrictionModel", "ValveStiction",
+           "load_limiter_force", "make_actuator_block", "unit_terms", "valve_states"]

@@ -25,10 +25,12 @@ error-controlled integrator weighs them like the metre-sized mechanical states.
 """
 
 import dataclasses as dc
+import typing
 
 from ..engine import mathfn as m
 from ..errors import require, require_positive
 from ..units import IN3, INCH, LBF, LBF_S_PER_IN, PSI
+from .friction import AdamsFriction, adams_bristle_rate, adams_friction
 
 
 @dc.dataclass
@@ -113,8 +115,23 @@ class PcuHydraulics:
 
 
 @dc.dataclass
+class NoValveFriction:
+    """No friction on the control valve (the null variant of ``actuator.friction``)."""
+
+    def check(self, path):
+        pass
+
+    def without_stiction(self, keep_coulomb: bool):
+        return self
+
+
+@dc.dataclass
 class ValveFriction:
-    """Control-valve friction of one PCU (sec. 4.2.5.6: the PCU code's Coulomb and viscous terms).
+    """Control-valve friction of one PCU (sec. 4.2.5.6: the PCU code's Coulomb and viscous terms),
+    without a stick state: a tanh-regularized Coulomb force, an optional static peak decaying
+    over the Stribeck velocity, and the viscous term. ``ValveStiction`` is the same friction
+    with a stick state; ``NoValveFriction`` none. The three are the variants of ONE switch,
+    ``actuator.friction`` (there is no other valve-friction path).
 
     The thesis does not say where the PCU code applies it. ``location`` "spool"
     (default) applies it to the spool travel rate, between spool and sleeve,
@@ -136,10 +153,82 @@ class ValveFriction:
     def check(self, path):
         require_positive(self, path, "coulomb_N", "static_N", "viscous_N_s_per_m", allow_zero=True)
         require_positive(self, path, "stribeck_velocity_m_per_s", "transition_velocity_m_per_s")
-        require(self.location in ("input", "spool"), f"{path}.location",
-                f"must be 'input' or 'spool', got {self.location!r}")
+        _check_location(self, path)
         require(self.static_N >= self.coulomb_N, f"{path}.static_N",
                 f"must be >= coulomb_N ({self.coulomb_N:g}), got {self.static_N:g}")
+
+    def without_stiction(self, keep_coulomb: bool):
+        """The static peak removed (Coulomb and viscous kept), or no friction."""
+        return dc.replace(self, static_N=self.coulomb_N) if keep_coulomb else NoValveFriction()
+
+
+def _check_location(f, path):
+    require(f.location in ("input", "spool"), f"{path}.location",
+            f"must be 'input' or 'spool', got {f.location!r}")
+
+
+@dc.dataclass
+class ValveStiction:
+    """Control-valve friction with a stick state: thesis ch. 5's valve stiction (Table 5.4 factor
+    F2, the static/dynamic ratio on the valve), in the ADAMS friction form of
+    ``friction.AdamsFriction`` (stiction below the transition velocity, creep bounded by the
+    maximum stiction deformation, breakaway at the static force, STEP to the dynamic force).
+
+    ``static_N`` IS THE STATIC FRICTION ON THE CONTROL VALVE (N, per valve, at ``location``):
+    the field ``valve_friction.static_N`` of the effect vocabulary. ``coulomb_N`` is the dynamic
+    (Coulomb) friction, 0.9 lbf, and ``viscous_N_s_per_m`` 25.2 lbf*s/in: the PCU code's values
+    (sec. 4.2.5.6). Assumed: they act between spool and sleeve (``location`` "spool", the
+    spool's travel rate; the thesis does not say on which part, thesis-figures.md), reflected
+    through the feedback lever onto the input and the piston like ``ValveFriction``.
+    Table 5.4's levels: static_N = 1.05 and 1.4 x coulomb_N (4.203 and 5.605 N).
+    """
+    location: str = "spool"                        # "spool" or "input" (as ValveFriction)
+    static_N: float = 1.05 * 0.9 * LBF             # N; Table 5.4 low level: 1.05 x the dynamic
+    coulomb_N: float = 0.9 * LBF                   # N; sec. 4.2.5.6: 0.9 lbf (dynamic friction)
+    viscous_N_s_per_m: float = 25.2 * LBF_S_PER_IN   # sec. 4.2.5.6: 25.2 lbf*s/in
+    transition_velocity_m_per_s: float = 0.4 * INCH  # sec. 5.3.2.1: 0.4 in/s, local (at the spool)
+    max_stiction_deformation_m: float = 0.0002 * INCH  # sec. 5.3.2.1: 0.0002 in, local
+    stiction_damping_N_s_per_m: float = 0.0        # assumed 0: the viscous term damps the bristle
+                                                   # (~0.2 of critical for the input link seen there)
+    effect: str = "all"                            # "all" or "sliding" (stiction off: Coulomb only)
+
+    def check(self, path):
+        _check_location(self, path)
+        require_positive(self, path, "coulomb_N", "transition_velocity_m_per_s",
+                         "max_stiction_deformation_m")
+        require_positive(self, path, "viscous_N_s_per_m", "stiction_damping_N_s_per_m",
+                         allow_zero=True)
+        require(self.static_N >= self.coulomb_N, f"{path}.static_N",
+                f"must be >= coulomb_N ({self.coulomb_N:g}), got {self.static_N:g}")
+        self.as_adams().check(path)
+
+    def as_adams(self):
+        """The same friction as a ``friction.AdamsFriction`` (preload = coulomb_N)."""
+        return AdamsFriction(mu_static=self.static_N / self.coulomb_N, mu_dynamic=1.0,
+                             preload=self.coulomb_N,
+                             transition_velocity=self.transition_velocity_m_per_s,
+                             max_stiction_deformation=self.max_stiction_deformation_m,
+                             stiction_damping=self.stiction_damping_N_s_per_m,
+                             viscous=self.viscous_N_s_per_m, effect=self.effect)
+
+    @property
+    def has_state(self) -> bool:
+        return self.effect != "sliding"
+
+    def without_stiction(self, keep_coulomb: bool):
+        """Stiction off: the sliding (Coulomb + viscous) part only, or no friction."""
+        return dc.replace(self, effect="sliding") if keep_coulomb else NoValveFriction()
+
+
+ValveFrictionModel = typing.Union[ValveFriction, ValveStiction, NoValveFriction]
+
+
+def valve_friction_terms(f: ValveFrictionModel, v, w=0.0):
+    """(force on the spool N, dw/dt or None) of a valve friction at velocity v (module doc of
+    ``friction`` for w)."""
+    if isinstance(f, ValveStiction) and f.has_state:
+        return spool_friction(f, v, w), adams_bristle_rate(f.as_adams(), w, v)
+    return spool_friction(f, v), None
 
 
 # ---------------------------------------------------------------------------
@@ -239,8 +328,13 @@ def bypass_force(h: PcuHydraulics, v_a):
     return -h.piston_area_m2 * dp
 
 
-def spool_friction(f: ValveFriction, v_spool):
-    """Friction force (N) on the spool, opposing its velocity relative to the sleeve."""
+def spool_friction(f: ValveFrictionModel, v_spool, w=0.0):
+    """Friction force (N) on the spool, opposing its velocity relative to the sleeve (``w``: the
+    bristle state of ``ValveStiction``, scaled as in ``friction.AdamsFriction``)."""
+    if isinstance(f, NoValveFriction):
+        return 0.0 * v_spool
+    if isinstance(f, ValveStiction):
+        return -adams_friction(f.as_adams(), w, v_spool)
     peak = f.coulomb_N + (f.static_N - f.coulomb_N) * m.exp(
         -(v_spool / f.stribeck_velocity_m_per_s) ** 2)
     return -(peak * m.smooth_sign(v_spool, f.transition_velocity_m_per_s)
