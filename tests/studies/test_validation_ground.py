@@ -3,6 +3,7 @@
 Tolerances: kinematic gradient within 3 % of the 6.3 deg/in test over rudder -1..+1 deg
 (the thesis' own model was 7.3 % off); linear over the full travel within 1 % of the span.
 """
+import numpy as np
 import pytest
 
 from yaw_drake.units import INCH, LBF
@@ -81,3 +82,17 @@ def test_pcu_stall_load_and_rate():
     assert 30 < f["no_load_rate_rudder_deg_per_s"] < 80     # typical rudder rates
     # take-off sweep: the PCUs carry the hinge moment, well below their stall load
     assert 0.1 * f["stall_load_N"] < f["takeoff_sweep_peak_force_N"] < f["stall_load_N"]
+
+
+def test_rudder_step_figures_jolt_peak_and_the_0p01g_step():
+    """Sec. 1.2's 0.5 deg step by the thesis' own matrices: a jolt of ~0.006 g at the c.g. in
+    cruise (U0 B[beta, rudder] delta), more at the cockpit, a 0.04-0.05 g peak; the step for
+    0.01 g follows by linearity; the thesis' 0.14 deg kick over 2 s gives about 0.01 g."""
+    from yaw_drake.studies.validate import rudder_step_figures
+    f = rudder_step_figures()
+    c, k = f["cruise"], f["yaw_kick"]
+    assert c["jolt_ay_g"] == pytest.approx(218.1 * 0.0325 * 0.5 * np.pi / 180 / 9.80665, rel=0.02)
+    assert c["jolt_ay_cockpit_g"] > c["jolt_ay_g"]
+    assert 0.035 < c["peak_ay_g"] < k["peak_ay_g"] < 0.06
+    assert k["step_for_0p01g_deg"] == pytest.approx(0.5 * 0.01 / k["peak_ay_g"])
+    assert 0.007 < k["kick_0p14deg_over_2s_peak_ay_g"] < 0.013

@@ -67,14 +67,14 @@ def test_adams_stick_is_elastic_below_breakaway():
     z_sat = p.saturation_deformation
     for w in (-0.45, 0.1, 0.45):            # below the elastic fraction
         f, d = eval_block(b, w, 0.0, 0.0)
-        assert f == pytest.approx(-p.static_force * saturate(w))
+        assert f == pytest.approx(-p.static_force * w * p.stiction_stiffness * z_sat / p.static_force)
         f, d = eval_block(b, w, 0.0, 3e-5)     # moving slowly: dz/dt = v exactly
         assert d[0] * z_sat == pytest.approx(3e-5)
     for w in (0.999, 1.1, 1.25):            # at and beyond z_sat: the static force, no more
         f, _ = eval_block(b, w, 0.0, 5e-5)
         assert -f == pytest.approx(p.static_force)
     # small-deflection stiffness and the creep budget: z_sat (1 + P) = d_max
-    assert p.stiction_stiffness == pytest.approx(1.5 * p.static_force / z_sat)
+    assert p.stiction_stiffness == pytest.approx(2.0 / 1.5 * p.static_force / z_sat)
     assert z_sat * (1.0 + plastic_creep(p.elastic_fraction)) == pytest.approx(
         p.max_stiction_deformation)
 

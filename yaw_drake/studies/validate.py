@@ -23,8 +23,13 @@ TARGETS = {
     "dutch_roll": {"yd_off": {"zeta": 0.033, "wn_radps": 1.76},    # sec. 2.1.3.4, cruise
                    "yd_on": {"zeta_min": 0.3}},                    # issue requirement
     "rudder_step_0p5deg_peak_ay_g": 0.01,                           # sec. 1.2, Fig. 1.3
+    "rudder_step_0p5deg_jolt_ay_g": "not given (sec. 1.2: 'about 0.01 g', Fig. 1.3 illegible)",
+    "rudder_step_for_0p01g_deg": 0.5,                               # sec. 1.2's reading
     "stick_slip_simple": {"cycles": "stick-slip present (Fig. 4.33); closed-form Coulomb count "
-                                    "for 30 s of the sec. 4.4.2 rig: 7"},
+                                    "for 30 s of the sec. 4.4.2 rig: 7",
+                          "period_s": "closed-form Coulomb stick-slip of the rig: 3.2006 "
+                                      "(rigs.coulomb_stick_slip)",
+                          "breakaway_force_N": 1.0},                # sec. 4.4.2: static 1 N
 }
 
 
@@ -68,6 +73,15 @@ TOLERANCES = {
         "kind": "abs", "tag": "window", "tol": 1.0,
         "source": "against the closed-form Coulomb count of the same rig (rigs."
                   "coulomb_stick_slip); the 30 s window can cut the last cycle"},
+    "stick_slip_period_s": {
+        "kind": "rel", "tag": "closed form", "tol": 0.01,
+        "source": "the closed-form Coulomb stick-slip period of the same rig (rigs."
+                  "coulomb_stick_slip, 3.2006 s): ADAMS friction's STEP to the dynamic force "
+                  "over v_s..1.5 v_s and the creep are all that may differ (issue 11: 1 %)"},
+    "stick_slip_breakaway_force_N": {
+        "kind": "rel", "tag": "static force", "tol": 0.005,
+        "source": "slip starts at the static friction, 1 N (sec. 4.4.2, T:2409; MSC Adams' "
+                  "static regime holds the joint up to mu_s N): 0.5 %"},
     "pcu_stall_load_N": {
         "kind": "rel", "tag": "assumed", "tol": 0.01,
         "source": "assumed: the stall load is three pistons times the supply-return "
@@ -117,6 +131,10 @@ CHECKS = (
      "targets.pedal_release.two_thirds.overshoot_deg", "pedal_release_overshoot_deg", "deg"),
     ("stick-slip cycles, sec. 4.4.2 rig", "stick_slip_simple.cycles",
      "stick_slip_simple.closed_form_cycles", "stick_slip_cycles", ""),
+    ("stick-slip period, sec. 4.4.2 rig", "stick_slip_simple.period_s",
+     "stick_slip_simple.closed_form_period_s", "stick_slip_period_s", "s"),
+    ("stick-slip breakaway force", "stick_slip_simple.breakaway_force_N",
+     "stick_slip_simple.static_force_N", "stick_slip_breakaway_force_N", "N"),
     ("PCU stall load (3 units)", "pcu.stall_load_N", "pcu.stall_load_closed_form_N",
      "pcu_stall_load_N", "N"),
     ("Dutch roll, YD off: zeta", "dutch_roll.yd_off.zeta", "targets.dutch_roll.yd_off.zeta",
@@ -244,16 +262,34 @@ def dutch_roll_figures() -> dict:
 
 
 def rudder_step_figures(step_deg: float = 0.5) -> dict:
-    """Peak lateral acceleration (g) at the c.g. after a rudder step, aircraft alone (sec. 1.2)."""
+    """Lateral acceleration (g) after a rudder step, aircraft alone, yaw damper off (sec. 1.2):
+    the peak at the c.g., the immediate jump (jolt: the D-matrix term, U0 B[beta, rudder] at the
+    c.g., plus x r_dot - z p_dot at the pilot's seat), the step whose peak is 0.01 g (the
+    response is linear), and the thesis' own kick (0.14 deg over 2 s, a ramp) for comparison."""
+    from scipy.signal import lsim
     from .dutch_roll import simulate_rudder_step
+    from ..systems.aircraft import dimensional_matrices, flight_case
     from ..units import DEG, G0
     out = {}
     for case in ("yaw_kick", "cruise"):
         t, y, _ = simulate_rudder_step(case, step_deg * DEG, 10.0)
         ay = np.abs(y[5])
-        out[case] = {"peak_ay_g": float(ay.max() / G0),
+        _, _, _, D = dimensional_matrices(flight_case(case))
+        peak = float(ay.max() / G0)
+        A, B, C, _ = dimensional_matrices(flight_case(case))
+        tt = np.arange(0.0, 10.0, 0.01)
+        u = np.zeros((len(tt), 3))
+        u[:, 1] = 0.14 * DEG * np.clip(tt / 2.0, 0.0, 1.0)
+        _, yk, _ = lsim((A, B, C[5:7], D[5:7]), u, tt)
+        out[case] = {"peak_ay_g": peak,
                      "peak_ay_first_1s_g": float(ay[t <= 1.0].max() / G0),
-                     "time_of_peak_s": float(t[int(np.argmax(ay))])}
+                     "time_of_peak_s": float(t[int(np.argmax(ay))]),
+                     "jolt_ay_g": float(abs(D[5, 1]) * step_deg * DEG / G0),
+                     "jolt_ay_cockpit_g": float(abs(D[6, 1]) * step_deg * DEG / G0),
+                     "peak_ay_cockpit_g": float(np.abs(y[6]).max() / G0),
+                     "step_for_0p01g_deg": float(step_deg * 0.01 / peak),
+                     "kick_0p14deg_over_2s_peak_ay_g": float(np.abs(yk[:, 0]).max() / G0),
+                     "kick_0p14deg_over_2s_peak_ay_cockpit_g": float(np.abs(yk[:, 1]).max() / G0)}
     return out
 
 
@@ -280,7 +316,7 @@ def validate(overrides=(), progress=False) -> dict:
     the static sweep figures from the sweep with the friction of Fig. 4.11 distributed.
     ``progress``: one line on stderr per test as it starts."""
     import sys
-    from .rigs import WEIGHT_1N_KG, coulomb_stick_slip, stick_slip_simple
+    from .rigs import stick_slip_simple
 
     def say(what):
         if progress:
@@ -293,9 +329,6 @@ def validate(overrides=(), progress=False) -> dict:
     kin = kinematic_figures(sweep)
     say("sec. 4.4.2 stick-slip rig (30 s)")
     rig = stick_slip_simple()
-    p = rig["params"]      # the rig's own friction; its default spring, pull speed and window
-    closed_form = coulomb_stick_slip(p.mu_static * p.preload, p.mu_dynamic * p.preload,
-                                     WEIGHT_1N_KG, 1.0, 0.1, 30.0)[2]
     releases = {}
     say("pedal releases at 1/3 and 2/3 (Table 4.11)")
     release_figures = run_pedal_release(overrides, releases)
@@ -307,19 +340,39 @@ def validate(overrides=(), progress=False) -> dict:
            "static_sweep_frictionless": static_sweep_figures(sweep),
            "pedal_release": release_figures,
            "dutch_roll": dutch_roll_figures(),
-           "stick_slip_simple": {"cycles": int(rig["cycles"]), "steps": int(rig["steps"]),
-                                 "derivative_evals": int(rig["derivative_evaluations"]),
-                                 "closed_form_cycles": int(closed_form)},
+           "stick_slip_simple": stick_slip_figures(rig),
            "targets": TARGETS}
     say("PCU stall load and rate; take-off rudder sweep (Fig. 4.36)")
     out["pcu"], takeoff = pcu_figures(overrides)
     say("0.5 deg rudder steps, aircraft alone")
     steps = rudder_step_figures()
     out["rudder_step_0p5deg_peak_ay_g"] = steps["yaw_kick"]["peak_ay_g"]
+    out["rudder_step_0p5deg_jolt_ay_g"] = steps["yaw_kick"]["jolt_ay_g"]
+    out["rudder_step_0p5deg_jolt_ay_cockpit_g"] = steps["yaw_kick"]["jolt_ay_cockpit_g"]
+    out["rudder_step_for_0p01g_deg"] = steps["yaw_kick"]["step_for_0p01g_deg"]
     out["rudder_step_0p5deg"] = steps
     out["checks"] = check_figures(out)
     return out, {"static_sweep": sweep, "static_sweep_friction": sweep_f, "releases": releases,
                  "rudder_sweep_takeoff": takeoff}
+
+
+def stick_slip_figures(rig: dict) -> dict:
+    """Sec. 4.4.2 rig: slip count, period between slips, the spring force at the first slip start
+    (breakaway) and the creep before it, with the closed-form Coulomb figures beside."""
+    from .rigs import WEIGHT_1N_KG, breakaway, coulomb_stick_slip, stick_slip_period
+    p = rig["params"]
+    t0, period, n = coulomb_stick_slip(p.static_force, p.dynamic_force, WEIGHT_1N_KG, 1.0, 0.1,
+                                       float(rig["t"][-1]))
+    b = breakaway(rig)
+    return {"cycles": int(rig["cycles"]), "period_s": stick_slip_period(rig),
+            "breakaway_force_N": b["force_N"], "breakaway_time_s": b["t_s"],
+            "creep_before_breakaway_m": b["creep_m"],
+            "max_stiction_deformation_m": p.max_stiction_deformation,
+            "peak_slip_velocity_m_per_s": float(np.max(rig["v"])),
+            "closed_form": {"cycles": n, "period_s": period, "breakaway_time_s": t0},
+            "closed_form_cycles": n, "closed_form_period_s": period,
+            "static_force_N": p.static_force,
+            "steps": int(rig["steps"]), "derivative_evals": int(rig["derivative_evaluations"])}
 
 
 def pedal_release_figures(res: Result, release_time_s: float, band: float = 0.05) -> dict:

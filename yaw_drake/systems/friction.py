@@ -23,8 +23,10 @@ Variants (YAML tags ``!NullFriction``, ``!AdamsFriction``, ``!LuGreFriction``):
   d_max ("the maximum displacement that can occur in a joint once the frictional force in
   the joint enters the stiction regime"), all times a constant preload N (cable friction is
   a preload, sec. 4.2.5.6). The creep is an elasto-plastic bristle z (Dupont et al. 2002):
-      F_stick = F_s sat(z / z_sat + c_b dz/dt / k_0),  sat(s) = s (3 - s^2) / 2 on [-1, 1],
-  so |F_stick| <= F_s and the static force is reached at z = z_sat, with a flat top: the
+      F_stick = F_s sat(z / z_sat + c_b dz/dt / k_0),
+  sat linear while purely elastic (|z| <= elastic_fraction z_sat), then a parabola to 1 with
+  zero slope at z_sat (``saturate``), so |F_stick| <= F_s and the static force is reached
+  at z = z_sat, with a flat top: the
   force meets F_s before the mass gets near v_s, whatever the loading rate (breakaway at
   the static force; the earlier form, whose bristle force was blended out from |v| = v_s
   on, broke away at 0.992 N of 1 N on the sec. 4.4.2 rig and gave a 4.4 % short stick-slip
@@ -119,8 +121,10 @@ class AdamsFriction:
 
     @property
     def stiction_stiffness(self):
-        """k_0 (N/m or N*m/rad): the bristle's small-deflection stiffness, 1.5 F_s / z_sat."""
-        return 1.5 * self.static_force / self.saturation_deformation
+        """k_0 (N/m or N*m/rad): the bristle's small-deflection stiffness, c F_s / z_sat with
+        c = 2 / (1 + elastic_fraction) the initial slope of ``saturate``."""
+        return (2.0 / (1.0 + self.elastic_fraction)) * self.static_force / \
+            self.saturation_deformation
 
 
 FRICTION_EFFECTS = ("all", "sliding")
@@ -148,10 +152,16 @@ def _step_array(u, x0, x1):
     return s * s * (3.0 - 2.0 * s)
 
 
-def saturate(s):
-    """sat(s) = s (3 - s^2) / 2 for |s| <= 1, sign(s) beyond: the ADAMS STEP from -1 to 1, C1,
-    slope 1.5 at 0 and 0 at +-1 (float or symbolic)."""
-    return m.step(s, -1.0, -1.0, 1.0, 1.0)
+def saturate(s, linear_to=0.5):
+    """sat(s): odd, linear (slope c = 2 / (1 + a)) for |s| <= a = ``linear_to``, then a parabola
+    to exactly 1 with zero slope at |s| = 1, and 1 beyond: C1, |sat| <= 1 (float or symbolic).
+    The bristle is linear while purely elastic (a = elastic_fraction) and rounds off to the
+    static force as plastic creep sets in."""
+    a = float(linear_to)
+    c = 2.0 / (1.0 + a)
+    x = m.abs(s)
+    top = 1.0 - c * (1.0 - m.min(x, 1.0)) ** 2 / (2.0 * (1.0 - a))
+    return m.where(s >= 0.0, 1.0, -1.0) * m.where(x <= a, c * x, top)
 
 
 @dc.dataclass
@@ -236,7 +246,7 @@ def adams_friction(p: AdamsFriction, w, v):
         return p.dynamic_force * saturate(v / p.transition_velocity) + p.viscous * v
     damping_time = p.stiction_damping / p.stiction_stiffness   # c_b z_sat / k_0 per unit w
     beta = adams_stiction_share(p, v)
-    stick = saturate(w + damping_time * adams_bristle_rate(p, w, v))
+    stick = saturate(w + damping_time * adams_bristle_rate(p, w, v), p.elastic_fraction)
     sgn_v = m.where(v >= 0.0, 1.0, -1.0)
     return adams_mu(p, v) * p.preload * (beta * stick + (1.0 - beta) * sgn_v) + p.viscous * v
 
