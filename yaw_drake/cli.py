@@ -71,8 +71,11 @@ def cmd_simulate(args):
 
 
 def cmd_study(args):
+    if args.name == "ch5":
+        from .studies.ch5 import run_study as run_ch5
+        return run_ch5(Path(args.out), duration_s=getattr(args, "duration", None))
     if args.name != "yaw-damper":
-        raise InputError("study", f"unknown study {args.name!r}; known: yaw-damper")
+        raise InputError("study", f"unknown study {args.name!r}; known: yaw-damper, ch5")
     from .studies.yaw_damper import run_study
     summary = run_study(Path(args.out), progress=True)
     summary["out"] = str(args.out)
@@ -159,12 +162,18 @@ def parser() -> argparse.ArgumentParser:
                         "in a browser): the linkage framed pedals to rudder, a rudder gauge")
     p.add_argument("--out", default=None, help="directory for the time histories: CSV in the "
                    "measured-data format, Parquet with the same columns, and a plot")
-    p = add("study", cmd_study, "closed-loop studies: yaw-damper",
+    p = add("study", cmd_study, "studies: yaw-damper (closed loop on/off), ch5 (the ch. 5 kicks)",
             "yaw-damper: the closed loop with the yaw damper off and on, cruise and yaw-kick "
             "cases: linearized Dutch roll, doublet, kick and sustained-pedal responses, gain "
-            "root loci; plots and summary.json in --out.")
-    p.add_argument("name", help="yaw-damper")
+            "root loci; plots and summary.json in --out. ch5: every chapter 5 kick scenario "
+            "(two-step replay and closed loop, yaw damper off, gravity only, the other "
+            "clearance placement, the Coulomb-free reference, the feel damper at 0/110/440 "
+            "N*s/m), each against its twin without clearance and stiction; one JSON and plot "
+            "per case in --out as it completes (a rerun resumes), summary.json.")
+    p.add_argument("name", help="yaw-damper or ch5")
     p.add_argument("--out", required=True, help="directory for plots and summary.json")
+    p.add_argument("--duration", type=float, default=None,
+                   help="ch5: simulated seconds of each run (default: the scenarios')")
     p = add("bench", cmd_bench, "performance against Drake's defaults and a tight reference",
             "Run a case three times in one process: with its own integrator, with Drake's "
             "default integrator settings (the speed-up) and at 10x tighter accuracy (the "

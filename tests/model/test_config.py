@@ -49,3 +49,42 @@ def test_malformed_yaml_names_line(tmp_path):
     f.write_text("feel:\n  breakout_N: [1, 2\n")
     with pytest.raises(InputError, match=r"bad\.yaml line"):
         load_scenario(str(f))
+
+
+def test_joint_local_friction_maps_velocity_and_deformation_to_the_pedal():
+    """referred_to: joint divides the joint-local transition velocity and deformation by
+    r_surface * g_joint (m of surface per m of pedal); forces stay; 'pedal' is the identity."""
+    from yaw_drake.config import FRICTION_JOINTS
+    sc = load_scenario("ch5_kick")
+    g = sc.linkage
+    gains = g.gains_per_pedal_m()
+    for loc, joint in FRICTION_JOINTS.items():
+        local = getattr(sc.friction, loc)
+        ped = sc.friction.pedal_referred(loc, g)
+        rg = g.friction_surface_radius_m(joint) * gains[joint]
+        assert ped.transition_velocity == pytest.approx(local.transition_velocity / rg)
+        assert ped.max_stiction_deformation == pytest.approx(local.max_stiction_deformation / rg)
+        assert ped.static_force == local.static_force
+    assert sc.friction.joint_to_pedal("pedal", g) == pytest.approx(1.0)      # the 16 in arm
+    assert sc.friction.joint_to_pedal("forward_cable", g) == pytest.approx(1 / 0.6282, rel=1e-3)
+    nominal = load_scenario("nominal_friction")
+    assert nominal.friction.pedal_referred("pedal", g) is nominal.friction.pedal
+    wide = load_scenario("ch5_kick", overrides=["friction.surface_radius_m={summing: 0.1}"])
+    assert wide.friction.joint_to_pedal("summing", g) == pytest.approx(1 / (0.1 * gains["torque_tube_pivot"]))
+
+
+@pytest.mark.parametrize("override,match", [
+    ("kick.loop=open", r"kick\.loop: must be one of two_step, closed"),
+    ("kick.after_s=-1", r"kick\.after_s: must be >= 0"),
+    ("friction.referred_to=rod", r"friction\.referred_to: must be 'pedal' or 'joint'"),
+    ("friction.surface_radius_m={valve: 0.1}", r"surface_radius_m\.valve: unknown location"),
+    ("actuator.friction=!ValveStiction {static_N: 1.0}", r"actuator\.friction\.static_N"),
+])
+def test_ch5_options_reject_bad_input(override, match):
+    with pytest.raises(InputError, match=match):
+        load_scenario("ch5_kick", overrides=[override])
+
+
+def test_two_step_needs_a_flight():
+    with pytest.raises(InputError, match="two_step replays a flight"):
+        load_scenario("default", overrides=["kick={loop: two_step}"])

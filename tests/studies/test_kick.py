@@ -52,7 +52,7 @@ def test_definitions_on_a_known_step():
 
     def res(r):
         sig = {"rudder_deg": r, "rudder_rate_degps": np.gradient(r, t),
-               "q:forward_quadrant_pivot": np.zeros_like(t)}
+               "q:forward_quadrant_pivot": np.zeros_like(t), "q:torque_tube_pivot": np.zeros_like(t)}
         return Result(t, sig, 0, 0, 0.0, sc)
     out = kick.kick_responses(res(0.02 + e), res(np.zeros_like(t)), 3.0, scenario=sc)
     assert out["offset_deg"] == pytest.approx(0.02)
@@ -61,6 +61,7 @@ def test_definitions_on_a_known_step():
     assert out["kick_onset_s"] == pytest.approx(5.2, abs=0.011)
     assert out["kick_rise_s"] == pytest.approx(1.6, abs=0.021)
     assert out["rest_angle_change_deg"] == pytest.approx(0.1)
+    assert out["kick_2s_step_deg"] == pytest.approx(0.1) and out["kick_2s_step_end_s"] >= 7.0
     assert out["peak_ay_cg_g"] > 0 and out["peak_ay_cockpit_g"] > 0
 
 

@@ -41,3 +41,19 @@ def test_fused_equals_readable():
 def test_bad_share():
     with pytest.raises(InputError, match="primary_share"):
         FeelParams(primary_share=1.2).check("feel")
+
+
+def test_stored_energy_is_the_integral_of_the_centering_force():
+    """E(x) = int_0^x F ds: zero at neutral, dE/dx = F, positive on both sides."""
+    p = FeelParams()
+    x = np.linspace(-0.05, 0.05, 1001)
+    e = p.stored_energy(x, 0.95)
+    assert e[500] == pytest.approx(0.0, abs=1e-12) and np.all(e >= -1e-12)
+    de = np.gradient(e, x)
+    f = np.array([float(p.force(v, 0.95)) for v in x])
+    np.testing.assert_allclose(de[5:-5], f[5:-5], rtol=2e-3, atol=2e-2)
+    # beyond the breakout: the linear part adds k x^2 / 2
+    k = 0.95 * p.push_gradient_N_per_m
+    big = p.stored_energy(np.array([0.04, 0.05]), 0.95)
+    assert big[1] - big[0] == pytest.approx(0.95 * p.breakout_N * 0.01 + k * (0.05 ** 2 - 0.04 ** 2) / 2,
+                                            rel=0.01)

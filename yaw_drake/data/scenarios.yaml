@@ -72,11 +72,14 @@ static_sweep_friction:
 
 kick_and_rest:
   description: >
-    The yaw-kick conditions of thesis ch. 5 in one closed loop: 275 kt at 15,000 ft (yaw_kick
-    case), a medium pedal kick over the first 2 s (loads energy into the linkage), then a rest
-    to 60 s with light Von Karman turbulence and both yaw dampers on. Every effect on:
-    hydraulic PCUs, friction at the Fig. 4.11 locations, rod-end clearance at the Fig. 4.24
-    locations (0.0026 in, the top of sec. 4.3.3.1's range), cables, hinge moment.
+    A yaw-kick-like closed loop (the bench case; the thesis' ch. 5 conditions are the ch5_*
+    scenarios): 275 kt at 15,000 ft (yaw_kick case), a medium pedal FORCE kick over the first
+    2 s, then feet off and a rest to 60 s with light Von Karman turbulence (0.5 m/s) and both
+    yaw dampers on. Holds: hydraulic PCU (lumped, Coulomb valve friction without stick state),
+    ADAMS-form friction at the Fig. 4.11 locations referred to the pedal (nominal_friction),
+    rod-end clearance of 0.0026 in on the front, summing and torque-tube/PCU-input rods,
+    cables, feel, hinge moment with its sideslip term. Not on: aircraft accelerations on the
+    linkage (no gravity), valve stiction.
   base: nominal_friction
   flight_case: yaw_kick
   pilot: !PedalForceProfile
@@ -154,8 +157,9 @@ ch5_kick:
     Karman turbulence, both yaw dampers on, aircraft accelerations on every body (Eqn. 22),
     hinge moment of rudder angle only. Pedal driven in displacement throughout (a "Pedal
     Displacement Curve", Fig. 5.5, illegible): assumed 0 -> 1 in over 0.5-1.5 s, held, back to
-    0.5 in by 3.8 s (the end of the pedal input in Fig. 5.16's timeline), held there to the
-    end. Friction: the Fig. 4.11 distribution of nominal_friction, transition velocity 0.4 in/s
+    neutral by 3.8 s (the end of the pedal input in Fig. 5.16's timeline), held there to the
+    end (straight-and-level flight: a pedal held off neutral with no aileron would put the
+    aircraft into a spiral). Friction: the Fig. 4.11 distribution of nominal_friction, transition velocity 0.4 in/s
     and maximum stiction deformation 0.0002 in local to each joint (sec. 5.3.2.1), added
     (connection) friction static ratio 1.2 (assumed, nominal_friction's), stiction damping
     critical for each joint's body. Clearances at the thesis' places (Fig. 4.24, T:2166-2172:
@@ -167,7 +171,7 @@ ch5_kick:
   flight_case: yaw_kick
   pilot: !PedalPositionProfile
     times_s: [0.0, 0.5, 1.5, 2.5, 3.8]
-    positions_m: [0.0, 0.0, 0.0254, 0.0254, 0.0127]
+    positions_m: [0.0, 0.0, 0.0254, 0.0254, 0.0]
   actuator: !HydraulicPcu
     friction: !ValveStiction {static_N: 4.2034}
     # F2 valve static ratio 1.05 x the PCU code's 0.9 lbf (4.003 N) dynamic; 25.2 lbf*s/in viscous,

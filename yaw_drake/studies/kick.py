@@ -38,12 +38,15 @@ run interpolated there; ``end_s`` > 0 cuts the window):
   (the 10-90 % rise; nan when A = 0);
 * ``rest_angle_change_deg``: e averaged over the last second of the window (the kick as a
   step-like change of the rest angle, T:3100-3102);
+* ``kick_2s_step_deg``: the largest change of e within 2 s (signed; ``kick_2s_step_end_s`` the
+  time it ends): the thesis' "0.14 degree kick, on a two second period" (T:3096);
 * ``peak_rudder_rate_degps``: max |rudder rate| of the with-run; ``peak_kick_rate_degps``:
   max |de/dt|;
 * ``rudder_kinetic_energy_J``: max of I_rudder omega^2 / 2 of the with-run (I about the hinge);
 * ``feel_energy_J``: max potential energy stored in the primary feel unit (with-run), its
   share of the centering force integrated over the forward quadrant's pedal-equivalent
-  travel; ``feel_energy_release_J`` = E(t10) - E(t90), what it gave up during the rise;
+  travel; ``feel_energy_release_J`` = E(t10) - E(t90), what it gave up during the rise; the
+  same for the secondary unit at the torque tube (``secondary_feel_energy*``);
 * ``peak_ay_cg_g``, ``peak_ay_cockpit_g``: max |lateral acceleration| (g) at the c.g. and at the
   pilot's seat (the flight case's sensor station) of the aircraft alone (yaw damper off)
   answering e(t) as a rudder input from rest at after_s: what the kick does to the aircraft,
@@ -73,6 +76,7 @@ from ..units import DEG, G0
 KICK_THESIS = {"kick_objective_deg": 0.14, "kick_onset_s": 10.1, "kick_rise_s": 2.0,
                "table_5_4_range_deg": [0.095711, 0.14121]}
 RESPONSE_KEYS = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",
+                 "kick_2s_step_deg",
                  "peak_rudder_rate_degps", "rudder_kinetic_energy_J", "feel_energy_J",
                  "peak_ay_cg_g", "peak_ay_cockpit_g")
 
@@ -214,11 +218,13 @@ def kick_responses(with_run: Result, without_run: Result, after_s: float, end_s:
         i90 = i10 + int(high[0])
         onset, t90 = float(t[i10]), float(t[i90])
         rise = t90 - onset
+    step, t_step = _largest_change(t, e, 2.0)
     last = t >= t[-1] - 1.0
     out = {"kick_objective_deg": float(np.max(np.abs(d))),
            "kick_onset_s": onset, "kick_rise_s": rise,
            "kick_amplitude_deg": amp, "kick_peak_time_s": float(t[k]), "offset_deg": d0,
            "rest_angle_change_deg": float(np.mean(e[last])),
+           "kick_2s_step_deg": step, "kick_2s_step_end_s": t_step,
            "after_s": float(after_s), "window_end_s": float(t[-1])}
     rate = np.asarray(with_run["rudder_rate_degps"])[keep]
     out["peak_rudder_rate_degps"] = float(np.max(np.abs(rate)))
@@ -230,6 +236,11 @@ def kick_responses(with_run: Result, without_run: Result, after_s: float, end_s:
     out["feel_energy_J"] = float(np.max(energy))
     out["feel_energy_release_J"] = (float(np.interp(onset, t, energy) - np.interp(t90, t, energy))
                                     if np.isfinite(onset) else float("nan"))
+    aft = feel_energy(with_run, sc, "secondary")[keep]
+    out["secondary_feel_energy_J"] = float(np.max(aft))
+    out["secondary_feel_energy_release_J"] = (
+        float(np.interp(onset, t, aft) - np.interp(t90, t, aft)) if np.isfinite(onset)
+        else float("nan"))
     if sc.flight_case != "ground":
         out.update(kick_lateral_acceleration(sc.flight_case, t, e))
         if closed_loop and "ay_mps2" in with_run.signals and "ay_mps2" in without_run.signals:
@@ -239,12 +250,24 @@ def kick_responses(with_run: Result, without_run: Result, after_s: float, end_s:
     return out
 
 
-def feel_energy(res: Result, sc: Scenario) -> np.ndarray:
-    """Primary feel unit's stored energy (J) along a run: its share of the centering force over
-    the forward quadrant's pedal-equivalent travel (the unit sits there, build.py)."""
-    g = sc.linkage.gains_per_pedal_m()["forward_quadrant_pivot"]
-    x = np.asarray(res["q:forward_quadrant_pivot"]) / g
-    return sc.feel.stored_energy(x, sc.feel.primary_share)
+def _largest_change(t, e, span_s):
+    """(signed change, end time) of the largest |e(t) - e(t - span_s)| over the window."""
+    j = np.searchsorted(t, t - span_s)
+    ok = t - span_s >= t[0] - 1e-12
+    if not ok.any():
+        return float(e[-1] - e[0]), float(t[-1])
+    change = np.where(ok, e - e[np.clip(j, 0, len(t) - 1)], 0.0)
+    k = int(np.argmax(np.abs(change)))
+    return float(change[k]), float(t[k])
+
+
+def feel_energy(res: Result, sc: Scenario, unit: str = "primary") -> np.ndarray:
+    """A feel unit's stored energy (J) along a run: its share of the centering force over its
+    joint's pedal-equivalent travel (primary: forward quadrant; secondary: torque tube, build.py)."""
+    joint, share = (("forward_quadrant_pivot", sc.feel.primary_share) if unit == "primary" else
+                    ("torque_tube_pivot", 1.0 - sc.feel.primary_share))
+    x = np.asarray(res[f"q:{joint}"]) / sc.linkage.gains_per_pedal_m()[joint]
+    return sc.feel.stored_energy(x, share)
 
 
 def kick_lateral_acceleration(case_name: str, t, e_deg) -> dict:

@@ -1,0 +1,37 @@
+"""Plot of one ch. 5 kick run (``yaw_drake.studies.kick``): the rudder with and without the
+nonlinearities, their difference (the objective), the primary feel unit's energy and the
+rudder's kinetic energy (the thesis' Figs. 5.13-5.15), from the data handed in."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .common import plt, save
+
+
+def plot_kick(t, rudder_with, rudder_without, difference, feel_energy, rudder_ke, responses,
+              path, title="ch. 5 kick"):
+    """t (s) and the signals on it (deg, deg, deg, J, J); ``responses`` marks the window, the
+    onset and the 90 % point. Returns the path written."""
+    fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    ax[0].plot(t, rudder_with, label="with clearance and stiction")
+    ax[0].plot(t, rudder_without, "--", label="without (twin)")
+    ax[0].set_ylabel("rudder (deg)")
+    ax[0].legend(loc="best")
+    ax[0].set_title(f"{title}: objective {responses['kick_objective_deg']:.4f} deg, onset "
+                    f"{responses['kick_onset_s']:.2f} s, rise {responses['kick_rise_s']:.2f} s "
+                    f"(thesis ~0.14 deg, ~10 s, ~2 s)")
+    ax[1].plot(t, difference, color="C3")
+    ax[1].set_ylabel("with - without (deg)")
+    for key, style in (("after_s", ":"), ("kick_onset_s", "--")):
+        v = responses.get(key)
+        if v is not None and np.isfinite(v):
+            for a in ax:
+                a.axvline(v, color="grey", ls=style, lw=0.8)
+    ax[2].plot(t, feel_energy * 1e3, label="primary feel unit, stored (mJ)")
+    ax[2].plot(t, rudder_ke * 1e3, label="rudder kinetic (mJ)")
+    ax[2].set_ylabel("energy (mJ)")
+    ax[2].set_xlabel("time (s)")
+    ax[2].legend(loc="best")
+    return save(fig, Path(path))

@@ -1,0 +1,89 @@
+"""The chapter 5 runs side by side (``yaw-drake study ch5 --out DIR``): the kick of each ch. 5
+scenario against the thesis' figures, and the sensitivities the thesis leaves open.
+
+Cases (scenario, overrides):
+
+* ``ch5_kick``: Table 5.4 trial 12 in the two-step replay (the thesis' conditions);
+* ``ch5_kick_closed_loop``: the same in the closed loop;
+* ``ch5_kick_yd_off``: yaw-damper motion removed (Fig. 5.17); ``ch5_kick_gravity``: 1 g down
+  instead of the aircraft accelerations (Fig. 5.18);
+* ``ch5_kick_input_at_pcu``: the input-mechanism clearance at the torque tube / PCU input rod
+  (the earlier placement) instead of the pedal-side rod;
+* ``ch5_kick_reference_no_coulomb``: the twin without any friction (the other reading of
+  "without nonlinearities");
+* ``ch5_kick_feel_damping_*``: the feel units' viscous damper (220 N*s/m at the pedal, an
+  assumption with no thesis source) at 0, 110 and 440 N*s/m.
+
+Each finished case is written to ``DIR/<case>.json`` (responses, counts, overrides) with its plot
+``DIR/<case>.png`` as it completes; a rerun skips the cases already there with the same
+scenario and duration. ``DIR/summary.json`` holds them all with the thesis' figures beside.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..config import load_scenario
+from ..jsonable import jsonable
+from .kick import KICK_THESIS, feel_energy, run_kick, summary
+
+CASES = {
+    "ch5_kick": ("ch5_kick", []),
+    "ch5_kick_closed_loop": ("ch5_kick_closed_loop", []),
+    "ch5_kick_yd_off": ("ch5_kick_yd_off", []),
+    "ch5_kick_gravity": ("ch5_kick_gravity", []),
+    "ch5_kick_input_at_pcu": ("ch5_kick_input_at_pcu", []),
+    "ch5_kick_reference_no_coulomb": ("ch5_kick", ["kick.keep_coulomb=false"]),
+    "ch5_kick_feel_damping_0": ("ch5_kick", ["feel.damping_N_s_per_m=0.0"]),
+    "ch5_kick_feel_damping_110": ("ch5_kick", ["feel.damping_N_s_per_m=110.0"]),
+    "ch5_kick_feel_damping_440": ("ch5_kick", ["feel.damping_N_s_per_m=440.0"]),
+}
+
+
+def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool = True) -> dict:
+    scenario, overrides = CASES[name]
+    overrides = list(overrides) + ([f"simulation.duration_s={duration_s}"] if duration_s else [])
+    path = out_dir / f"{name}.json"
+    if path.is_file():
+        done = json.loads(path.read_text())
+        if done.get("scenario") == scenario and done.get("overrides") == overrides:
+            return done
+    sc = load_scenario(scenario, overrides=overrides)
+    out = run_kick(sc, progress=progress)
+    rec = {"case": name, "scenario": scenario, "overrides": overrides,
+           "loop": sc.kick.loop, **jsonable(summary(out))}
+    with_run, without = out["with_run"], out["without_run"]
+    from ..linkage import joint_inertias
+    from ..plots.kick import plot_kick
+    from ..units import DEG
+    t = np.asarray(with_run.t)
+    r_wo = np.interp(t, without.t, without["rudder_deg"])
+    inertia = joint_inertias(sc.linkage)["rudder_hinge"]
+    rec["plot"] = str(plot_kick(t, with_run["rudder_deg"], r_wo, with_run["rudder_deg"] - r_wo,
+                                feel_energy(with_run, sc),
+                                0.5 * inertia * (with_run["rudder_rate_degps"] * DEG) ** 2,
+                                rec, out_dir / f"{name}.png", title=name))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(rec, indent=1))
+    return rec
+
+
+def run_study(out_dir, cases=None, duration_s: float = None, progress: bool = True) -> dict:
+    """Every case (or ``cases``) into ``out_dir``; returns the summary (also summary.json)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = {}
+    for name in cases or CASES:
+        if progress:
+            print(f"ch5: {name}", file=sys.stderr, flush=True)
+        rows[name] = run_case(name, out_dir, duration_s, progress)
+    keys = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",
+            "kick_2s_step_deg", "kick_2s_step_end_s", "offset_deg",
+            "feel_energy_J", "feel_energy_release_J", "peak_ay_cg_g", "peak_ay_cockpit_g")
+    table = {n: {k: r.get(k) for k in keys} for n, r in rows.items()}
+    out = {"cases": table, "thesis": KICK_THESIS, "out": str(out_dir)}
+    (out_dir / "summary.json").write_text(json.dumps(jsonable(out), indent=1))
+    return out
