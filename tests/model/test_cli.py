@@ -88,3 +88,15 @@ def test_help_says_what_it_does_inside_the_project(command):
     for token in re.findall(r"[\w./<>-]+\.(?:md|txt|pdf|yaml|yml|sdf|py|toml)\b", out):
         if "/" in token or token.endswith((".md", ".txt", ".pdf")):
             assert (root / token).exists(), f"help names {token}, which is not in the project"
+
+
+def test_simulate_json_prints_the_kick_responses():
+    """A scenario that defines the ch. 5 kick responses: interfaces.md's keys, the thesis' beside."""
+    rc, out, err = cli("simulate", "ch5_kick", "--json", "--set", "simulation.duration_s=2.5",
+                       "--set", "kick.after_s=2.0")
+    assert rc == 0, err
+    data = json.loads(out)
+    for key in ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "steps", "derivative_evals"):
+        assert key in data
+    assert data["kick_objective_deg"] >= 0 and data["thesis"]["kick_objective_deg"] == 0.14
+    assert data["kick_loop"] == "two_step" and data["runs"]["step1"]["steps"] > 0
