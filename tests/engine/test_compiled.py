@@ -137,9 +137,10 @@ def test_closed_loop_derivatives_equal_symbolic():
 def test_closed_loop_run_matches_symbolic():
     """2 s of kick_and_rest: the error-controlled runs of both forms agree within the run's
     accuracy. Their step sequences part at the first rounding difference (the symbolic form
-    also integrates placeholder states), so the tolerance is the accuracy of a run, 1e-3 deg:
-    the 60 s bench measures 5e-4 deg between a run and its 10x tighter reference."""
+    also integrates placeholder states), so the tolerance is the accuracy of a run, 3e-3 deg:
+    the 60 s bench measures 2.4e-3 deg between a run and its 10x tighter reference (5e-4 before
+    the friction law broke away at the static force; measured here: 1.04e-3)."""
     a = run(_closed_loop(True, 2.0)).resample(0.01)
     b = run(_closed_loop(False, 2.0)).resample(0.01)
     assert np.max(np.abs(a["rudder_deg"])) > 0.1                 # the kick moved the rudder
-    assert np.max(np.abs(a["rudder_deg"] - b["rudder_deg"])) < 1e-3
+    assert np.max(np.abs(a["rudder_deg"] - b["rudder_deg"])) < 3e-3

@@ -37,7 +37,7 @@ KICK_SCENARIO = "kick_and_rest"
 KICK_AFTER_S = 2.0             # the pedal kick of kick_and_rest ends at 2.0 s
 REST_AFTER_S = 5.0             # ... and its rudder transient is over by 5 s: the rest
 TWIN = ["friction={" + ", ".join(f"{loc}: !NullFriction {{}}" for loc in (
-    "forward_cable", "aft_cable", "pedal", "summing", "input_link", "pcu_valve")) + "}",
+    "forward_cable", "aft_cable", "pedal", "summing", "input_link")) + "}",
     "rods.front=!RigidConnection {}", "rods.summing=!RigidConnection {}",
     "rods.input=!RigidConnection {}"]
 

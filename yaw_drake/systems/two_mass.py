@@ -57,8 +57,8 @@ class TwoMassLinkage:
     What it takes from the scenario: the lever arms and ratios (``linkage``: ratio1, R1-R4,
     ratio2, ratio4, ratio3 as the horn radius), the cable law (``cables``), the feel units
     (``feel``), the stops (``stops``), the friction at the Fig. 4.11 locations (``friction``:
-    forward_cable and pedal on M1, aft_cable, summing and input_link on M2, pcu_valve on the
-    valve error), the PCU centering spring (``pcu_centering``, at the command point), the
+    forward_cable and pedal on M1, aft_cable, summing and input_link on M2; the control valve's
+    friction is the actuator's, ``actuator.friction``), the PCU centering spring (``pcu_centering``, at the command point), the
     actuator, the pilot, hinge moment, yaw damper, turbulence, accelerations and aircraft.
     What it does not have: the rod compliance (``rods`` only give ``ClearanceLaw`` its
     clearances), the PCU attachment compliance (``rods.pcu_attachment``: piston and rudder are
