@@ -106,7 +106,7 @@ def _closed_loop(compiled: bool, duration=60.0):
 
 
 def test_closed_loop_derivatives_equal_symbolic():
-    """Full kick_and_rest model, every effect on: the whole diagram's derivatives at states
+    """Full kick_and_rest model: the whole diagram's derivatives at states
     along a run (mid-kick, in the rest) agree to rounding; states matched by name."""
     models = {c: build(_closed_loop(c)) for c in (False, True)}
     names = {c: perf.state_names(m) for c, m in models.items()}

@@ -1,4 +1,4 @@
-"""The closed-loop Diagram end to end: every effect on, short horizon; fused equals readable."""
+"""The closed-loop Diagram end to end (kick_and_rest: most effects on), short horizon; fused equals readable."""
 import numpy as np
 import pytest
 
@@ -13,7 +13,7 @@ from yaw_drake.systems.yaw_damper import YawDamper, YawDamperBlock
 
 @pytest.fixture(scope="module")
 def short_kick():
-    # kick_and_rest has every effect: hydraulic PCU, friction, clearance, cables, hinge
+    # kick_and_rest has most effects: hydraulic PCU, friction, clearance, cables, hinge
     # moment, yaw damper, turbulence
     sc = load_scenario("kick_and_rest", overrides=["simulation.duration_s=1.5"])
     return run(sc)

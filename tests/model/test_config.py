@@ -88,3 +88,19 @@ def test_ch5_options_reject_bad_input(override, match):
 def test_two_step_needs_a_flight():
     with pytest.raises(InputError, match="two_step replays a flight"):
         load_scenario("default", overrides=["kick={loop: two_step}"])
+
+
+def test_stiction_damping_ratio_and_its_null():
+    """stiction_damping_ratio 0 keeps stiction_damping; 1 sets it critical for the joint's body
+    referred to the pedal (the forward quadrant: 4.9 kg)."""
+    from yaw_drake.linkage import joint_inertias
+    from yaw_drake.systems.friction import critical_stiction_damping
+    sc = load_scenario("ch5_kick")
+    g = sc.linkage
+    p = sc.friction.resolved("forward_cable", g)
+    m = joint_inertias(g)["forward_quadrant_pivot"] * g.gains_per_pedal_m()["forward_quadrant_pivot"] ** 2
+    assert m == pytest.approx(4.9, rel=0.01)
+    assert p.stiction_damping == pytest.approx(critical_stiction_damping(p, m))
+    off = load_scenario("ch5_kick", overrides=["friction.forward_cable.stiction_damping_ratio=0.0",
+                                               "friction.forward_cable.stiction_damping=123.0"])
+    assert off.friction.resolved("forward_cable", g).stiction_damping == 123.0

@@ -19,6 +19,8 @@ def figures_at_target():
     """Figures equal to their targets (the nonlinearity at zero)."""
     f = {"targets": copy.deepcopy(validate.TARGETS)}
     _set(f, "stick_slip_simple.closed_form_cycles", 7)
+    _set(f, "stick_slip_simple.closed_form_period_s", 3.2006)
+    _set(f, "stick_slip_simple.static_force_N", 1.0)
     _set(f, "pcu.stall_load_closed_form_N", 38_700.0)
     for _, path, target, _, _ in validate.CHECKS:
         _set(f, path, 0.0 if target is None else validate._at(f, target))
@@ -53,6 +55,10 @@ def test_tolerance_is_the_thesis_models_own_error():
     ("dutch_roll.yd_on.zeta", 0.29, False),
     ("dutch_roll.yd_off.wn_radps", 1.76 * 1.009, True),
     ("rudder_step_0p5deg_peak_ay_g", 0.05, False),
+    ("stick_slip_simple.period_s", 3.2006 * 1.009, True),
+    ("stick_slip_simple.period_s", 3.061, False),         # the earlier law: -4.4 %
+    ("stick_slip_simple.breakaway_force_N", 0.992, False),  # the earlier law's early slip
+    ("stick_slip_simple.breakaway_force_N", 1.004, True),
 ])
 def test_a_figure_moved_off_its_target(path, value, inside):
     f = figures_at_target()
@@ -86,7 +92,7 @@ def test_table_fits_one_screen_and_names_outside_rows():
         assert label in text
     outside = [ln for ln in lines if ln.rstrip().endswith("OUTSIDE")]
     assert len(outside) == 1 and outside[0].startswith("pedal release 2/3: settle time")
-    assert "13 of 14 inside" in text and "8,323 steps" in text and "summary.json" in text
+    assert "15 of 16 inside" in text and "8,323 steps" in text and "summary.json" in text
 
 
 @pytest.mark.parametrize("as_json", [True, False])

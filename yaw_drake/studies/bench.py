@@ -20,7 +20,7 @@ references and the integrators a Python user would try instead, in one process.
   gain is the integrator and how much the cheaper evaluation.
 
 Wall times depend on the machine's load (``load_average`` is reported with the figures);
-steps and evaluations do not. Cases: ``linkage_kick`` (the linkage alone with every effect
+steps and evaluations do not. Cases: ``linkage_kick`` (the linkage alone with its effects
 on, the ``pedal_kick`` force kick then rest to 60 s) and ``kick_and_rest`` (the closed loop);
 any other name is loaded as a scenario, and a name ending in ``_simplified`` is that case on
 the simplified plant (thesis App. E, ``plant: !TwoMassLinkage`` with the scenario's
@@ -56,7 +56,7 @@ FULL_EFFECTS_CLEARANCE_M = 6.6e-5   # diametric, each of front/summing/input (se
 
 
 def linkage_kick_scenario(duration_s: float = 60.0, integrator: SimulatorConfig = None) -> Scenario:
-    """The linkage with every effect on: ``pedal_kick`` (60 N for 1 s, feet off) to ``duration_s``,
+    """The linkage with its effects on (no aircraft): ``pedal_kick`` (60 N for 1 s, feet off) to ``duration_s``,
     hydraulic PCU, rod-end clearances at front/summing/input, the friction of
     ``static_sweep_friction`` at every location."""
     c = FULL_EFFECTS_CLEARANCE_M
@@ -65,7 +65,7 @@ def linkage_kick_scenario(duration_s: float = 60.0, integrator: SimulatorConfig 
     ov.append(f"simulation.duration_s={float(duration_s)}")
     sc = load_scenario("pedal_kick", overrides=ov)
     sc = dc.replace(sc, friction=load_scenario("static_sweep_friction").friction,
-                    description="linkage, every effect on: pedal kick then rest")
+                    description="linkage with its effects on: pedal kick then rest")
     return with_integrator(sc, integrator or FAST_INTEGRATOR)
 
 

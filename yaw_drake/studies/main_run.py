@@ -133,7 +133,7 @@ def table(summary: dict) -> str:
         if not r["inside"]:
             lines += _wrap(f"OUTSIDE {r['figure']}: tolerance from {r['source']}.")
     b = summary["bench"]
-    lines += ["", f"bench kick_and_rest ({b['simulated_s']:g} s, closed loop, every effect): "
+    lines += ["", f"bench kick_and_rest ({b['simulated_s']:g} s, closed loop, force kick then rest): "
               f"{b['realtime_factor_closed_loop']:.1f}x real time,",
               f"  {b['steps']:,} steps, {b['derivative_evals']:,} evaluations, "
               f"{b['rudder_error_vs_reference_deg']:.2g} deg from the 10x tighter reference, "
