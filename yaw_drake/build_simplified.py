@@ -207,6 +207,7 @@ class _TwoMassWiring:
             w.connect("yaw_damper.yd_command_rate", "mixer.yd_command_rate")
             w.connect("mixer.offset", "command_point.offset")
             w.export_output("yd_cmd_m", "yaw_damper.yd_command")
+            w.export_output("yd_cmd_rate_mps", "yaw_damper.yd_command_rate")
         self.command_port = self.gap("input_play", k.input_play_m, "command_point.command")
 
     def pcu(self):

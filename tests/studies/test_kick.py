@@ -107,9 +107,13 @@ def test_shared_reference_gives_the_same_responses(short_kick):
         kick.run_kick(other, reference=short_kick["reference"])
 
 
-@pytest.mark.parametrize("name", ["ch5_kick_closed_loop", "ch5_kick_yd_off", "ch5_kick_gravity",
-                                  "ch5_kick_input_at_pcu"])
-def test_ch5_variants_run(name):
+@pytest.mark.parametrize("name,extra", [
+    ("ch5_kick_closed_loop", []), ("ch5_kick_yd_off", []), ("ch5_kick_gravity", []),
+    ("ch5_kick_input_at_pcu", []),
+    ("ch5_kick", ["plant=!TwoMassLinkage {backlash: !ClearanceLaw {}}"]),   # screening plant
+])
+def test_ch5_variants_run(name, extra):
     out = kick.run_kick(load_scenario(name, overrides=["simulation.duration_s=2.5",
-                                                       "kick.after_s=2.0"]))
-    assert np.isfinite(out["responses"]["kick_objective_deg"])
+                                                       "kick.after_s=2.0", *extra]))
+    r = out["responses"]
+    assert np.isfinite(r["kick_objective_deg"]) and np.isfinite(r["feel_energy_J"])

@@ -264,8 +264,14 @@ def _largest_change(t, e, span_s):
 def feel_energy(res: Result, sc: Scenario, unit: str = "primary") -> np.ndarray:
     """A feel unit's stored energy (J) along a run: its share of the centering force over its
     joint's pedal-equivalent travel (primary: forward quadrant; secondary: torque tube, build.py)."""
-    joint, share = (("forward_quadrant_pivot", sc.feel.primary_share) if unit == "primary" else
-                    ("torque_tube_pivot", 1.0 - sc.feel.primary_share))
+    primary = unit == "primary"
+    share = sc.feel.primary_share if primary else 1.0 - sc.feel.primary_share
+    if "q:front_mass" in res.signals:      # the simplified plant: the units on its two masses
+        from ..build_simplified import two_mass_index
+        x = (np.asarray(res["q:front_mass"]) if primary else
+             np.asarray(res["q:aft_mass"]) / two_mass_index(sc).kin.aft_per_pedal)
+        return sc.feel.stored_energy(x, share)
+    joint = "forward_quadrant_pivot" if primary else "torque_tube_pivot"
     x = np.asarray(res[f"q:{joint}"]) / sc.linkage.gains_per_pedal_m()[joint]
     return sc.feel.stored_energy(x, share)
 
