@@ -133,8 +133,9 @@ def without_twin(sc: Scenario, keep_coulomb: bool = None) -> Scenario:
 
 
 def _yaml(sc: Scenario) -> str:
-    from pydrake.common.yaml import yaml_dump_typed
-    return yaml_dump_typed(dc.replace(sc, description=""))
+    """The scenario's fingerprint (its description aside): the dataclasses' repr, every field
+    with its value (Drake's SimulatorConfig included)."""
+    return repr(dc.replace(sc, description=""))
 
 
 # ---------------------------------------------------------------------------------------------
