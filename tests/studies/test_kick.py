@@ -117,3 +117,13 @@ def test_ch5_variants_run(name, extra):
                                                        "kick.after_s=2.0", *extra]))
     r = out["responses"]
     assert np.isfinite(r["kick_objective_deg"]) and np.isfinite(r["feel_energy_J"])
+
+
+def test_kick_plot_written(tmp_path):
+    from yaw_drake.plots.kick import plot_kick
+    t = np.linspace(0, 10, 201)
+    z = np.zeros_like(t)
+    resp = {"kick_objective_deg": 0.1, "kick_onset_s": 5.0, "kick_rise_s": 1.0, "after_s": 4.0}
+    path = plot_kick(t, np.sin(t), z, np.sin(t), z + 1e-4, z + 1e-5, resp, tmp_path / "k.png",
+                     secondary_feel_energy=z + 2e-5)
+    assert path.stat().st_size > 1000

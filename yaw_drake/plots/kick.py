@@ -11,9 +11,9 @@ from .common import plt, save
 
 
 def plot_kick(t, rudder_with, rudder_without, difference, feel_energy, rudder_ke, responses,
-              path, title="ch. 5 kick"):
-    """t (s) and the signals on it (deg, deg, deg, J, J); ``responses`` marks the window, the
-    onset and the 90 % point. Returns the path written."""
+              path, title="ch. 5 kick", secondary_feel_energy=None):
+    """t (s) and the signals on it (deg, deg, deg, J, J); ``responses`` marks the window and the
+    onset; the energies are drawn over the window (after the pedal motion). Returns the path."""
     fig, ax = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
     ax[0].plot(t, rudder_with, label="with clearance and stiction")
     ax[0].plot(t, rudder_without, "--", label="without (twin)")
@@ -29,9 +29,14 @@ def plot_kick(t, rudder_with, rudder_without, difference, feel_energy, rudder_ke
         if v is not None and np.isfinite(v):
             for a in ax:
                 a.axvline(v, color="grey", ls=style, lw=0.8)
-    ax[2].plot(t, feel_energy * 1e3, label="primary feel unit, stored (mJ)")
-    ax[2].plot(t, rudder_ke * 1e3, label="rudder kinetic (mJ)")
-    ax[2].set_ylabel("energy (mJ)")
+    win = np.asarray(t) >= responses.get("after_s", 0.0)
+    tw = np.asarray(t)[win]
+    ax[2].plot(tw, np.asarray(feel_energy)[win] * 1e6, label="primary feel unit, stored")
+    if secondary_feel_energy is not None:
+        ax[2].plot(tw, np.asarray(secondary_feel_energy)[win] * 1e6,
+                   label="secondary feel unit, stored")
+    ax[2].plot(tw, np.asarray(rudder_ke)[win] * 1e6, label="rudder kinetic")
+    ax[2].set_ylabel("energy after the pedal motion (uJ)")
     ax[2].set_xlabel("time (s)")
     ax[2].legend(loc="best")
     return save(fig, Path(path))

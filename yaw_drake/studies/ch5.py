@@ -65,7 +65,8 @@ def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool 
     rec["plot"] = str(plot_kick(t, with_run["rudder_deg"], r_wo, with_run["rudder_deg"] - r_wo,
                                 feel_energy(with_run, sc),
                                 0.5 * inertia * (with_run["rudder_rate_degps"] * DEG) ** 2,
-                                rec, out_dir / f"{name}.png", title=name))
+                                rec, out_dir / f"{name}.png", title=name,
+                                secondary_feel_energy=feel_energy(with_run, sc, "secondary")))
     out_dir.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(rec, indent=1))
     return rec
