@@ -99,6 +99,11 @@ def cmd_diagram(args):
     return {"files": [str(f) for f in files]}
 
 
+def cmd_doe(args):
+    from .doe import command
+    return command(args)
+
+
 def cmd_run(args):
     """The main job (make run): every study into --out, summary.json there."""
     from .studies.main_run import run_all
@@ -192,6 +197,23 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", default="default", help="the linkage scenario")
     p.add_argument("--closed-loop-scenario", default="kick_and_rest",
                    help="the closed-loop scenario")
+    p = add("doe", cmd_doe, "the yaw-kick design of experiments on Dask (resumable, parallel)",
+            "Run (or resume) a study of yaw_drake/data/studies (or a study YAML file) on a "
+            "Dask LocalCluster of --workers processes, or on the scheduler at --scheduler; "
+            "each finished run is written to OUT/runs as it lands, OUT/results.parquet holds "
+            "them all; the report (report.md, summary.json, plots) sets ours beside the "
+            "thesis' tables. Rerunning the same command computes nothing already done. "
+            "--compare A B runs two studies of one design and sets them side by side.")
+    p.add_argument("--study", default="combined", help="a study name (yaw_drake/data/studies) "
+                   "or a study YAML file (default: combined)")
+    p.add_argument("--out", required=True, help="the study's results store and report")
+    p.add_argument("--workers", type=int, default=2, help="LocalCluster worker processes")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="an existing Dask scheduler (tcp://host:port) instead of a LocalCluster")
+    p.add_argument("--retry-failed", action="store_true",
+                   help="run again the runs whose integrator failed")
+    p.add_argument("--compare", nargs=2, metavar=("A", "B"), default=None,
+                   help="run studies A and B (same design) into OUT/A, OUT/B and compare them")
     return ap
 
 

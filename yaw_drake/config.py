@@ -373,6 +373,14 @@ def load_scenario(name: str, file: typing.Optional[Path] = None, overrides: typi
     ``name`` may also be a path to a YAML file holding one scenario mapping.
     ``overrides``: strings ``key.path=value`` (YAML value, tags allowed) applied on top.
     """
+    data, where = scenario_mapping(name, file, overrides)
+    return scenario_from_mapping(data, where)
+
+
+def scenario_mapping(name: str, file: typing.Optional[Path] = None,
+                     overrides: typing.Sequence[str] = ()) -> typing.Tuple[dict, str]:
+    """The (tagged) mapping of scenario ``name`` with its bases merged and ``overrides`` applied,
+    not yet loaded, and where it came from (for messages): what ``load_scenario`` loads."""
     if file is None and Path(name).suffix in (".yaml", ".yml"):
         path = Path(name)
         if not path.is_file():
@@ -388,7 +396,17 @@ def load_scenario(name: str, file: typing.Optional[Path] = None, overrides: typi
         data, where = _resolve_base(scenarios, name, str(file)), f"{file} [{name}]"
     for ov in overrides:
         data = apply_override(data, ov, where)
-    return scenario_from_mapping(data, where)
+    return data, where
+
+
+def scenario_from_yaml(text: str, where: str) -> Scenario:
+    """A Scenario from the YAML text of one (tagged) mapping, e.g. ``dump_mapping``'s."""
+    return scenario_from_mapping(parse_yaml(text, where) or {}, where)
+
+
+def dump_mapping(data: dict) -> str:
+    """YAML text of a (tagged) scenario mapping; ``scenario_from_yaml`` reads it back."""
+    return yaml.dump(data or {}, Dumper=_Dumper, sort_keys=True)
 
 
 def _resolve_base(scenarios: dict, name: str, where: str, seen=()) -> dict:
@@ -424,7 +442,12 @@ def apply_override(data: dict, override: str, where: str = "--set") -> dict:
     key, sep, value = override.partition("=")
     if not sep or not key:
         raise InputError("--set", f"expected key.path=value, got {override!r}")
-    parsed = parse_yaml(value, f"--set {key}")
+    return set_path(data, key, parse_yaml(value, f"--set {key}"))
+
+
+def set_path(data: dict, key: str, value) -> dict:
+    """A copy of ``data`` with the dotted ``key`` set to ``value`` (a parsed YAML value; tagged
+    mappings on the way keep their tags)."""
     data = dict(data or {})
     node = data
     parts = key.split(".")
@@ -435,5 +458,5 @@ def apply_override(data: dict, override: str, where: str = "--set") -> dict:
         child = _Tagged(child.tag, child) if isinstance(child, _Tagged) else dict(child)
         node[p] = child
         node = child
-    node[parts[-1]] = parsed
+    node[parts[-1]] = value
     return data

@@ -1,0 +1,59 @@
+"""Resume after the driver is killed: ``kill -9`` of ``yaw-drake doe`` half way, its worker
+processes go with it, and the same command again finishes with every run exactly once, the
+runs written before the kill untouched."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def command(study, out):
+    return [sys.executable, "-m", "yaw_drake", "doe", "--study", str(study), "--out", str(out),
+            "--workers", "2", "--json"]
+
+
+def finished_files(out):
+    d = out / "runs"
+    return {p.name: p.stat().st_mtime_ns for p in d.glob("run_*.parquet")} if d.is_dir() else {}
+
+
+@pytest.mark.slow
+def test_driver_killed_half_way_resumes_every_run_exactly_once(tmp_path, tiny):
+    study = tiny(tmp_path / "tiny.yaml", duration=4.0, levels3=True)     # 8 runs
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    driver = subprocess.Popen(command(study, out), cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    while len(finished_files(out)) < 3 and time.time() < deadline and driver.poll() is None:
+        time.sleep(0.1)
+    assert driver.poll() is None, "the study finished before it could be killed"
+    children = psutil.Process(driver.pid).children(recursive=True)
+    os.kill(driver.pid, signal.SIGKILL)
+    driver.wait()
+    gone, alive = psutil.wait_procs(children, timeout=60)
+    for p in alive:
+        p.kill()
+    assert not alive, f"worker processes outlived the driver: {[p.pid for p in alive]}"
+    before = finished_files(out)
+    assert 3 <= len(before) < 8
+    done = subprocess.run(command(study, out), cwd=ROOT, env=env, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    s = json.loads(done.stdout)
+    assert s["runs_total"] == 8 and s["runs_done"] == 8
+    assert s["runs_computed_now"] == 8 - len(before)
+    after = finished_files(out)
+    assert len(after) == 8
+    assert all(after[name] == mtime for name, mtime in before.items())   # not recomputed
+    import pyarrow.parquet as pq
+    ids = [r["run_id"] for r in pq.read_table(out / "results.parquet").to_pylist()]
+    assert sorted(ids) == list(range(1, 9))

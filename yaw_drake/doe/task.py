@@ -1,0 +1,123 @@
+"""What a Dask worker runs: pure functions of plain data (the run's scenario as YAML text, the
+response specs, the shared reference run as arrays), returning plain data.
+
+``run_task`` never raises for a run that fails: an integrator that gives up (``RunError``) or
+any other error in the run is a row with ``status: failed`` and its message, so the study goes
+on. An ``InputError`` (a response asking for a signal the run does not have, say) is the
+study's mistake, not the run's: its row says ``status: input_error`` and the driver stops.
+"""
+import os
+import socket
+import time
+import traceback
+
+import numpy as np
+
+from ..config import scenario_from_yaml
+from ..errors import InputError, RunError
+from .responses import ResponseSpec, compute, import_function
+
+
+def scenario_of(yaml_text: str, transform: str = "", where: str = "run"):
+    sc = scenario_from_yaml(yaml_text, where)
+    if transform:
+        sc = import_function(transform, "reference.transform")(sc)
+    return sc
+
+
+def payload_of(res, task: dict) -> dict:
+    """A finished run as plain arrays (a ``simulate.Result`` holds Drake objects that do not
+    pickle): what goes from worker to worker and to the store."""
+    return {"t": np.asarray(res.t), "signals": {k: np.asarray(v) for k, v in res.signals.items()},
+            "steps": int(res.steps), "derivative_evals": int(res.derivative_evals),
+            "wall_s": float(res.wall_s), "build_s": float(res.build_s),
+            "scenario_yaml": task["scenario_yaml"], "transform": task.get("transform", ""),
+            "hash": task.get("hash", "")}
+
+
+def result_of(payload: dict):
+    """A ``simulate.Result`` again, its scenario loaded from the payload's YAML."""
+    from ..simulate import Result
+    sc = scenario_of(payload["scenario_yaml"], payload.get("transform", ""))
+    return Result(payload["t"], dict(payload["signals"]), payload["steps"],
+                  payload["derivative_evals"], payload["wall_s"], sc,
+                  build_s=payload.get("build_s", 0.0))
+
+
+def simulate_task(task: dict) -> dict:
+    """Run one scenario (the reference twin, or a run to look at) and return its payload.
+    Raises ``RunError`` if the integrator gives up."""
+    from ..simulate import run
+    sc = scenario_of(task["scenario_yaml"], task.get("transform", ""), task.get("where", "run"))
+    res = run(sc)
+    check_finite(res)
+    return payload_of(res, task)
+
+
+def check_finite(res):
+    """A run whose state went non-finite has failed even if the integrator did not say so (a
+    fixed-step scheme past its stability limit): ``RunError`` with the time and the joints."""
+    from ..linkage import JOINTS
+    bad = np.zeros(len(res.t), dtype=bool)
+    for j in JOINTS:
+        bad |= ~np.isfinite(np.asarray(res[f"q:{j}"])) | ~np.isfinite(np.asarray(res[f"v:{j}"]))
+    if bad.any():
+        i = int(np.argmax(bad))
+        joints = [j for j in JOINTS if not (np.isfinite(res[f"q:{j}"][i]) and
+                                            np.isfinite(res[f"v:{j}"][i]))]
+        raise RunError(f"non-finite linkage state from t = {res.t[i]:.6g} s "
+                       f"({', '.join(joints)}) after {res.steps} steps")
+
+
+def _worker_name():
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def run_task(task: dict, reference: dict = None) -> dict:
+    """One run of a study: simulate, compute the responses, return the row."""
+    from ..simulate import run
+    row = {"run_id": task["run_id"], "hash": task["hash"], "status": "done", "message": "",
+           "worker": _worker_name(), "started_unix": time.time()}
+    specs = [ResponseSpec(**r) for r in task["responses"]]
+    try:
+        sc = scenario_of(task["scenario_yaml"], "", task.get("where", "run"))
+        res = run(sc)
+        check_finite(res)
+        row.update(steps=int(res.steps), derivative_evals=int(res.derivative_evals),
+                   wall_s=float(res.wall_s), build_s=float(res.build_s),
+                   duration_s=float(res.t[-1]))
+        ref = None
+        own = task.get("own_reference")
+        if own:
+            ref = run(scenario_of(own["scenario_yaml"], own.get("transform", "")))
+            check_finite(ref)
+        elif reference is not None:
+            ref = result_of(reference)
+        for spec in specs:
+            row.update(compute(spec, res, ref if spec.needs_reference else None))
+    except InputError as e:
+        row.update(status="input_error", message=f"{e.where}: {e.what}")
+    except RunError as e:
+        row.update(status="failed", message=str(e))
+    except Exception as e:          # noqa: BLE001 - any error of one run must not stop the study
+        last = traceback.extract_tb(e.__traceback__)[-1]
+        row.update(status="failed", message=f"{type(e).__name__}: {e} "
+                   f"({os.path.basename(last.filename)}:{last.lineno})")
+    for spec in specs:
+        for c in spec.columns:
+            row.setdefault(c, None)
+    row["finished_unix"] = time.time()
+    return row
+
+
+def history_task(task: dict, reference: dict = None) -> dict:
+    """A run again with everything for its plots: its payload, the reference's rudder on the same
+    times, and the linkage energy breakdown (``doe.energy``)."""
+    from .energy import energy_breakdown
+    payload = simulate_task(task)
+    res = result_of(payload)
+    payload["energy"] = energy_breakdown(res)
+    if reference is not None:
+        payload["reference_rudder_deg"] = np.interp(res.t, reference["t"],
+                                                    reference["signals"]["rudder_deg"])
+    return payload
