@@ -287,6 +287,13 @@ class _Dumper(yaml.SafeDumper):
 _Dumper.add_representer(_Tagged, lambda d, data: d.represent_mapping("!" + data.tag, dict(data)))
 
 
+class _FastDumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):
+    """The same with libyaml where PyYAML has it (a study dumps a scenario per run)."""
+
+
+_FastDumper.add_representer(_Tagged, _Dumper.yaml_representers[_Tagged])
+
+
 def _variants(tp):
     if typing.get_origin(tp) is typing.Union:
         return [a for a in typing.get_args(tp) if a is not type(None)]
@@ -406,7 +413,7 @@ def scenario_from_yaml(text: str, where: str) -> Scenario:
 
 def dump_mapping(data: dict) -> str:
     """YAML text of a (tagged) scenario mapping; ``scenario_from_yaml`` reads it back."""
-    return yaml.dump(data or {}, Dumper=_Dumper, sort_keys=True)
+    return yaml.dump(data or {}, Dumper=_FastDumper, sort_keys=True)
 
 
 def _resolve_base(scenarios: dict, name: str, where: str, seen=()) -> dict:

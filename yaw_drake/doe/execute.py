@@ -21,7 +21,7 @@ import time
 import uuid
 
 from ..errors import InputError, RunError
-from .task import run_task, simulate_task
+from .task import reference_task, run_task
 
 CONNECT_TIMEOUT_S = 5
 
@@ -39,7 +39,7 @@ def connect(workers: int = 2, scheduler: str = None):
     if workers < 1:
         raise InputError("--workers", f"must be >= 1, got {workers}")
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+                           dashboard_address=":0", silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
 
@@ -115,16 +115,17 @@ def execute(plan, store, client_factory, progress=True, retry_failed=False) -> d
              "runs_computed_now": 0, "runs_failed_now": 0, "reference_computed_now": False}
     if not todo:
         return stats
+    wall0 = time.perf_counter()
     client = client_factory()
+    stats["wall_connect_s"] = time.perf_counter() - wall0
+    wall0 = time.perf_counter()
     token = uuid.uuid4().hex[:8]
     name = plan.study.name
     ref_future, computing_ref = None, False
-    needs_ref = plan.reference is not None and not plan.reference.per_run and any(
-        r.needs_reference for r in plan.responses)
-    if needs_ref:
+    if plan.reference is not None and not plan.reference.per_run:
         payload = store.load_reference(plan.reference.hash)
         if payload is None:
-            ref_future = client.submit(simulate_task, plan.reference_task(), pure=False,
+            ref_future = client.submit(reference_task, plan.reference_task(), pure=False,
                                        key=f"doe-{name}-reference-{token}")
             computing_ref = True
         else:
@@ -162,6 +163,7 @@ def execute(plan, store, client_factory, progress=True, retry_failed=False) -> d
     finally:
         for f in futures:
             f.cancel()
+    stats["wall_runs_s"] = time.perf_counter() - wall0
     return stats
 
 

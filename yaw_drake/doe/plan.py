@@ -17,7 +17,7 @@ from .designs import DesignMatrix, generate
 from .responses import import_function
 from .study import Study
 
-CHECK_EVERY_RUN_UP_TO = 256
+CHECK_EVERY_RUN_UP_TO = 64
 
 
 @dc.dataclass
@@ -36,6 +36,7 @@ class ReferenceSpec:
     per_run: bool
     set: list
     hash: str
+    protocol: str = "simulate"
 
 
 @dc.dataclass
@@ -55,6 +56,7 @@ class Plan:
         ref = self.reference
         return {"run_id": run.run_id, "hash": run.hash, "scenario_yaml": run.scenario_yaml,
                 "where": f"{self.study.name} run {run.run_id}",
+                "protocol": "simulate" if ref is None else ref.protocol,
                 "responses": [r.as_dict() for r in self.responses],
                 "own_reference": None if ref is None or not ref.per_run else {
                     "scenario_yaml": _reference_yaml(run.scenario_yaml, ref.set),
@@ -63,7 +65,8 @@ class Plan:
     def reference_task(self) -> dict:
         ref = self.reference
         return {"scenario_yaml": ref.scenario_yaml, "transform": ref.transform,
-                "where": f"{self.study.name} reference", "hash": ref.hash}
+                "where": f"{self.study.name} reference", "hash": ref.hash,
+                "protocol": ref.protocol}
 
 
 def _digest(obj) -> str:
@@ -147,8 +150,14 @@ def _reference(study, base) -> ReferenceSpec:
             from None
     if ref.transform:
         fn = import_function(ref.transform, f"{study.where}: reference.transform")
-        fn(sc)      # fails here, not on a worker
+        sc = fn(sc)      # fails here, not on a worker
+    if ref.protocol == "kick":
+        import_function("yaw_drake.studies.kick:run_reference", f"{study.where}: reference.protocol")
+        if getattr(sc, "kick", None) is None:
+            raise InputError(f"{study.where}: reference.protocol",
+                             f"kick needs a scenario with a kick: block; {study.scenario!r} has none")
     text = dump_mapping(data)
     return ReferenceSpec(text, ref.transform, ref.per_run, list(ref.set),
                          _digest({"reference": text, "transform": ref.transform,
-                                  "per_run": ref.per_run}))
+                                  "per_run": ref.per_run, "protocol": ref.protocol}),
+                         ref.protocol)

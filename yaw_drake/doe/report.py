@@ -203,8 +203,7 @@ def _worst_history(plan, store, y, clients):
         ref = None
         if plan.reference is not None and not plan.reference.per_run:
             ref = store.load_reference(plan.reference.hash)
-        task = {"scenario_yaml": run.scenario_yaml, "hash": run.hash,
-                "where": f"{plan.study.name} run {run.run_id}"}
+        task = {**plan.task(run), "hash": run.hash}
         client = clients()
         hist = client.submit(history_task, task, ref, pure=False).result()
         store.save_history("worst_run", hist)

@@ -8,7 +8,7 @@ A response is a function ``f(run, reference=None, **params) -> {column: float}``
 responses:
   - {peak_abs: {signal: rudder_deg, after_s: 2.0}}
   - {max_abs_difference: {signal: rudder_deg, after_s: 2.0}}     # needs the reference
-  - kick                                                         # the chapter 5 responses
+  - kick                 # the chapter 5 responses (after_s: the scenario's kick.after_s)
   - {call: {function: my_package.module:fn, columns: [a, b], needs_reference: true,
             params: {x: 1}}}                                      # any importable function
 ```
@@ -30,7 +30,7 @@ from ..errors import InputError
 KICK_COLUMNS = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",
                 "peak_rudder_rate_degps", "rudder_kinetic_energy_J", "feel_energy_J",
                 "peak_ay_cg_g", "peak_ay_cockpit_g")
-KICK_FUNCTION = "yaw_drake.studies.kick:kick_responses"
+KICK_EXTRA = ("kick_amplitude_deg", "offset_deg", "kick_peak_time_s", "feel_energy_release_J")
 
 
 @dc.dataclass
@@ -40,6 +40,7 @@ class ResponseSpec:
     params: dict
     columns: list              # the columns it gives
     needs_reference: bool
+    optional: list = dc.field(default_factory=list)   # columns it may leave out (None then)
 
     def as_dict(self):
         return dc.asdict(self)
@@ -107,6 +108,18 @@ def peak_feel_energy(run, reference=None, after_s=0.0):
             float(np.max(feel_energies(run)["potential:primary_feel"][keep]))}
 
 
+def kick(run, reference=None, after_s=None, end_s=None):
+    """The chapter 5 kick responses (``yaw_drake.studies.kick.kick_responses``, issue 11) of a
+    run against the study's "without" twin; ``after_s``/``end_s`` default to the scenario's
+    ``kick:`` block."""
+    from ..studies.kick import kick_config, kick_responses
+    kc = kick_config(run.scenario)
+    after = kc.after_s if after_s is None else after_s
+    end = (kc.end_s if end_s is None else end_s) or None
+    return kick_responses(run, reference, after, end, run.scenario,
+                          closed_loop=kc.loop == "closed")
+
+
 # name -> (function, needs_reference, columns(params) -> list)
 BUILTIN = {
     "peak_abs": (peak_abs, False, lambda p: [f"peak_abs_{p.get('signal', 'rudder_deg')}"]),
@@ -164,8 +177,11 @@ def check_responses(items, where) -> list:
         else:
             raise InputError(w, f"expected a name or {{name: {{parameters}}}}, got {item!r}")
         if name == "kick":
-            _check_kick(params, f"{w}.kick")
-            out.append(ResponseSpec("kick", KICK_FUNCTION, params, list(KICK_COLUMNS), True))
+            import_function("yaw_drake.studies.kick:kick_responses",
+                            f"{w}.kick (the chapter 5 kick responses, issue 11)")
+            _check_params(kick, params, f"{w}.kick")
+            out.append(ResponseSpec("kick", f"{__name__}:kick", params,
+                                    list(KICK_COLUMNS + KICK_EXTRA), True, list(KICK_EXTRA)))
         elif name == "call":
             out.append(_call_spec(params, f"{w}.call"))
         elif name in BUILTIN:
@@ -183,15 +199,6 @@ def check_responses(items, where) -> list:
     if dup:
         raise InputError(where, f"two responses give the same columns {dup}")
     return out
-
-
-def _check_kick(params, where):
-    fn = import_function(KICK_FUNCTION, f"{where} (the chapter 5 kick responses, issue 11)")
-    for k in params:
-        if k not in inspect.signature(fn).parameters or k in ("with_run", "without_run"):
-            raise InputError(f"{where}.{k}", "unknown parameter of kick_responses")
-    if "after_s" not in params:
-        raise InputError(where, "parameter 'after_s' (end of the initial pedal motion) is required")
 
 
 def _call_spec(p, where):
@@ -212,10 +219,10 @@ def compute(spec: ResponseSpec, run, reference=None) -> dict:
     """The columns of one response on a finished run (on a worker)."""
     fn = import_function(spec.function, f"responses.{spec.name}")
     values = fn(run, reference, **spec.params)
-    missing = [c for c in spec.columns if c not in values]
+    missing = [c for c in spec.columns if c not in values and c not in spec.optional]
     if missing:
         raise InputError(f"responses.{spec.name}", f"{spec.function} gave no {missing}")
-    return {c: _number(values[c]) for c in spec.columns}
+    return {c: _number(values.get(c)) for c in spec.columns}
 
 
 def _number(v):

@@ -60,6 +60,8 @@ def run_study(study, out_dir, workers=2, scheduler=None, overrides=(), progress=
                    "runs_lost": sum(r["status"] == "lost" for r in rows),
                    "runs_computed_now": stats["runs_computed_now"],
                    "reference_computed_now": stats["reference_computed_now"],
+                   "wall_connect_s": stats.get("wall_connect_s", 0.0),
+                   "wall_runs_s": stats.get("wall_runs_s", 0.0),
                    "results_path": str(store.results_path), "out": str(store.dir),
                    "design": plan.design.info}
         if report:

@@ -39,6 +39,38 @@ def _atomic(path: Path, write):
     return path
 
 
+def _flatten(d: dict, prefix=""):
+    """(arrays, values): every numpy array of a nested dict under its "a/b/c" key, the rest
+    (strings, numbers, None) likewise as JSON-able values."""
+    arrays, values = {}, {}
+    for k, v in d.items():
+        key = f"{prefix}{k}"
+        if isinstance(v, dict):
+            a, m = _flatten(v, key + "/")
+            arrays.update(a)
+            values.update(m)
+            values.setdefault(key + "/", {})      # keeps empty dicts
+        elif isinstance(v, np.ndarray):
+            arrays[key] = v
+        else:
+            values[key] = v
+    return arrays, values
+
+
+def _unflatten(arrays: dict, values: dict) -> dict:
+    out = {}
+    for key, v in list(values.items()) + list(arrays.items()):
+        parts = key.rstrip("/").split("/")
+        node = out
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+        if key.endswith("/"):
+            node.setdefault(parts[-1], {})
+        else:
+            node[parts[-1]] = v
+    return out
+
+
 class Store:
     def __init__(self, out_dir):
         self.dir = Path(out_dir)
@@ -84,15 +116,13 @@ class Store:
             _atomic(self.results_path, lambda p: pq.write_table(table, p))
         return rows
 
-    # --- the shared reference twin ------------------------------------------------------
+    # --- the shared reference (doe.protocols: nested dicts of arrays and plain values) ------
     def save_reference(self, payload: dict):
-        arrays = {"t": payload["t"]}
-        arrays.update({f"signal:{k}": v for k, v in payload["signals"].items()})
+        arrays, meta = _flatten(payload)
         _atomic(self.dir / "reference.npz", lambda p: _savez(p, arrays))
-        meta = {k: payload[k] for k in ("steps", "derivative_evals", "wall_s", "build_s",
-                                        "scenario_yaml", "transform", "hash")}
         _atomic(self.dir / "reference.json",
-                lambda p: p.write_text(json.dumps(jsonable(meta), indent=1)))
+                lambda p: p.write_text(json.dumps(jsonable({"hash": payload.get("hash", ""),
+                                                            "values": meta}), indent=1)))
 
     def load_reference(self, h: str):
         meta_p, data_p = self.dir / "reference.json", self.dir / "reference.npz"
@@ -102,9 +132,8 @@ class Store:
         if meta.get("hash") != h:
             return None
         with np.load(data_p) as z:
-            signals = {k[len("signal:"):]: z[k] for k in z.files if k.startswith("signal:")}
-            t = z["t"]
-        return {**meta, "t": t, "signals": signals}
+            arrays = {k: z[k] for k in z.files}
+        return _unflatten(arrays, meta["values"])
 
     # --- cached histories (the worst run, for its plots) -----------------------------------
     def save_history(self, name: str, payload: dict):

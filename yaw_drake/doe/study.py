@@ -9,6 +9,8 @@ scenario: kick_and_rest              # a scenario name (scenarios.yaml) or a sce
 set: ["simulation.duration_s=30"]    # overrides on it, as --set
 reference:                           # the twin without the nonlinearities (optional)
   set: ["rods.summing=!RigidConnection {}"]
+  protocol: simulate                 # or kick: the scenario's kick: block makes the twin and
+                                     # the two-step replay (doe.protocols)
   transform: yaw_drake.studies.kick:without_twin   # optional: Scenario -> Scenario
   per_run: false                     # false: computed once per study and shared
 design: {type: full_factorial}       # fractional_factorial (generators | resolution),
@@ -78,6 +80,9 @@ class Reference:
     set: typing.List[str] = dc.field(default_factory=list)    # overrides on the study's scenario
     transform: str = ""                # "module:function" taking and returning a Scenario
     per_run: bool = False              # True: each run's own twin (its factor values under it)
+    protocol: str = "simulate"         # how runs and the reference are made (doe.protocols):
+                                       # simulate, or kick (thesis ch. 5: the scenario's kick:
+                                       # block, its twin, the two-step replay's recording)
 
 
 @dc.dataclass
@@ -158,11 +163,15 @@ def _raw(file: Path, seen=()) -> dict:
     return deep_merge(_raw(bfile, seen + (file.resolve(),)), data)
 
 
-def load_study(name: str) -> Study:
-    """The study ``name`` (a file in ``yaw_drake/data/studies`` or a path), checked."""
+def load_study(name: str, edit=None) -> Study:
+    """The study ``name`` (a file in ``yaw_drake/data/studies`` or a path), checked.
+    ``edit``: a function of the file's raw mapping, applied before the checks (a variant of a
+    named study, e.g. the benchmark's stand-in)."""
     file = study_file(name)
     where = str(file)
     data = _raw(file)
+    if edit is not None:
+        data = edit(data)
     factors = data.pop("factors", None)
     design = data.pop("design", None)
     reference = data.pop("reference", None)
@@ -199,6 +208,10 @@ def check_study(s: Study):
     _strings(s.set, f"{w}: set", "set")
     if s.reference is not None:
         _strings(s.reference.set, f"{w}: reference.set", "reference.set")
+        from .protocols import PROTOCOLS
+        if s.reference.protocol not in PROTOCOLS:
+            raise InputError(f"{w}: reference.protocol", f"unknown protocol "
+                             f"{s.reference.protocol!r} (known: {', '.join(PROTOCOLS)})")
         if s.reference.transform and ":" not in s.reference.transform:
             raise InputError(f"{w}: reference.transform",
                              f"expected module:function, got {s.reference.transform!r}")

@@ -44,14 +44,13 @@ def result_of(payload: dict):
                   build_s=payload.get("build_s", 0.0))
 
 
-def simulate_task(task: dict) -> dict:
-    """Run one scenario (the reference twin, or a run to look at) and return its payload.
-    Raises ``RunError`` if the integrator gives up."""
-    from ..simulate import run
-    sc = scenario_of(task["scenario_yaml"], task.get("transform", ""), task.get("where", "run"))
-    res = run(sc)
-    check_finite(res)
-    return payload_of(res, task)
+def reference_task(task: dict) -> dict:
+    """The study's shared reference (``protocols``: the twin's run, and for the two-step replay
+    step 1's recording). Raises ``RunError`` if it fails."""
+    from .protocols import reference_function
+    out = reference_function(task.get("protocol", "simulate"))(task)
+    out["hash"] = task.get("hash", "")
+    return out
 
 
 def check_finite(res):
@@ -73,26 +72,29 @@ def _worker_name():
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
+def _run(task, reference):
+    """(run, reference run) of one task under its protocol; its own reference if it has one."""
+    from .protocols import run_function
+    protocol = task.get("protocol", "simulate")
+    own = task.get("own_reference")
+    if own:
+        reference = reference_task({**own, "protocol": protocol, "where": task.get("where")})
+    sc = scenario_of(task["scenario_yaml"], "", task.get("where", "run"))
+    res, ref = run_function(protocol)(sc, reference)
+    check_finite(res)
+    return res, ref
+
+
 def run_task(task: dict, reference: dict = None) -> dict:
     """One run of a study: simulate, compute the responses, return the row."""
-    from ..simulate import run
     row = {"run_id": task["run_id"], "hash": task["hash"], "status": "done", "message": "",
            "worker": _worker_name(), "started_unix": time.time()}
     specs = [ResponseSpec(**r) for r in task["responses"]]
     try:
-        sc = scenario_of(task["scenario_yaml"], "", task.get("where", "run"))
-        res = run(sc)
-        check_finite(res)
+        res, ref = _run(task, reference)
         row.update(steps=int(res.steps), derivative_evals=int(res.derivative_evals),
                    wall_s=float(res.wall_s), build_s=float(res.build_s),
                    duration_s=float(res.t[-1]))
-        ref = None
-        own = task.get("own_reference")
-        if own:
-            ref = run(scenario_of(own["scenario_yaml"], own.get("transform", "")))
-            check_finite(ref)
-        elif reference is not None:
-            ref = result_of(reference)
         for spec in specs:
             row.update(compute(spec, res, ref if spec.needs_reference else None))
     except InputError as e:
@@ -114,10 +116,9 @@ def history_task(task: dict, reference: dict = None) -> dict:
     """A run again with everything for its plots: its payload, the reference's rudder on the same
     times, and the linkage energy breakdown (``doe.energy``)."""
     from .energy import energy_breakdown
-    payload = simulate_task(task)
-    res = result_of(payload)
+    res, ref = _run(task, reference)
+    payload = payload_of(res, task)
     payload["energy"] = energy_breakdown(res)
-    if reference is not None:
-        payload["reference_rudder_deg"] = np.interp(res.t, reference["t"],
-                                                    reference["signals"]["rudder_deg"])
+    if ref is not None:
+        payload["reference_rudder_deg"] = np.interp(res.t, ref.t, ref["rudder_deg"])
     return payload
