@@ -25,14 +25,14 @@ PROTOCOLS = ("simulate", "kick")
 
 
 def _payload(res, scenario_yaml, transform=""):
-    from .task import payload_of
+    from .payload import payload_of
     return payload_of(res, {"scenario_yaml": scenario_yaml, "transform": transform})
 
 
 # --- simulate ---------------------------------------------------------------------------
 def simulate_reference(task: dict) -> dict:
     from ..simulate import run
-    from .task import check_finite, scenario_of
+    from .payload import check_finite, scenario_of
     sc = scenario_of(task["scenario_yaml"], task.get("transform", ""), task.get("where", "run"))
     res = run(sc)
     check_finite(res)
@@ -42,7 +42,7 @@ def simulate_reference(task: dict) -> dict:
 
 def simulate_run(sc, reference: dict = None):
     from ..simulate import run
-    from .task import result_of
+    from .payload import result_of
     return run(sc), (result_of(reference["run"]) if reference else None)
 
 
@@ -54,7 +54,7 @@ def _kick_config(sc):
 
 def kick_reference(task: dict) -> dict:
     from ..studies.kick import run_reference
-    from .task import check_finite, scenario_of
+    from .payload import check_finite, scenario_of
     sc = scenario_of(task["scenario_yaml"], task.get("transform", ""), task.get("where", "run"))
     ref = run_reference(sc)
     check_finite(ref.without_run)
@@ -69,7 +69,7 @@ def kick_reference(task: dict) -> dict:
 def kick_run(sc, reference: dict):
     from ..build import Recording
     from ..simulate import run
-    from .task import result_of
+    from .payload import result_of
     kc = _kick_config(sc)
     if kc.loop == "closed" or reference.get("recording") is None:
         res = run(sc)

@@ -13,35 +13,9 @@ import traceback
 
 import numpy as np
 
-from ..config import scenario_from_yaml
 from ..errors import InputError, RunError
-from .responses import ResponseSpec, compute, import_function
-
-
-def scenario_of(yaml_text: str, transform: str = "", where: str = "run"):
-    sc = scenario_from_yaml(yaml_text, where)
-    if transform:
-        sc = import_function(transform, "reference.transform")(sc)
-    return sc
-
-
-def payload_of(res, task: dict) -> dict:
-    """A finished run as plain arrays (a ``simulate.Result`` holds Drake objects that do not
-    pickle): what goes from worker to worker and to the store."""
-    return {"t": np.asarray(res.t), "signals": {k: np.asarray(v) for k, v in res.signals.items()},
-            "steps": int(res.steps), "derivative_evals": int(res.derivative_evals),
-            "wall_s": float(res.wall_s), "build_s": float(res.build_s),
-            "scenario_yaml": task["scenario_yaml"], "transform": task.get("transform", ""),
-            "hash": task.get("hash", "")}
-
-
-def result_of(payload: dict):
-    """A ``simulate.Result`` again, its scenario loaded from the payload's YAML."""
-    from ..simulate import Result
-    sc = scenario_of(payload["scenario_yaml"], payload.get("transform", ""))
-    return Result(payload["t"], dict(payload["signals"]), payload["steps"],
-                  payload["derivative_evals"], payload["wall_s"], sc,
-                  build_s=payload.get("build_s", 0.0))
+from .payload import check_finite, payload_of, scenario_of
+from .responses import ResponseSpec, compute
 
 
 def reference_task(task: dict) -> dict:
@@ -51,21 +25,6 @@ def reference_task(task: dict) -> dict:
     out = reference_function(task.get("protocol", "simulate"))(task)
     out["hash"] = task.get("hash", "")
     return out
-
-
-def check_finite(res):
-    """A run whose state went non-finite has failed even if the integrator did not say so (a
-    fixed-step scheme past its stability limit): ``RunError`` with the time and the joints."""
-    from ..linkage import JOINTS
-    bad = np.zeros(len(res.t), dtype=bool)
-    for j in JOINTS:
-        bad |= ~np.isfinite(np.asarray(res[f"q:{j}"])) | ~np.isfinite(np.asarray(res[f"v:{j}"]))
-    if bad.any():
-        i = int(np.argmax(bad))
-        joints = [j for j in JOINTS if not (np.isfinite(res[f"q:{j}"][i]) and
-                                            np.isfinite(res[f"v:{j}"][i]))]
-        raise RunError(f"non-finite linkage state from t = {res.t[i]:.6g} s "
-                       f"({', '.join(joints)}) after {res.steps} steps")
 
 
 def _worker_name():

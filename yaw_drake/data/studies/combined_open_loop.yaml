@@ -2,23 +2,16 @@ description: >
   Thesis sec. 5.3.3, Table 5.4 (S4), as the thesis ran it: the two-step replay (step 1 flies
   the aircraft with the yaw damper and a linkage without the nonlinearities; step 2 drives the
   linkage alone with the recorded pedal, yaw-damper command and accelerations, nothing fed
-  back). A 2^4 full factorial on the cable and valve static/dynamic friction ratios and the
+  back; ch5_kick, issue 11). A 2^4 full factorial on the cable and valve static/dynamic friction ratios and the
   lumped summing-mechanism and input-mechanism clearances; objective: max |rudder with the
-  nonlinearities - rudder without| after the initial pedal motion (T:2866-2868), against the
-  twin with clearance and stiction off, computed once per study and shared (both runs see the
-  same recorded aircraft and yaw-damper inputs, T:2866-2868). Run order = Table 5.4's trials
-  (F1 slowest, F4 fastest).
+  nonlinearities - rudder without| after the initial pedal motion (T:2866-2868, the scenario's
+  kick.after_s), against the twin with clearance and stiction off (Coulomb kept), computed once
+  per study with step 1 and its recording and shared: every run is step 2 of its own linkage
+  driven by that one recording, so all runs and the twin see the same aircraft and yaw-damper
+  inputs. Run order = Table 5.4's trials (F1 slowest, F4 fastest).
 scenario: ch5_kick
 reference:
-  # the "without" twin: clearances rigid, stiction off (static = dynamic), Coulomb kept
-  # (the thesis does not say whether Coulomb stayed in its reference: thesis-ch5.md)
-  set:
-    - "rods.summing=!RigidConnection {}"
-    - "rods.input=!RigidConnection {}"
-    - "rods.front=!RigidConnection {}"
-    - "friction.forward_cable.mu_static=1.0"
-    - "friction.aft_cable.mu_static=1.0"
-    - "friction.pcu_valve.mu_static=1.0"
+  protocol: kick     # the twin (studies.kick.without_twin), step 1 and its recording, shared
 design: {type: full_factorial}
 factors:
   - name: cable_ratio
@@ -29,8 +22,9 @@ factors:
   - name: valve_ratio
     thesis_name: F2
     description: static/dynamic friction ratio of the PCU control valve (valve stiction)
-    paths: [friction.pcu_valve.mu_static]
-    levels: [1.05, 1.4]
+    paths: [actuator.friction.static_N]
+    levels: [4.2036, 5.6047]     # 1.05 / 1.4 x the 0.9 lbf (4.0034 N) dynamic valve friction
+    unit: N
   - name: summing_clearance
     thesis_name: F3
     description: summing-mechanism clearance, 4 joints lumped (0.0008 / 0.0104 in)
@@ -39,12 +33,12 @@ factors:
     unit: m
   - name: input_clearance
     thesis_name: F4
-    description: input-mechanism clearance, 2 joints lumped (0.0004 / 0.0052 in)
-    paths: [rods.input.clearance_m]
+    description: input-mechanism clearance, 2 joints lumped (0.0004 / 0.0052 in), pedals to the forward quadrant (issue 11's placement)
+    paths: [rods.front.clearance_m]
     levels: [1.016e-5, 1.3208e-4]
     unit: m
 responses:
-  - kick: {after_s: 4.0}     # assumed: the initial pedal motion is over by 4 s (Fig. 5.16 stamps 3.8/4.0 s)
+  - kick                     # after the scenario's kick.after_s (4 s: the pedal motion ends at 3.8 s)
 objective: kick_objective_deg
 thesis:
   source: "Table 5.4 (T:3060-3090), sec. 5.3.3"

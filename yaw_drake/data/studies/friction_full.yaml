@@ -9,7 +9,6 @@ description: >
 scenario: ch5_kick_closed_loop
 set:
   - "rods.summing=!RigidConnection {}"
-  - "rods.input=!RigidConnection {}"
   - "rods.front=!RigidConnection {}"
   - "pilot=!PedalPositionProfile {times_s: [0.0, 0.5, 2.5], positions_m: [0.0, 0.0, 0.0127]}"
   - "simulation.duration_s=4.0"
@@ -25,8 +24,9 @@ factors:
     levels: [1.1, 1.4]
   - name: valve_ratio
     thesis_name: F3
-    paths: [friction.pcu_valve.mu_static]
-    levels: [1.1, 1.4]
+    paths: [actuator.friction.static_N]
+    levels: [4.4038, 5.6047]     # 1.1 / 1.4 x the 0.9 lbf dynamic valve friction
+    unit: N
 responses:
   - {peak_kinetic_energy: {body: rudder}}
   - {peak_abs: {signal: rudder_rate_degps}}
