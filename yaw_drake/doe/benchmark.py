@@ -1,7 +1,9 @@
 """The Monte Carlo benchmark: a sampled study (``monte_carlo``: 1,000 configurations of a 30 s
 flight) on N local workers, timed: wall time of the runs, runs per minute, the cost per run in
 steps and derivative evaluations (deterministic, unlike the wall time on a shared machine), and
-the time a full-size study would take at the measured rate.
+the time a full-size study would take at the measured rate and, since a shared machine's
+wall time says little, at the quiet-machine cost per evaluation and per build of the README's
+benchmark, from the deterministic evaluation counts.
 
 ``stand_in``: before the chapter 5 scenarios exist (issue 11), the same factors on another
 closed-loop scenario (``kick_and_rest``): factors whose paths that scenario lacks are dropped,
@@ -13,6 +15,11 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
+
+# quiet-machine costs measured by `yaw-drake bench` (README, Performance): the closed loop's
+# derivative evaluation with the integrator (kick_and_rest, Radau3) and a warm-cache build
+QUIET_EVAL_COST_S = 15.4e-6
+QUIET_BUILD_S = 0.4
 from .plan import make_plan
 from .study import load_study
 
@@ -86,6 +93,11 @@ def bench(study="monte_carlo", samples=None, workers=2, out_dir="out/doe_bench",
                         "wall_s": mean("wall_s"), "build_s": mean("build_s")},
            "projected_minutes_for_1000_runs": (summary["wall_connect_s"] + full / rate * 60) / 60
            if rate else None,
+           "projected_minutes_for_1000_runs_quiet": (
+               full / workers * (mean("derivative_evals") * QUIET_EVAL_COST_S + QUIET_BUILD_S) / 60
+               if mean("derivative_evals") else None),
+           "quiet_costs": {"eval_s": QUIET_EVAL_COST_S, "build_s": QUIET_BUILD_S,
+                           "source": "README Performance (yaw-drake bench, quiet machine)"},
            "load_average_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
            "results_path": summary["results_path"], "summary": summary.get("summary", {})}
     return out

@@ -80,6 +80,7 @@ def write_report(plan, store, rows, clients, progress=True) -> dict:
     coded = plan.design.coded
     if study.design.type in TWO_LEVEL:
         s.update(_factorial(plan, y, kick, kick_col, coded, names, thesis_y, unit, out, plots))
+        s["effects_by_response"] = _effects_by_response(plan, by_id, coded, names)
     else:
         s.update(_sampled(plan, y, coded, names, unit, out, plots))
     s["runs"] = _runs_table(plan, by_id, obj, kick_col, thesis_y)
@@ -140,6 +141,19 @@ def _factorial(plan, y, kick, kick_col, coded, names, thesis_y, unit, out, plots
                               + (" beside the thesis" if thesis_y is not None else ""),
                               list(thesis_y) if thesis_y is not None else None))
     return res
+
+
+def _effects_by_response(plan, by_id, coded, names) -> dict:
+    """Every response column's effects (mains and two-factor interactions): a study has several
+    responses, and the objective's effects alone can hide what moves (an offset and a kick of
+    opposite sign, say)."""
+    out = {}
+    for col in [c for r in plan.responses for c in r.columns]:
+        yc = _column(by_id, plan, col)
+        if np.isfinite(yc).sum() >= 2:
+            fit = an.factorial_effects(coded, yc, names)
+            out[col] = {t["term"]: t["effect"] for t in fit["terms"]}
+    return out
 
 
 def _level_labels(f):
@@ -268,6 +282,15 @@ def markdown(plan, s) -> str:
         if th.get("printed_main_effects"):
             lines.append("Printed in the thesis: " + ", ".join(
                 f"{k} {v:+.4g}" for k, v in th["printed_main_effects"].items()) + ".")
+        lines.append("")
+    ebr = s.get("effects_by_response") or {}
+    if len(ebr) > 1:
+        cols = list(ebr)
+        factors = [f.name for f in study.factors]
+        lines += ["## Main effects on every response", "",
+                  "| factor | " + " | ".join(cols) + " |", "| --- |" + " --- |" * len(cols)]
+        for n in factors:
+            lines.append(f"| {n} | " + " | ".join(_fmt(ebr[c].get(n), 3) for c in cols) + " |")
         lines.append("")
     if "sensitivity" in s:
         sens = s["sensitivity"]
