@@ -16,8 +16,10 @@ from ..errors import InputError
 from ..jsonable import jsonable
 from . import analysis as an
 
-TIMING = ("kick_onset_s", "kick_rise_s", "rest_angle_change_deg", "peak_rudder_rate_degps",
-          "feel_energy_J")
+# the other responses set side by side when both studies have them: the objective max |d(t)|
+# mixes the offset the clearances leave after the pedal motion with the kick proper
+TIMING = ("kick_amplitude_deg", "offset_deg", "kick_onset_s", "kick_rise_s",
+          "rest_angle_change_deg", "peak_rudder_rate_degps", "peak_ay_cg_g", "feel_energy_J")
 
 
 def _load(d: Path):
@@ -95,6 +97,13 @@ def compare(dir_a, dir_b, out_dir, labels=None) -> dict:
                                      [e[labels[1]] for e in effects], labels,
                                      out / "effects.png", f"effect ({unit})",
                                      f"effects on {col}: {labels[0]} vs {labels[1]}")]
+    if "kick_amplitude_deg" in timing:
+        plots.append(pd.runs_bars([r["run_id"] for r in ra],
+                                  [(labels[0], list(vals(ra, "kick_amplitude_deg"))),
+                                   (labels[1], list(vals(rb, "kick_amplitude_deg")))],
+                                  out / "kick_amplitude.png", "kick amplitude (deg)",
+                                  f"{labels[0]} vs {labels[1]}: the kick proper (change after "
+                                  f"the pedal motion) per run"))
     res["plots"] = [str(p) for p in plots]
     (out / "compare.json").write_text(json.dumps(jsonable(res), indent=1))
     (out / "compare.md").write_text(markdown(res))
@@ -119,7 +128,14 @@ def markdown(res) -> str:
     for e in res["effects"]:
         lines.append(f"| {e['term']} | {e[a]:+.4g} | {e[f'{a}_rank']} | {e[b]:+.4g} | "
                      f"{e[f'{b}_rank']} |")
-    lines += ["", "| run | " + a + " | " + b + " | ratio |", "| --- | --- | --- | --- |"]
+    extra = [c for c in ("kick_amplitude_deg", "kick_onset_s", "kick_rise_s") if c in res["timing"]]
+    lines += ["", "| run | " + a + " | " + b + " | ratio |" + "".join(f" {c} {a} | {c} {b} |"
+                                                              for c in extra),
+              "| --- | --- | --- | --- |" + " --- | --- |" * len(extra)]
+
+    def f(v):
+        return "-" if v is None or v != v else f"{v:.4g}"
     for r in res["runs"]:
-        lines.append(f"| {r['run_id']} | {r[a]:.4g} | {r[b]:.4g} | {r['ratio']:.3g} |")
+        lines.append(f"| {r['run_id']} | {f(r[a])} | {f(r[b])} | {f(r['ratio'])} |" + "".join(
+            f" {f(r.get(f'{c}:{a}'))} | {f(r.get(f'{c}:{b}'))} |" for c in extra))
     return "\n".join(lines) + "\n"
