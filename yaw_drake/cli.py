@@ -201,7 +201,7 @@ def parser() -> argparse.ArgumentParser:
             "Run (or resume) a study of yaw_drake/data/studies (or a study YAML file) on a "
             "Dask LocalCluster of --workers processes, or on the scheduler at --scheduler; "
             "each finished run is written to OUT/runs as it lands, OUT/results.parquet holds "
-            "them all; the report (report.md, summary.json, plots) sets ours beside the "
+            "them all; the report (markdown, summary.json, plots) sets ours beside the "
             "thesis' tables. Rerunning the same command computes nothing already done. "
             "--compare A B runs two studies of one design and sets them side by side.")
     p.add_argument("--study", default="combined", help="a study name (yaw_drake/data/studies) "

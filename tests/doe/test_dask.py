@@ -13,6 +13,7 @@ import pytest
 
 from yaw_drake import cli
 from yaw_drake.doe.runner import run_study
+from doe_helpers import tiny, dask_client  # noqa: F401 (fixtures)
 
 
 def rows_of(out):
@@ -42,7 +43,9 @@ def test_tiny_design_failure_recorded_and_resume(tmp_path, tiny, dask_client):
     assert "clearance_m: 0.00026" in done[3]["scenario_yaml"] and done[3]["steps"] > 0
     summary = s["summary"]
     assert summary["kick_deg_max"] == pytest.approx(done[3]["max_abs_difference_rudder_deg"])
-    assert set(summary["main_effects"]) == {"summing_clearance", "integrator"}
+    # every run at the integrator's second level failed: its effect cannot be estimated
+    assert set(summary["main_effects"]) == {"summing_clearance"}
+    assert summary["effects"]["not_estimable"] == ["integrator"]
     assert (out / "pareto.png").is_file() and (out / "worst_run_energy.png").is_file()
     assert json.loads((out / "summary.json").read_text())["worst_run"]["run_id"] == 3
     assert len(summary["failures"]) == 2

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import psutil
 import pytest
+from doe_helpers import tiny  # noqa: F401 (fixtures)
 
 ROOT = Path(__file__).resolve().parents[2]
 

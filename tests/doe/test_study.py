@@ -5,6 +5,7 @@ import pytest
 from yaw_drake.doe.plan import make_plan
 from yaw_drake.doe.study import load_study, study_names
 from yaw_drake.errors import InputError
+from doe_helpers import tiny  # noqa: F401 (fixtures)
 
 
 NAMED = ("clearance_screening", "friction_full", "combined", "combined_open_loop",

@@ -2,6 +2,7 @@
 consolidate, analyse and report. Everything about the input is checked before a cluster is
 started or a file written, so bad input costs nothing already computed.
 """
+import gc
 import sys
 from pathlib import Path
 
@@ -39,6 +40,8 @@ def run_study(study, out_dir, workers=2, scheduler=None, overrides=(), progress=
     LocalCluster of ``workers``. Returns the interfaces.md summary."""
     study = load_study(study) if isinstance(study, (str, Path)) else study
     plan = make_plan(study, overrides)
+    gc.collect()     # free the checked scenarios (pydrake objects) here, in the main thread,
+                     # not later in one of the Dask client's threads
     if scheduler:                        # an unreachable scheduler is bad input: say so first
         clients = _Clients(workers, scheduler)
         clients()

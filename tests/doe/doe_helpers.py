@@ -1,5 +1,6 @@
-"""Shared by the DOE tests: tiny study files (a ground scenario, short horizon) and one real
-two-worker Dask LocalCluster for the whole session (a cluster start costs seconds)."""
+"""Shared by the DOE tests (imported by them; not a conftest, whose module name would shadow
+the top-level tests/conftest.py): tiny study files (a ground scenario, short horizon) and one
+real two-worker Dask LocalCluster for the Dask tests' module (a start costs seconds)."""
 import textwrap
 
 import pytest
@@ -50,8 +51,11 @@ def tiny():
     return write_tiny
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def dask_client():
+    """Closed after its module: an in-process cluster's event-loop threads must not outlive
+    the Dask tests (the garbage collector running there could free pydrake objects that the
+    other tests made, which aborted the suite once)."""
     import logging
     from dask.distributed import Client, LocalCluster
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
