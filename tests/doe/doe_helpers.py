@@ -38,6 +38,8 @@ def write_tiny(path, duration=0.3, failing=False, levels3=False, extra=""):
         second, second_path, second_levels = "feel_damping", "feel.damping_N_s_per_m", "[150.0, 300.0]"
     text = TINY.format(duration=duration, after=min(0.2, duration / 2), second=second,
                        second_path=second_path, second_levels=second_levels)
+    if failing:       # the integrator levels act on Drake's Simulator, not the CVODE default
+        text = text.replace('"simulation.duration_s=', '"simulation.backend=drake", "simulation.duration_s=')
     if levels3:
         text = text.replace("responses:", "  - {name: pretension, paths: [cables.pretension_N], "
                             "levels: [420.0, 470.0]}\nresponses:")

@@ -2,8 +2,7 @@
 flight) on N local workers, timed: wall time of the runs, runs per minute, the cost per run in
 steps and derivative evaluations (deterministic, unlike the wall time on a shared machine), and
 the time a full-size study would take at the measured rate and, since a shared machine's
-wall time says little, at the quiet-machine cost per evaluation and per build of the README's
-benchmark, from the deterministic evaluation counts.
+wall time says little, from each run's own CPU time (what it takes on a core of its own).
 
 ``stand_in``: before the chapter 5 scenarios exist (issue 11), the same factors on another
 closed-loop scenario (``kick_and_rest``): factors whose paths that scenario lacks are dropped,
@@ -16,10 +15,6 @@ from pathlib import Path
 
 from ..errors import InputError
 
-# quiet-machine costs measured by `yaw-drake bench` (README, Performance): the closed loop's
-# derivative evaluation with the integrator (kick_and_rest, Radau3) and a warm-cache build
-QUIET_EVAL_COST_S = 15.4e-6
-QUIET_BUILD_S = 0.4
 from .plan import make_plan
 from .study import load_study
 
@@ -46,9 +41,18 @@ def stand_in(raw: dict, scenario: str, after_s: float = 4.0) -> dict:
         v = (f.get("levels") or f.get("range"))[0]
         (keep if fits([f"{p}={v}" for p in f.get("paths", [f.get("path")])]) else dropped).append(f)
     raw["factors"] = keep
-    if raw.get("reference"):
-        raw["reference"] = dict(raw["reference"])
-        raw["reference"]["set"] = [ov for ov in raw["reference"].get("set", []) if fits([ov])]
+    # the twin by plain overrides (the kick protocol is issue 11's): every rod-end clearance
+    # rigid, every ADAMS friction's static coefficient at its dynamic one (stiction off)
+    twin = []
+    for loc, conn in (base.get("rods") or {}).items():
+        if getattr(conn, "tag", "") == "RodEndClearance":
+            twin.append(f"rods.{loc}=!RigidConnection {{}}")
+    for loc, fr in (base.get("friction") or {}).items():
+        if getattr(fr, "tag", "") == "AdamsFriction":
+            twin.append(f"friction.{loc}.mu_static={fr.get('mu_dynamic', 0.9)}")
+    set_rods = [ov for ov in raw.get("set", []) if ov.startswith("rods.") and "RodEndClearance" in ov]
+    twin += [ov.split("=")[0] + "=!RigidConnection {}" for ov in set_rods]
+    raw["reference"] = {"set": twin}
     raw["scenario"] = scenario
     raw["responses"] = [{"max_abs_difference": {"signal": "rudder_deg", "after_s": after_s}},
                         {"rest_change": {"signal": "rudder_deg", "at_s": after_s}}]
@@ -93,11 +97,11 @@ def bench(study="monte_carlo", samples=None, workers=2, out_dir="out/doe_bench",
                         "wall_s": mean("wall_s"), "build_s": mean("build_s")},
            "projected_minutes_for_1000_runs": (summary["wall_connect_s"] + full / rate * 60) / 60
            if rate else None,
-           "projected_minutes_for_1000_runs_quiet": (
-               full / workers * (mean("derivative_evals") * QUIET_EVAL_COST_S + QUIET_BUILD_S) / 60
-               if mean("derivative_evals") else None),
-           "quiet_costs": {"eval_s": QUIET_EVAL_COST_S, "build_s": QUIET_BUILD_S,
-                           "source": "README Performance (yaw-drake bench, quiet machine)"},
+           # each run's own CPU time (build, integration, responses) is what it would take on an
+           # unloaded core: the projection a loaded machine's wall time cannot give
+           "mean_run_cpu_s": mean("cpu_s"),
+           "projected_minutes_for_1000_runs_from_cpu": (
+               full / workers * mean("cpu_s") / 60 if mean("cpu_s") else None),
            "load_average_1min": os.getloadavg()[0], "cpus": os.cpu_count(),
            "results_path": summary["results_path"], "summary": summary.get("summary", {})}
     return out

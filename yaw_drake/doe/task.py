@@ -48,6 +48,7 @@ def run_task(task: dict, reference: dict = None) -> dict:
     """One run of a study: simulate, compute the responses, return the row."""
     row = {"run_id": task["run_id"], "hash": task["hash"], "status": "done", "message": "",
            "worker": _worker_name(), "started_unix": time.time()}
+    cpu0 = time.process_time()
     specs = [ResponseSpec(**r) for r in task["responses"]]
     try:
         res, ref = _run(task, reference)
@@ -68,6 +69,7 @@ def run_task(task: dict, reference: dict = None) -> dict:
         for c in spec.columns:
             row.setdefault(c, None)
     row["finished_unix"] = time.time()
+    row["cpu_s"] = time.process_time() - cpu0      # this process's CPU: build, run, responses
     return row
 
 
