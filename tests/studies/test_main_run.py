@@ -121,3 +121,17 @@ def test_table_has_the_simplified_plant_line():
     flat = " ".join(line.strip() for line in text.splitlines())
     assert "1 of 3 figures" in flat and "outside: " + ", ".join(bad) in flat
     assert max(map(len, text.splitlines())) <= 100
+
+
+def test_table_has_the_lsoda_speedup_and_the_doe_line():
+    s = fake_summary()
+    text = table(s)
+    assert "LSODA" not in text and "design of experiments" not in text
+    s["bench"]["speedup_vs_lsoda"] = 7.2
+    s["doe_demo"] = {"study": "demo", "runs_total": 4, "runs_done": 4, "runs_computed_now": 0,
+                     "kick_deg_min": 0.012, "kick_deg_max": 0.034}
+    s["files"]["doe"] = ["out/doe_demo/results.parquet", "out/doe_demo/pareto.png"]
+    text = table(s)
+    assert "7.2x faster than scipy's LSODA" in text
+    assert "design of experiments demo: 4 of 4 runs done (0 computed now)" in text
+    assert "0.012..0.034 deg" in text and "pareto.png" in text

@@ -32,4 +32,6 @@ def run_for_make(out_dir, workers=2) -> dict:
     from .runner import run_study
     s = run_study("demo", Path(out_dir) / "doe_demo", workers=workers)
     return {k: s[k] for k in ("study", "runs_total", "runs_done", "runs_computed_now",
-                              "results_path")} | {"plots": s["summary"]["plots"]}
+                              "results_path")} | {
+        "plots": s["summary"]["plots"],
+        **{k: s["summary"].get(k) for k in ("objective", "kick_deg_min", "kick_deg_max")}}

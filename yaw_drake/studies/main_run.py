@@ -2,7 +2,8 @@
 
 Stages, each announced on stderr with its progress: the thesis validation (figures, checks
 against the targets within ``validate.TOLERANCES``, plots), the friction and clearance rigs,
-the yaw-damper on/off study, the benchmark, and a Meshcat replay of ``kick_and_rest``.
+the yaw-damper on/off study, the benchmark, a Meshcat replay of ``kick_and_rest`` and a small
+design of experiments (the ``demo`` study on a two-worker LocalCluster).
 ``summary.json`` holds every figure; ``table`` is what a person reads on stdout.
 """
 import json
@@ -14,8 +15,9 @@ from pathlib import Path
 from ..jsonable import jsonable
 
 REPLAY_CASE = "kick_and_rest"
+STAGES = 6
 BENCH_KEYS = ("realtime_factor_closed_loop", "steps", "derivative_evals", "wall_s",
-              "rudder_error_vs_reference_deg", "speedup_vs_default", "simulated_s", "plot")
+              "rudder_error_vs_reference_deg", "speedup_vs_default", "speedup_vs_lsoda", "simulated_s", "plot")
 
 
 def run_all(out_dir, overrides=()) -> dict:
@@ -27,7 +29,7 @@ def run_all(out_dir, overrides=()) -> dict:
     t_start = time.perf_counter()
 
     def stage(name, n):
-        print(f"[{n}/5] {name}", file=sys.stderr, flush=True)
+        print(f"[{n}/{STAGES}] {name}", file=sys.stderr, flush=True)
         stages.append({"stage": name, "t0": time.perf_counter()})
 
     def done():
@@ -75,9 +77,16 @@ def run_all(out_dir, overrides=()) -> dict:
     files["replay"] = [replay["path"]]
     done()
 
+    from ..doe import run_for_make
+    stage("design of experiments: the demo study (summing x input clearance, closed loop) on a "
+          "two-worker LocalCluster", 6)
+    doe = run_for_make(out)
+    files["doe"] = [doe["results_path"]] + list(doe["plots"])
+    done()
+
     summary = dict(figures)
     summary.update(rig_plots=files["rigs"], yaw_damper_study=dict(study, out=str(study_dir)),
-                   bench={k: b[k] for k in BENCH_KEYS}, replay=replay,
+                   bench={k: b.get(k) for k in BENCH_KEYS}, replay=replay, doe_demo=doe,
                    stages=stages, wall_s=time.perf_counter() - t_start,
                    summary_json=str(out / "summary.json"), files=files)
     files["summary"] = [summary["summary_json"]]
@@ -138,8 +147,10 @@ def table(summary: dict) -> str:
               f"  {b['steps']:,} steps, {b['derivative_evals']:,} evaluations, "
               f"{b['rudder_error_vs_reference_deg']:.2g} deg from the 10x tighter reference, "
               f"{b['speedup_vs_default']:.1f}x faster",
-              "  than Drake's default integrator (the wall-clock figures vary with the "
-              "machine's load)"]
+              "  than Drake's default integrator" + (
+                  f", {b['speedup_vs_lsoda']:.1f}x faster than scipy's LSODA at equal accuracy"
+                  if b.get("speedup_vs_lsoda") else "") + " (wall-clock figures vary with "
+              "the machine's load)"]
     sm = summary.get("simplified_model")
     if sm:
         n = _count(sm["comparison"])
@@ -150,6 +161,14 @@ def table(summary: dict) -> str:
     rp = summary["replay"]
     lines += _wrap(f"replay {rp['scenario']}: {rp['path']} ({rp['bytes'] / 1e6:.1f} MB, "
                    f"{rp['frames']} frames; opens offline in a browser)")
+    d = summary.get("doe_demo")
+    if d:
+        lines += _wrap(f"design of experiments {d['study']}: {d['runs_done']} of "
+                       f"{d['runs_total']} runs done ({d['runs_computed_now']} computed now); "
+                       f"kick objective {_num(d['kick_deg_min'])}..{_num(d['kick_deg_max'])} deg"
+                       if d.get("kick_deg_max") is not None else
+                       f"design of experiments {d['study']}: {d['runs_done']} of "
+                       f"{d['runs_total']} runs done")
     out = Path(summary["summary_json"]).parent
     f = summary["files"]
     names = lambda paths: ", ".join(Path(p).name for p in paths)   # noqa: E731
@@ -159,7 +178,8 @@ def table(summary: dict) -> str:
                  f"rig plots: {names(f['rigs'])}",
                  "yaw_damper_study/ (on/off time histories, root loci, turbulence PSD, "
                  "summary.json)",
-                 f"bench: {names(f['bench'])}; replay: {names(f['replay'])}"):
+                 f"bench: {names(f['bench'])}; replay: {names(f['replay'])}",
+                 f"doe_demo/: {names(f.get('doe', []))}"):
         lines += _wrap(text, indent="  ")
     lines += ["", f"done in {summary['wall_s'] / 60:.1f} min"]
     return "\n".join(lines)
