@@ -9,9 +9,11 @@ from .responses import import_function
 
 
 def scenario_of(yaml_text: str, transform: str = "", where: str = "run"):
+    """The scenario of ``yaml_text``, then each ``module:function`` of ``transform`` (several
+    separated by commas, applied in order)."""
     sc = scenario_from_yaml(yaml_text, where)
-    if transform:
-        sc = import_function(transform, "reference.transform")(sc)
+    for spec in filter(None, (t.strip() for t in transform.split(","))):
+        sc = import_function(spec, "reference.transform")(sc)
     return sc
 
 

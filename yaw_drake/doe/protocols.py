@@ -22,6 +22,7 @@ clearances (made rigid in the twin) and static friction (off in the twin).
 import dataclasses as dc
 
 PROTOCOLS = ("simulate", "kick")
+TWIN_TRANSFORM = "yaw_drake.studies.kick:without_twin"
 
 
 def _payload(res, scenario_yaml, transform=""):
@@ -59,9 +60,13 @@ def kick_reference(task: dict) -> dict:
     ref = run_reference(sc)
     check_finite(ref.without_run)
     rec = ref.recording
+    # the twin's scenario as loadable data: the task's YAML and its transforms, then the twin
+    # (ref.twin_yaml is only the twin's fingerprint)
+    twin = ",".join(filter(None, (task.get("transform", ""), TWIN_TRANSFORM)))
     return {"protocol": "kick", "twin_yaml": ref.twin_yaml,
-            "run": _payload(ref.without_run, ref.twin_yaml),
-            "step1": None if ref.step1_run is None else _payload(ref.step1_run, ref.twin_yaml),
+            "run": _payload(ref.without_run, task["scenario_yaml"], twin),
+            "step1": None if ref.step1_run is None else _payload(ref.step1_run,
+                                                                 task["scenario_yaml"], twin),
             "recording": None if rec is None else {f.name: getattr(rec, f.name)
                                                    for f in dc.fields(rec)}}
 
