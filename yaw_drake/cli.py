@@ -84,7 +84,8 @@ def cmd_study(args):
 
 def cmd_bench(args):
     from .studies.bench import bench
-    return bench(args.case, json=False, duration_s=args.duration, out_dir=args.out)
+    return bench(args.case, json=False, duration_s=args.duration, out_dir=args.out,
+                 overrides=args.set)
 
 
 def cmd_diagram(args):

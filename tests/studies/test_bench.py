@@ -111,3 +111,15 @@ def test_bench_has_the_simplified_plant_beside_the_full_one():
     assert isinstance(sc.plant, TwoMassLinkage) and sc.simulation.duration_s == 0.3
     own = bn.bench("kick_and_rest_simplified", duration_s=0.3, progress=False)
     assert "simplified" not in own and own["derivative_evals"] == s["derivative_evals"]
+
+
+@pytest.mark.parametrize("case", ["kick_and_rest", "linkage_kick", "kick_and_rest_simplified"])
+def test_bench_case_takes_the_set_overrides(case):
+    """`yaw-drake bench --set` reaches the benched scenario (it was ignored once)."""
+    from yaw_drake.studies.bench import case_scenario
+    plain = case_scenario(case, 1.0)
+    sc = case_scenario(case, 1.0, ["feel.damping_N_s_per_m=123.0",
+                                   "simulation.cvode.tolerance_factor=0.01"])
+    assert plain.feel.damping_N_s_per_m != 123.0
+    assert sc.feel.damping_N_s_per_m == 123.0 and sc.simulation.cvode.tolerance_factor == 0.01
+    assert sc.simulation.duration_s == 1.0

@@ -19,7 +19,6 @@ the run into segments; each segment restarts CVODE (``CVodeReInit``: a jump in t
 discontinuity a multistep method must not step across) with the held inputs of that segment.
 There are no other events: the pilot's release is a smooth STEP in the traced math.
 """
-from __future__ import annotations
 
 import dataclasses as dc
 import os

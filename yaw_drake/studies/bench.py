@@ -55,17 +55,24 @@ FAST_INTEGRATOR = SimulatorConfig(integration_scheme="radau3", accuracy=1e-3, ma
 FULL_EFFECTS_CLEARANCE_M = 6.6e-5   # diametric, each of front/summing/input (sec. 4.3.3.1 max)
 
 
-def linkage_kick_scenario(duration_s: float = 60.0, integrator: SimulatorConfig = None) -> Scenario:
+def linkage_kick_scenario(duration_s: float = 60.0, integrator: SimulatorConfig = None,
+                          overrides=()) -> Scenario:
     """The linkage with its effects on (no aircraft): ``pedal_kick`` (60 N for 1 s, feet off) to ``duration_s``,
     hydraulic PCU, rod-end clearances at front/summing/input, the friction of
-    ``static_sweep_friction`` at every location."""
+    ``static_sweep_friction`` at every location; then the ``--set`` strings ``overrides``."""
     c = FULL_EFFECTS_CLEARANCE_M
     ov = ["actuator=!HydraulicPcu {}"] + [
         f"rods.{loc}=!RodEndClearance {{clearance_m: {c}}}" for loc in ("front", "summing", "input")]
     ov.append(f"simulation.duration_s={float(duration_s)}")
-    sc = load_scenario("pedal_kick", overrides=ov)
-    sc = dc.replace(sc, friction=load_scenario("static_sweep_friction").friction,
+    from ..config import apply_override, scenario_from_mapping, scenario_mapping
+    data, where = scenario_mapping("pedal_kick", overrides=ov)
+    data["friction"] = scenario_mapping("static_sweep_friction")[0]["friction"]
+    for o in overrides:
+        data = apply_override(data, o, where)
+    sc = dc.replace(scenario_from_mapping(data, where),
                     description="linkage with its effects on: pedal kick then rest")
+    if any(o.startswith("simulation.integrator") for o in overrides):
+        return sc
     return with_integrator(sc, integrator or FAST_INTEGRATOR)
 
 
@@ -85,18 +92,20 @@ def simplified_scenario(sc: Scenario) -> Scenario:
     return dc.replace(sc, plant=load_scenario("default", overrides=[LIKE_FOR_LIKE]).plant)
 
 
-def case_scenario(case: str, duration_s: float = None) -> Scenario:
+def case_scenario(case: str, duration_s: float = None, overrides=()) -> Scenario:
     """The Scenario of a bench case name (``linkage_kick``, ``kick_and_rest`` or any scenario,
-    each also with ``_simplified``)."""
+    each also with ``_simplified``), with the ``--set`` strings ``overrides``."""
     if case.endswith(SIMPLIFIED_SUFFIX) and len(case) > len(SIMPLIFIED_SUFFIX):
-        return simplified_scenario(case_scenario(case[:-len(SIMPLIFIED_SUFFIX)], duration_s))
+        return simplified_scenario(case_scenario(case[:-len(SIMPLIFIED_SUFFIX)], duration_s,
+                                                 overrides))
     if case == "linkage_kick":
-        return linkage_kick_scenario(60.0 if duration_s is None else duration_s)
+        return linkage_kick_scenario(60.0 if duration_s is None else duration_s,
+                                     overrides=overrides)
     if case not in scenario_names():
         raise InputError("bench", f"no case '{case}' (known: linkage_kick, or a scenario name: "
                                   f"{', '.join(scenario_names())}; each also with "
                                   f"'{SIMPLIFIED_SUFFIX}')")
-    sc = load_scenario(case)
+    sc = load_scenario(case, overrides=overrides)
     if duration_s is not None:
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
     return sc
@@ -175,7 +184,7 @@ def _summary(figs: dict) -> dict:
 def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = None,
           scenario: Scenario = None, integrator: SimulatorConfig = None, runner=None,
           progress: bool = True, out_dir=None, simplified: bool = True,
-          peers: bool = True) -> dict:
+          peers: bool = True, overrides=()) -> dict:
     """Bench figures of ``case`` (or of ``scenario``); see the module doc. ``json``: also print
     one JSON object on stdout. ``runner(sc) -> simulate.Result`` replaces ``simulate.run``
     (e.g. for a closed loop built elsewhere). ``out_dir``: also write ``bench_<case>.json``
@@ -185,7 +194,7 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
     accurate as the run against the tight reference."""
     import os
     from .peers import ladder, lsoda_figures
-    sc = scenario if scenario is not None else case_scenario(case, duration_s)
+    sc = scenario if scenario is not None else case_scenario(case, duration_s, overrides)
     if scenario is not None and duration_s is not None:
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
     if integrator is not None:
@@ -212,7 +221,7 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
     main, ref, dflt, tight = (runs[k] for k in ("run", "reference", "default", "tight_reference"))
     err_tight = rudder_error_deg(main, tight)
     out = {
-        "case": case, "simulated_s": main["simulated_s"],
+        "case": case, "overrides": list(overrides), "simulated_s": main["simulated_s"],
         "backend": sc.simulation.backend,
         "realtime_factor_closed_loop": main["realtime_factor"],
         "derivative_evals": main["derivative_evals"], "steps": main["steps"],
