@@ -39,7 +39,9 @@ def connect(workers: int = 2, scheduler: str = None):
     if workers < 1:
         raise InputError("--workers", f"must be >= 1, got {workers}")
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.ERROR)
+                           dashboard_address=":0", silence_logs=logging.CRITICAL)
+    # CRITICAL: a worker's own ERROR lines are its heartbeat failing while the cluster shuts
+    # down (a traceback per worker after every study); the driver reports lost and failed runs
     return Client(cluster), cluster
 
 
