@@ -18,7 +18,7 @@ from . import analysis as an
 
 # the other responses set side by side when both studies have them: the objective max |d(t)|
 # mixes the offset the clearances leave after the pedal motion with the kick proper
-TIMING = ("kick_amplitude_deg", "offset_deg", "kick_onset_s", "kick_rise_s",
+TIMING = ("kick_amplitude_deg", "kick_2s_step_deg", "offset_deg", "kick_onset_s", "kick_rise_s",
           "rest_angle_change_deg", "peak_rudder_rate_degps", "peak_ay_cg_g", "feel_energy_J")
 
 

@@ -30,7 +30,11 @@ from ..errors import InputError
 KICK_COLUMNS = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",
                 "peak_rudder_rate_degps", "rudder_kinetic_energy_J", "feel_energy_J",
                 "peak_ay_cg_g", "peak_ay_cockpit_g")
-KICK_EXTRA = ("kick_amplitude_deg", "offset_deg", "kick_peak_time_s", "feel_energy_release_J")
+KICK_EXTRA = ("kick_amplitude_deg", "offset_deg", "kick_peak_time_s", "feel_energy_release_J",
+              "kick_2s_step_deg", "kick_2s_step_end_s", "secondary_feel_energy_J",
+              "secondary_feel_energy_release_J")
+# kick_2s_step_deg, the largest change within 2 s, is the kick proper apart from the offset the
+# objective also holds: what separates the yaw damper on from off (thesis Fig. 5.17)
 
 
 @dc.dataclass
