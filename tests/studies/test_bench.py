@@ -98,6 +98,25 @@ def test_perf_helpers_on_the_full_case():
     assert nodes["total"] > nodes["d/dt linkage_dynamics.rudder_hinge_w"] > 1
 
 
+def test_perf_helpers_on_the_simplified_plant():
+    """The two-mass plant has no MultibodyPlant: ``plant_us`` is None, the rest is measured (its
+    masses are states of the fused system)."""
+    model = build(bn.simplified_scenario(bn.linkage_kick_scenario(duration_s=1.0)))
+    assert model.plant is None
+    costs = perf.eval_costs(model, n=20)
+    assert costs["plant_us"] is None and costs["diagram_us"] > 0 and costs["fused"]
+    assert costs["fused_total_us"] > 0
+    names = perf.state_names(model)
+    assert len(names) == model.diagram.CreateDefaultContext().num_continuous_states()
+    assert any("two_mass_dynamics" in n for n in names), names
+    ctx = model.diagram.CreateDefaultContext()
+    from yaw_drake.engine.blocks import set_fused_default_state
+    set_fused_default_state(model.diagram, ctx)
+    modes = perf.stiff_modes(model, ctx, count=2, names=names)
+    assert len(modes) == 2 and all(m["eig"].real < 0 for m in modes)
+    assert perf.expression_nodes(model.wiring)["total"] > 1
+
+
 def test_bench_has_the_simplified_plant_beside_the_full_one():
     """A full-linkage case gets a ``simplified`` section; ``<case>_simplified`` benches the
     simplified plant itself (and has no such section)."""

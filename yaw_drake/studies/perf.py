@@ -1,7 +1,8 @@
 """Profiling helpers: what one derivative evaluation costs, and which modes limit the step.
 
 * ``eval_costs(model)``: microseconds per derivative evaluation of the whole diagram, of the
-  MultibodyPlant alone and of each fused (symbolic or compiled) part, with the caches
+  MultibodyPlant alone (None on the simplified plant, which has none) and of each fused
+  (symbolic or compiled) part, with the caches
   invalidated between calls as they are inside an integrator;
 * ``expression_nodes(wiring)``: the size of the traced expression trees (what one
   ``SymbolicVectorSystem`` walks on every evaluation: it does not share common subtrees);
@@ -42,7 +43,8 @@ def fused_systems(diagram):
 
 
 def eval_costs(model, context=None, n=2000) -> dict:
-    """us per call: diagram derivatives, plant alone, each fused system's derivatives/outputs.
+    """us per call: diagram derivatives, plant alone (None without a MultibodyPlant: the
+    simplified plant), each fused system's derivatives/outputs.
 
     The state is nudged before every call so that no cached value is reused (as in a step).
     """
@@ -62,6 +64,16 @@ def eval_costs(model, context=None, n=2000) -> dict:
 
     out = {"diagram_us": _per_call_us(diagram_eval, n)}
     plant = model.plant
+    out["plant_us"] = _plant_us(model, ctx, n) if plant is not None else None
+    out["fused"] = _fused_costs(d, ctx, n)
+    out["fused_total_us"] = sum(f["derivatives_us"] + f["output_us"] for f in out["fused"])
+    return out
+
+
+def _plant_us(model, ctx, n) -> float:
+    """us per MultibodyPlant derivative evaluation at the diagram context's linkage state (the
+    simplified plant has no MultibodyPlant: its two masses are a Block of the fused system)."""
+    plant = model.plant
     pctx = plant.CreateDefaultContext()
     plant.get_applied_generalized_force_input_port().FixValue(pctx, np.zeros(plant.num_velocities()))
     pder = plant.AllocateTimeDerivatives()
@@ -73,7 +85,12 @@ def eval_costs(model, context=None, n=2000) -> dict:
         pctx.SetContinuousState(x)
         plant.CalcTimeDerivatives(pctx, pder)
 
-    out["plant_us"] = _per_call_us(plant_eval, n)
+    return _per_call_us(plant_eval, n)
+
+
+def _fused_costs(d, ctx, n) -> list:
+    """us per derivative and output evaluation of each fused system, its inputs fixed at their
+    values in ``ctx``."""
     fused = []
     for s in fused_systems(d):
         sub = s.GetMyContextFromRoot(ctx)
@@ -103,9 +120,7 @@ def eval_costs(model, context=None, n=2000) -> dict:
         fused.append({"name": s.get_name(), "states": s.num_continuous_states(),
                       "derivatives_us": _per_call_us(s_der, n) if s.num_continuous_states() else 0.0,
                       "output_us": _per_call_us(s_out, n)})
-    out["fused"] = fused
-    out["fused_total_us"] = sum(f["derivatives_us"] + f["output_us"] for f in fused)
-    return out
+    return fused
 
 
 def _count(e, memo_depth=0):
