@@ -125,6 +125,8 @@ def test_bench_has_the_simplified_plant_beside_the_full_one():
     s = out["simplified"]
     assert s["derivative_evals"] > 0 and s["realtime_factor"] > 0
     assert s["derivative_evals_full_model"] == out["derivative_evals"]
+    assert s["steps_full_model"] == out["steps"] and s["cpu_s_full_model"] == out["cpu_s"]
+    assert s["cpu_s"] > 0 and s["realtime_factor_cpu"] == pytest.approx(0.3 / s["cpu_s"], rel=0.05)
     assert 0.0 <= s["rudder_difference_vs_full_model_deg"] < 0.2      # 0.3 s into the kick
     sc = bn.case_scenario("kick_and_rest_simplified", 0.3)
     assert isinstance(sc.plant, TwoMassLinkage) and sc.simulation.duration_s == 0.3

@@ -13,8 +13,8 @@ CURVES = {
     "static_sweep": ("Static sweep with the Fig. 4.11 friction", "pedal_pos_m", 1 / INCH,
                      "pedal (in)", "pedal_force_N", "pedal force (N)"),
     "release": ("Pedal release", "t", 1.0, "time (s)", "rudder_deg", "rudder (deg)"),
-    "kick_and_rest": ("kick_and_rest (closed loop, force kick then rest)", "t", 1.0, "time (s)",
-                      "rudder_deg", "rudder (deg)"),
+    "ch5": ("Chapter 5 kick, with the nonlinearities", "t", 1.0, "time (s)", "rudder_deg",
+            "rudder (deg)"),
 }
 
 

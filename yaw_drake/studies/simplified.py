@@ -7,10 +7,12 @@ both plants and every figure is reported side by side with the difference:
 * the ground tests of ``validate`` (kinematic gradient, static sweep figures with the Fig. 4.11
   friction, pedal release at 1/3 and 2/3), the full model's runs reused;
 * the linearized closed-loop Dutch roll, yaw damper off and on (cruise and the yaw-kick case);
-* the kick responses of ``kick_and_rest`` (the chapter 5 conditions in one closed loop; the
-  chapter 5 scenario of ``studies/kick.py`` is not on this branch): the objective of thesis
-  T:2866-2868, max |rudder - rudder of the twin without friction and clearance| after the
-  pedal kick, with the rest angle, the peaks and the rudder difference between the plants.
+* the kick responses of the chapter 5 scenarios (``studies/kick.py``): ``ch5_kick`` (the
+  thesis' two-step replay, each plant with its own step 1) and ``ch5_kick_closed_loop``, each
+  against its twin without clearance and stiction on the same plant (``kick.run_kick``): the
+  objective of T:2866-2868, onset, rise, amplitude, rest-angle change, peak rates, feel
+  energies, lateral accelerations (``CH5_KEYS``), with the with-runs' rudder difference between
+  the plants.
 
 Like for like, the simplified plant takes the scenario's own rod-end clearances
 (``backlash: !ClearanceLaw {}``, ``LIKE_FOR_LIKE``); App. E's dead bands (``!DeadBands``, the
@@ -23,8 +25,7 @@ import sys
 import numpy as np
 
 from ..config import load_scenario
-from ..simulate import run
-from ..units import G0
+from .kick import kick_config, run_kick
 from . import validate as v
 
 LIKE_FOR_LIKE = "plant=!TwoMassLinkage {backlash: !ClearanceLaw {}}"
@@ -33,13 +34,13 @@ LIMITS_PCT = {"kinematic_gradient_deg_per_in": 3.0, "gradient_deg_per_in": 3.0,
               "full_travel_gradient_deg_per_in": 3.0}
 DEFAULT_LIMIT_PCT = 10.0
 ABS_TOL = {"overshoot_deg": 0.05}
-KICK_SCENARIO = "kick_and_rest"
-KICK_AFTER_S = 2.0             # the pedal kick of kick_and_rest ends at 2.0 s
-REST_AFTER_S = 5.0             # ... and its rudder transient is over by 5 s: the rest
-TWIN = ["friction={" + ", ".join(f"{loc}: !NullFriction {{}}" for loc in (
-    "forward_cable", "aft_cable", "pedal", "summing", "input_link")) + "}",
-    "rods.front=!RigidConnection {}", "rods.summing=!RigidConnection {}",
-    "rods.input=!RigidConnection {}"]
+CH5_SCENARIOS = ("ch5_kick", "ch5_kick_closed_loop")
+SUMMING_RIGID = "rods.summing=!RigidConnection {}"
+SUMMING_RIGID_SCENARIO = "ch5_kick_closed_loop"
+CH5_KEYS = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "kick_amplitude_deg",
+            "kick_peak_time_s", "offset_deg", "rest_angle_change_deg", "kick_2s_step_deg",
+            "peak_rudder_rate_degps", "peak_kick_rate_degps", "feel_energy_J",
+            "secondary_feel_energy_J", "peak_ay_cg_g", "peak_ay_cockpit_g", "loop_peak_ay_cg_g")
 
 
 def _say(progress, text):
@@ -69,29 +70,53 @@ def dutch_roll(overrides=()):
     return out
 
 
-def kick_runs(overrides=(), twin_overrides=TWIN):
-    """``kick_and_rest`` and its twin without the nonlinearities, on a plant (resampled 10 ms)."""
-    sc = load_scenario(KICK_SCENARIO, overrides=list(overrides))
-    twin = load_scenario(KICK_SCENARIO, overrides=list(overrides) + list(twin_overrides))
-    return run(sc).resample(0.01), run(twin).resample(0.01)
+def ch5_kick(name, overrides=(), progress=False):
+    """``kick.run_kick`` of the chapter 5 scenario ``name`` on a plant (``overrides`` choose it):
+    the run_kick output (runs and responses)."""
+    return run_kick(load_scenario(name, overrides=list(overrides)), progress=progress)
 
 
-def kick_figures(res, twin) -> dict:
-    """Kick responses of one plant: the thesis objective (T:2866-2868) after the pedal kick,
-    when it happens, the same over the rest only (from ``REST_AFTER_S``), the rest angle, the
-    peaks; with the run's cost."""
-    t, r = res.t, res["rudder_deg"]
-    d = np.abs(r - np.interp(t, twin.t, twin["rudder_deg"]))
-    after = t > KICK_AFTER_S
-    i = int(np.argmax(np.where(after, d, -1.0)))
-    rest = t >= REST_AFTER_S
-    return {"kick_objective_deg": float(d[i]), "kick_time_s": float(t[i]),
-            "objective_in_rest_deg": float(d[rest].max()) if rest.any() else None,
-            "rest_rudder_deg": float(r[-1]), "peak_rudder_deg": float(np.abs(r).max()),
-            "peak_yaw_rate_radps": float(np.abs(res["yaw_rate_radps"]).max()),
-            "peak_ay_g": float(np.abs(res["ay_mps2"]).max() / G0),
-            "heading_end_deg": float(np.degrees(res["psi_rad"][-1])),
-            "steps": int(res.steps), "derivative_evals": int(res.derivative_evals)}
+def ch5_figures(out) -> dict:
+    """The kick responses of ``CH5_KEYS`` of a ``run_kick`` output, with its runs' costs
+    (``steps``/``derivative_evals`` summed over step 1, the twin and the with-run)."""
+    resp = out["responses"]
+    figs = {k: float(resp[k]) for k in CH5_KEYS if k in resp}
+    runs = [r for r in (out["with_run"], out["without_run"], out["step1_run"]) if r is not None]
+    figs["steps"] = int(sum(r.steps for r in runs))
+    figs["derivative_evals"] = int(sum(r.derivative_evals for r in runs))
+    return figs
+
+
+def summing_gap(res, at_s) -> dict:
+    """Where the summing clearance (the full model's ``rods.summing``; the two-mass plant's aft
+    dead band) sits in ``res`` at ``at_s`` and at the end, in mm of pedal-equivalent travel:
+    its upstream side (the aft quadrant; M2), its downstream side (the torque tube; the dead
+    band's output, G2 y2 the PCU command without the yaw damper) and half its width.
+
+    The full model's torque tube is a body: friction can hold it anywhere in the gap and the
+    secondary feel unit on it can creep it back (the ch. 5 kick). The two-mass plant's dead band
+    has no mass behind it: its output is dz(x2) of M2's position alone, 0 while |x2| is inside
+    the half-width, so it keeps no offset of its own."""
+    sc = res.scenario
+    t = np.asarray(res.t)
+    out = {}
+    if "q:aft_mass" in res.signals:
+        from ..build_simplified import two_mass_index
+        k = two_mass_index(sc).kin
+        half = 0.5 * k.aft_play_m / k.aft_per_pedal
+        up = np.asarray(res["q:aft_mass"]) / k.aft_per_pedal
+        down = np.sign(up) * np.maximum(np.abs(up) - half, 0.0)
+    else:
+        g = sc.linkage.gains_per_pedal_m()
+        up = np.asarray(res["q:aft_quadrant_pivot"]) / g["aft_quadrant_pivot"]
+        down = np.asarray(res["q:torque_tube_pivot"]) / g["torque_tube_pivot"]
+        c = getattr(sc.rods.summing, "clearance_m", 0.0)
+        half = 0.5 * c / (g["aft_quadrant_pivot"] * sc.linkage.aft_rod_radius_m)
+    for label, when in (("after", at_s), ("end", t[-1])):
+        out[f"upstream_pedal_mm_{label}"] = 1e3 * float(np.interp(when, t, up))
+        out[f"downstream_pedal_mm_{label}"] = 1e3 * float(np.interp(when, t, down))
+    out["half_gap_pedal_mm"] = 1e3 * float(half)
+    return out
 
 
 def rudder_difference(full, simp) -> dict:
@@ -138,7 +163,7 @@ def outside(comparison, path="") -> list:
 
 
 COMPARED = ("kinematic_gradient_deg_per_in", "kinematics", "static_sweep", "pedal_release",
-            "dutch_roll", "kick_and_rest")
+            "dutch_roll") + CH5_SCENARIOS
 
 NOTES = {
     "dutch_roll.yd_on": "the full model's yaw damper pushes against stuck friction on both "
@@ -154,27 +179,42 @@ NOTES = {
 
 
 def simplified_validation(full: dict, full_runs: dict, overrides=(), progress=False,
-                          with_app_e=True):
+                          with_app_e=True, summing_rigid=True):
     """The ``simplified_model`` entry of ``validate --json`` and the runs behind it. ``full``:
-    the full model's ``validate`` figures, ``full_runs`` its runs (reused, not rerun)."""
+    the full model's ``validate`` figures, ``full_runs`` its runs (reused, not rerun).
+    ``summing_rigid``: also the closed-loop ch. 5 kick with the summing clearance rigid on both
+    plants (``summing_clearance_rigid``: what is left when the clearance the two-mass plant
+    cannot hold is gone; ``summing_gap`` says why it cannot)."""
     ov = list(overrides)
     _say(progress, "ground tests (ClearanceLaw: the scenario's clearances)")
     figs, runs = ground(ov + [LIKE_FOR_LIKE])
     _say(progress, "linearized Dutch roll")
     figs["dutch_roll"] = dutch_roll(ov + [LIKE_FOR_LIKE])
-    _say(progress, f"{KICK_SCENARIO} on both plants, with the twins")
-    full_kick, full_twin = kick_runs(ov)
-    simp_kick, simp_twin = kick_runs(ov + [LIKE_FOR_LIKE])
-    figs["kick_and_rest"] = kick_figures(simp_kick, simp_twin)
-    full = dict(full, kick_and_rest=kick_figures(full_kick, full_twin))
-    runs.update(kick_and_rest=simp_kick, full_kick_and_rest=full_kick)
+    full, gaps = dict(full), {}
+    for name in CH5_SCENARIOS:
+        _say(progress, f"{name} on both plants, each with its twin")
+        f_out, s_out = ch5_kick(name, ov, progress), ch5_kick(name, ov + [LIKE_FOR_LIKE], progress)
+        full[name], figs[name] = ch5_figures(f_out), ch5_figures(s_out)
+        runs.update({name: s_out["with_run"], f"full_{name}": f_out["with_run"]})
+        figs[f"{name}_rudder_difference"] = rudder_difference(f_out["with_run"], s_out["with_run"])
+        after = kick_config(load_scenario(name, overrides=ov)).after_s
+        gaps[name] = {"full": summing_gap(f_out["with_run"], after),
+                      "simplified": summing_gap(s_out["with_run"], after)}
     table = compare({k: full[k] for k in COMPARED}, figs)
     out = {"plant": LIKE_FOR_LIKE.split("=", 1)[1], **figs,
-           "kick_and_rest_full_model": full["kick_and_rest"],
-           "kick_and_rest_rudder_difference": rudder_difference(full_kick, simp_kick),
-           "comparison": table, "outside_limits": outside(table),
-           "notes": NOTES, "kick_scenario": KICK_SCENARIO + " (the chapter 5 scenario is not "
-           "on this branch)"}
+           **{f"{name}_full_model": full[name] for name in CH5_SCENARIOS},
+           "comparison": table, "outside_limits": outside(table), "notes": NOTES,
+           "summing_gap": gaps}
+    if summing_rigid:
+        _say(progress, f"{SUMMING_RIGID_SCENARIO} with the summing clearance rigid, both plants")
+        rigid = ov + [SUMMING_RIGID]
+        f_out = ch5_kick(SUMMING_RIGID_SCENARIO, rigid, progress)
+        s_out = ch5_kick(SUMMING_RIGID_SCENARIO, rigid + [LIKE_FOR_LIKE], progress)
+        f, s = ch5_figures(f_out), ch5_figures(s_out)
+        t = compare(f, s)
+        out["summing_clearance_rigid"] = {
+            "scenario": SUMMING_RIGID_SCENARIO, "override": SUMMING_RIGID, "full": f,
+            "simplified": s, "comparison": t, "outside_limits": outside(t)}
     if with_app_e:
         _say(progress, "ground tests with App. E's dead bands")
         app_e, app_runs = ground(ov + [APP_E])
@@ -198,7 +238,7 @@ def write_simplified_outputs(runs: dict, simplified: dict, out_dir) -> list:
         ("static_sweep", "", runs["static_sweep_friction"], simplified["static_sweep_friction"]),
         ("release", "1/3", rel["one_third"], srel["one_third"]),
         ("release", "2/3", rel["two_thirds"], srel["two_thirds"]),
-        ("kick_and_rest", "", simplified["full_kick_and_rest"], simplified["kick_and_rest"])],
+        *[("ch5", name, simplified[f"full_{name}"], simplified[name]) for name in CH5_SCENARIOS]],
         out / "simplified_vs_full.png")]
     app = simplified.get("app_e")
     if app:
