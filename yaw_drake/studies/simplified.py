@@ -172,6 +172,19 @@ NOTES = {
     "M2, so its upstream side is stiffer and more of the yaw-damper stroke reaches the PCU. "
     "Each friction alone gives the same damping on both plants (cruise, damper on: input link "
     "alone 0.039 / 0.039, summing alone 0.444 / 0.450); aft cable + input link: 0.289 / 0.335",
+    "ch5_kick": "the full model's kick is the torque tube's slow return through the summing "
+    "clearance: when the pedal motion ends (4 s) it sits 0.335 mm of pedal-equivalent travel "
+    "ahead of the aft quadrant (the half gap is 0.334 mm), held there by friction, and creeps "
+    "back 0.22 mm by 20 s under the secondary feel unit on it (summing_gap). The two-mass plant "
+    "has no body behind its aft dead band: the band's output is dz(x2) of M2 alone, 0 while M2 "
+    "(0.30 mm) is inside the half-width, so the clearance leaves no offset (0.004 against 0.161 "
+    "deg) and nothing creeps back. Likewise the primary feel unit is on M1, the pedal side of "
+    "rods.front, where the full model's sits on the forward quadrant 0.115 mm beyond it (the "
+    "front half gap): its energy is 94 % lower. With the summing clearance rigid on both plants "
+    "(summing_clearance_rigid) the offset agrees within 3 % and the objective within 10 %, the "
+    "kick proper not (amplitude -0.011 against -0.024 deg: a 0.25 s transient right after the "
+    "pedal stops on the full model, an 8 s creep on the two-mass one; not explained here)",
+    "ch5_kick_closed_loop": "as ch5_kick (the same clearance, the same mechanism)",
     "kinematic_gradient_deg_per_in (app_e_dead_bands)": "App. E's front dead band is 0.87 mm of "
     "pedal and the aft one 0.64 mm of pedal-equivalent travel: 1.5 mm of a +-4 mm window "
     "(rudder +-1 deg) does not move the rudder. The full model's scenarios have rigid rods",
