@@ -204,7 +204,8 @@ def parser() -> argparse.ArgumentParser:
             "each finished run is written to OUT/runs as it lands, OUT/results.parquet holds "
             "them all; the report (markdown, summary.json, plots) sets ours beside the "
             "thesis' tables. Rerunning the same command computes nothing already done. "
-            "--compare A B runs two studies of one design and sets them side by side.")
+            "--compare A B runs two studies of one design and sets them side by side; "
+            "--screen runs the study on the simplified plant beside the full one.")
     p.add_argument("--study", default="combined", help="a study name (yaw_drake/data/studies) "
                    "or a study YAML file (default: combined)")
     p.add_argument("--out", required=True, help="the study's results store and report")
@@ -215,6 +216,10 @@ def parser() -> argparse.ArgumentParser:
                    help="run again the runs whose integrator failed")
     p.add_argument("--compare", nargs=2, metavar=("A", "B"), default=None,
                    help="run studies A and B (same design) into OUT/A, OUT/B and compare them")
+    p.add_argument("--screen", action="store_true",
+                   help="run --study on the full linkage (OUT/full) and on the simplified "
+                   "two-mass plant (OUT/simplified) and report the screening error "
+                   "(OUT/screening)")
     return ap
 
 

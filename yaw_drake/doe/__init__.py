@@ -4,17 +4,22 @@ A study is data (``yaw_drake/data/studies/*.yaml``, ``doe.study``); ``doe.plan``
 checked runs; ``doe.execute`` runs them on a Dask cluster, each finished run written to the
 study's results store (``doe.store``) as it lands; ``doe.report`` analyses (``doe.analysis``)
 and plots (``plots.doe``); ``doe.compare`` sets two studies of one design side by side (the
-closed-loop answer). Command line: ``yaw-drake doe`` (``command`` below).
+closed-loop answer); ``doe.screening`` one study on the simplified plant beside the full linkage
+(the screening error). Command line: ``yaw-drake doe`` (``command`` below).
 """
 from pathlib import Path
 
 
 def command(args) -> dict:
-    """``yaw-drake doe``: one study (``--study``), or two side by side (``--compare A B``)."""
+    """``yaw-drake doe``: one study (``--study``), two side by side (``--compare A B``), or one on
+    the simplified plant beside the full linkage (``--screen``, ``doe.screening``)."""
     from .runner import run_study
     common = dict(workers=args.workers, scheduler=args.scheduler, overrides=args.set,
                   progress=True, retry_failed=args.retry_failed)
     out = Path(args.out)
+    if getattr(args, "screen", False):
+        from .screening import screen
+        return screen(args.study, out, **common)
     if args.compare:
         from .compare import compare
         a, b = args.compare

@@ -9,6 +9,12 @@ stretch, from a finished run's joint states and its scenario's parameters.
   at its share) over the pedal-equivalent displacement of its joint, from neutral.
 * Cable run: the integral of the Fig. 4.14 tension over its elongation from the rigged rest
   (pretension), so a run at rest holds 0 and a slack one gives back what rigging stored.
+
+On the simplified plant (thesis App. E, ``plant: !TwoMassLinkage``) the same terms on its own
+coordinates: the kinetic energy of M1, M2 and the lumped pistons + rudder (``front_mass``,
+``aft_mass``, ``rudder``), the feel units on the masses they act on (primary on x1, secondary on
+x2 referred to the pedal, as ``build_simplified`` applies them), the cable runs between the
+quadrant angles its kinematics give (``plots.replay_bodies.with_linkage_joints``).
 """
 import numpy as np
 
@@ -25,8 +31,20 @@ def joint_inertias(scenario) -> dict:
     return {j: float(m[ji.v[j], ji.v[j]]) for j in JOINTS}
 
 
+def _two_mass(res) -> bool:
+    return "q:front_mass" in res.signals
+
+
 def kinetic_energies(res, inertias=None) -> dict:
     """Kinetic energy (J) of each body against time: name ``kinetic:<body>``."""
+    if _two_mass(res):
+        from ..build_simplified import lumped_rudder_inertia
+        p = res.scenario.plant
+        masses = {"front_mass": p.front_mass_kg, "aft_mass": p.aft_mass_kg,
+                  "rudder": lumped_rudder_inertia(res.scenario)}
+        coord = {"front_mass": "front_mass", "aft_mass": "aft_mass", "rudder": "rudder_hinge"}
+        return {f"kinetic:{b}": 0.5 * m * np.asarray(res[f"v:{coord[b]}"]) ** 2
+                for b, m in masses.items()}
     inertias = inertias or joint_inertias(res.scenario)
     return {f"kinetic:{b}": 0.5 * inertias[j] * np.asarray(res[f"v:{j}"]) ** 2
             for b, j in zip(BODIES, JOINTS)}
@@ -47,17 +65,33 @@ def feel_energies(res) -> dict:
     """Potential energy (J) in the primary (forward quadrant) and secondary (torque tube) feel
     units against time."""
     sc = res.scenario
-    gains = sc.linkage.gains_per_pedal_m()
     out = {}
-    for name, joint, share in (("primary_feel", "forward_quadrant_pivot", sc.feel.primary_share),
-                               ("secondary_feel", "torque_tube_pivot", 1.0 - sc.feel.primary_share)):
-        x = np.asarray(res[f"q:{joint}"]) / gains[joint]
+    for name, share, x in (("primary_feel", sc.feel.primary_share, _feel_travel(res, "primary")),
+                           ("secondary_feel", 1.0 - sc.feel.primary_share,
+                            _feel_travel(res, "secondary"))):
         out[f"potential:{name}"] = _integral_from_zero(lambda v: sc.feel.force(v, share), x)
     return out
 
 
+def _feel_travel(res, unit: str):
+    """The pedal-equivalent displacement (m) a feel unit sees: its joint's (forward quadrant,
+    torque tube) on the full linkage, its mass's (x1; x2 referred to the pedal) on the
+    simplified plant."""
+    sc = res.scenario
+    if _two_mass(res):
+        if unit == "primary":
+            return np.asarray(res["q:front_mass"])
+        from ..build_simplified import two_mass_index
+        return np.asarray(res["q:aft_mass"]) / two_mass_index(sc).kin.aft_per_pedal
+    joint = "forward_quadrant_pivot" if unit == "primary" else "torque_tube_pivot"
+    return np.asarray(res[f"q:{joint}"]) / sc.linkage.gains_per_pedal_m()[joint]
+
+
 def cable_energies(res) -> dict:
     """Potential energy (J) of the two cable runs' stretch, relative to the rigged rest."""
+    if _two_mass(res):
+        from ..plots.replay_bodies import with_linkage_joints
+        res = with_linkage_joints(res)
     sc, g = res.scenario, res.scenario.linkage
     p = sc.cables
     c = p.stiffness_factor / p.installation_factor

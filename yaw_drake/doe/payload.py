@@ -38,14 +38,18 @@ def result_of(payload: dict):
 
 def check_finite(res):
     """A run whose state went non-finite has failed even if the integrator did not say so (a
-    fixed-step scheme past its stability limit): ``RunError`` with the time and the joints."""
-    from ..linkage import JOINTS
+    fixed-step scheme past its stability limit): ``RunError`` with the time and the coordinates.
+    Every ``q:``/``v:`` signal the run logged: the full linkage's joints, or the simplified
+    plant's masses and rudder."""
+    coords = sorted({k[2:] for k in res.signals if k[:2] in ("q:", "v:")})
     bad = np.zeros(len(res.t), dtype=bool)
-    for j in JOINTS:
-        bad |= ~np.isfinite(np.asarray(res[f"q:{j}"])) | ~np.isfinite(np.asarray(res[f"v:{j}"]))
+    for c in coords:
+        for k in (f"q:{c}", f"v:{c}"):
+            if k in res.signals:
+                bad |= ~np.isfinite(np.asarray(res[k]))
     if bad.any():
         i = int(np.argmax(bad))
-        joints = [j for j in JOINTS if not (np.isfinite(res[f"q:{j}"][i]) and
-                                            np.isfinite(res[f"v:{j}"][i]))]
+        names = [c for c in coords if not all(np.isfinite(res[k][i]) for k in (f"q:{c}", f"v:{c}")
+                                               if k in res.signals)]
         raise RunError(f"non-finite linkage state from t = {res.t[i]:.6g} s "
-                       f"({', '.join(joints)}) after {res.steps} steps")
+                       f"({', '.join(names)}) after {res.steps} steps")
