@@ -156,8 +156,9 @@ def parser() -> argparse.ArgumentParser:
             "Kinematics and static sweeps (with the Fig. 4.11 friction), pedal releases "
             "(Table 4.11), the sec. 4.4.2 stick-slip rig, PCU stall load and rate, Dutch roll "
             "with the yaw damper off and on, rudder steps; each figure with its thesis target "
-            "and tolerance ('checks'). Then the same tests and kick_and_rest on the simplified "
-            "two-mass plant of App. E beside the full linkage ('simplified_model').")
+            "and tolerance ('checks'). Then the same tests and the chapter 5 kicks (ch5_kick, "
+            "ch5_kick_closed_loop) on the simplified two-mass plant of App. E beside the full "
+            "linkage ('simplified_model').")
     p.add_argument("--out", default=None, help="directory for plots and validation.json")
     p = add("simulate", cmd_simulate, "run one named scenario (or a YAML file)",
             "Integrate one scenario with its error-controlled integrator and report steps, "
