@@ -66,6 +66,21 @@ def test_constants_are_parameters_not_code():
                                 for e in _every_kind(0.3, 1.7)], rtol=1e-13, atol=1e-14)
 
 
+def test_coinciding_values_do_not_change_the_code():
+    """Two constants that happen to be equal are one node of the hash-consed DAG: a study whose
+    sampled values coincide at one run and not at the next (a v/(r g) with r g one to the last
+    bit) still gets the same code, with each use its own parameter."""
+    def exprs(a, b):
+        return [x / a + y, sym.sin(z) / b + x * y]
+    src1, p1 = generate("f", t, [x, y, z], exprs(2.5, 2.5))
+    src2, p2 = generate("f", t, [x, y, z], exprs(2.5, 2.5000000000000004))
+    assert src1 == src2 and len(p1) == len(p2)
+    u = np.array([0.4, 0.2, 0.1])
+    np.testing.assert_allclose(_compiled_values(exprs(2.5, 3.5), u),
+                               [e.Evaluate({x: 0.4, y: 0.2, z: 0.1, t: 0.4})
+                                for e in exprs(2.5, 3.5)], rtol=1e-14)
+
+
 def test_tolerance_variants_of_the_closed_loop_share_code():
     """Two kick_and_rest models whose clearances and one friction location differ in value
     (not from the nominal's coinciding values) compile to the same code."""

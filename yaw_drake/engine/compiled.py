@@ -69,8 +69,9 @@ class _Writer:
     product by comparing expressions, constants included, so the writer re-orders the operands
     of commutative operations by a *shape* hash that masks constants, and names locals and
     parameters in the order it writes them. Models whose parameters differ only in value then
-    get the same code (one compiled function), except where values coincide (two equal
-    constants make one shared subexpression) or are special (0, 1, ...: Drake simplifies)."""
+    get the same code (one compiled function), except where values are special (0, 1, ...:
+    Drake simplifies) or coincide inside an expression Drake merges (c*x twice with one c);
+    a constant gets one parameter per use, so equal values alone do not change the code."""
 
     _COMMUTATIVE = {(True, _EK.Add), (True, _EK.Mul), (True, _EK.Min), (True, _EK.Max),
                     (False, _FK.And), (False, _FK.Or), (False, _FK.Eq), (False, _FK.Neq)}
@@ -108,9 +109,12 @@ class _Writer:
                 raise ValueError(f"compiled: expression reads {v.get_name()}, which is neither "
                                  f"the time, a state nor an input")
             return src
-        if n.is_expr and n.kind == _EK.Constant:      # one parameter per distinct constant
-            self._local[i] = self.const(float(self.dag._leaf_expr[i].Evaluate()))
-            return self._local[i]
+        if n.is_expr and n.kind == _EK.Constant:
+            # one parameter per use, not per distinct value: the hash-consed DAG makes two
+            # equal constants one node, and values coincide by chance (a v/(r g) with r g one
+            # to the last bit equals v for some v and not for others), which renumbered the
+            # parameters and made a new function to compile for a run of a tolerance study
+            return self.const(float(self.dag._leaf_expr[i].Evaluate()))
         src = self.node(n)
         name = f"n{len(self.lines)}"
         self.lines.append(f"    {name} = {src}")
