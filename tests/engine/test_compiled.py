@@ -97,7 +97,7 @@ def test_tolerance_variants_of_the_closed_loop_share_code():
     funcs = []
     for v in (variant(1.1e-4, 2.7e-5, 1.27, 2.6), variant(1.3e-4, 2.0e-5, 1.35, 3.1)):
         m = build(v)
-        funcs.append([s._f for s in m.diagram.GetSystems() if isinstance(s, C.CompiledVectorSystem)])
+        funcs.append([s.code()[0] for s in m.diagram.GetSystems() if isinstance(s, C.CompiledVectorSystem)])
     assert len(funcs[0]) == 2 and all(a is b for a, b in zip(*funcs))
 
 

@@ -73,13 +73,17 @@ def test_closed_loop_matches_drake(realization):
 def test_failure_names_time_and_state(monkeypatch):
     """A derivative that turns NaN makes CVODE give up: RunError with time and joints named."""
     from yaw_drake.engine import ode as ode_mod
-    real = ode_mod.CompiledOde.rhs
+    real = ode_mod.CompiledOde.rhs_callback
 
-    def poisoned(self, t, x, out):
-        real(self, t, x, out)
-        if t > 0.2:
-            out[:] = np.nan
-    monkeypatch.setattr(ode_mod.CompiledOde, "rhs", poisoned)
+    def poisoned(self):
+        f = real(self)
+
+        def rhs(t, x, out):
+            f(t, x, out)
+            if t > 0.2:
+                out[:] = np.nan
+        return rhs
+    monkeypatch.setattr(ode_mod.CompiledOde, "rhs_callback", poisoned)
     sc = load_scenario("pedal_release_one_third")
     with pytest.raises(RunError, match=r"integrator gave up at t = 0\.2.*CVODE.*rudder_hinge="):
         run(_on(sc, "cvode"))

@@ -192,15 +192,19 @@ def generate(name: str, t, inputs, roots) -> tuple[str, np.ndarray]:
 
 
 def generate_function(name: str, args: str, names: dict, roots, bindings: dict = None,
-                      writer=None) -> tuple[str, np.ndarray]:
+                      writer=None, dag: Dag = None) -> tuple[str, np.ndarray]:
     """Source of ``def name(<args>)`` writing ``roots`` into ``out``: ``names`` maps each
     Variable id read to its source (``"t"``, ``"x[3]"``), ``bindings`` Variable ids to the
     Expressions they stand for (``cse.Dag``); and its parameter array ``p``. ``writer(dag,
-    names)`` replaces the plain ``_Writer`` (``yaw_drake.engine.jacobian``)."""
+    names)`` replaces the plain ``_Writer`` (``yaw_drake.engine.jacobian``). ``dag``: a DAG
+    already holding the expressions (several functions of one model hash-consed once; the
+    code does not depend on what else the DAG holds): ``roots`` are then its node ids."""
     with _deep_recursion():
-        dag = Dag(list(roots), bindings)
+        if dag is None:
+            dag = Dag(list(roots), bindings)
+            roots = dag.roots
         w = (writer or _Writer)(dag, names)
-        outs = w.outputs(dag.roots)
+        outs = w.outputs(list(roots))
     body = w.lines + [f"    out[{i}] = {o}" for i, o in enumerate(outs)]
     src = f"def {name}({args}):\n" + ("\n".join(body) if body else "    pass") + "\n"
     return src, np.array(w.params, dtype=float)
@@ -237,23 +241,33 @@ class CompiledVectorSystem(LeafSystem):
     def __init__(self, t, inputs, roots, tag: str = "f"):
         super().__init__()
         inputs, roots = list(inputs), list(roots)
-        fname = f"{tag}_{len(roots)}"
-        src, self._p = generate(fname, t, inputs, roots)
-        self._f = compile_functions({fname: src})[fname]
+        self._fname = f"{tag}_{len(roots)}"
+        self._code = None          # (function, parameters), written at the first evaluation:
+                                   # a run on the flattened ODE (yaw_drake.engine.ode) never
+                                   # evaluates this system, only reads its expressions
         self._yaw_exprs = roots
         self._yaw_t, self._yaw_inputs = t, inputs         # for yaw_drake.engine.flatten
         self._nu, self._ny = len(inputs), len(roots)
         self._u = self.DeclareVectorInputPort("u", self._nu) if inputs else None
         self.DeclareVectorOutputPort("y", self._ny, self._calc)
 
+    def code(self):
+        """(compiled function, parameter array) of the expressions, written on first use."""
+        if self._code is None:
+            src, p = generate(self._fname, self._yaw_t, self._yaw_inputs, self._yaw_exprs)
+            self._code = (compile_functions({self._fname: src})[self._fname], p)
+        return self._code
+
     def warm_up(self):
         """Compile (or load from the cache) now; numba otherwise does it at the first call,
         which a run on another backend may never make."""
-        self._f(0.0, np.zeros(self._nu), self._p, np.zeros(self._ny))
+        f, p = self.code()
+        f(0.0, np.zeros(self._nu), p, np.zeros(self._ny))
 
     def _calc(self, context, output):
         u = self._u.Eval(context) if self._u is not None else _EMPTY
-        self._f(context.get_time(), u, self._p, output.get_mutable_value())
+        f, p = self._code or self.code()
+        f(context.get_time(), u, p, output.get_mutable_value())
 
 
 _EMPTY = np.zeros(0)

@@ -123,7 +123,7 @@ class CvodeIntegrator:
 
     def __init__(self, ode, rtol: float, atol, max_step: float = 0.0, jacobian: str = "exact",
                  max_order: int = 5, min_step: float = 1e-12):
-        import sksundae as sun
+        import sksundae  # noqa: F401 - a missing binding fails here, not mid-run
         if jacobian not in JACOBIANS:
             raise ValueError(f"jacobian must be one of {JACOBIANS}, got {jacobian!r}")
         self.ode = ode
@@ -133,7 +133,16 @@ class CvodeIntegrator:
         if jacobian == "exact":
             opts["jacfn"] = self._jacobian
         self._t_report = None
-        self._solver = sun.cvode.CVODE(self._rhs, **opts)
+        self._opts, self._solvers = opts, {}
+
+    def _solver(self, progress: bool):
+        """The CVODE object: with progress reports its right-hand side checks the time at
+        every call; without, it is the compiled ODE's bare callback."""
+        if progress not in self._solvers:
+            import sksundae as sun
+            rhs = self._rhs if progress else self.ode.rhs_callback()
+            self._solvers[progress] = sun.cvode.CVODE(rhs, **self._opts)
+        return self._solvers[progress]
 
     def _rhs(self, t, y, yp):
         if self._t_report is not None and t >= self._t_report[0]:
@@ -163,6 +172,7 @@ class CvodeIntegrator:
         x = np.array(x0, dtype=float)
         evals0, jac0 = ode.evaluations, ode.jacobian_evaluations
         steps = 0
+        solver = self._solver(progress)
         try:
             for ta, tb in zip(cuts[:-1], cuts[1:]):
                 if tb <= ta:
@@ -176,7 +186,7 @@ class CvodeIntegrator:
                 else:
                     tspan = np.array([ta, tb])
                 with _c_stdout_to_stderr():
-                    res = self._solver.solve(tspan, x)
+                    res = solver.solve(tspan, x)
                 if not res.success:
                     raise IntegrationFailed(res.t[-1], res.y[-1], res.message)
                 t_seg, x_seg = np.asarray(res.t), np.asarray(res.y)

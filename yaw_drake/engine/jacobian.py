@@ -161,16 +161,17 @@ class _JacobianWriter(_Writer):
 
 
 def generate_jacobian(name: str, args: str, names: dict, roots, state_vars,
-                      bindings: dict = None):
+                      bindings: dict = None, dag=None):
     """Source of ``def name(<args>)`` writing the structural non-zeros of d roots / d
     state_vars into ``out`` in compressed-sparse-column order; returns (source, parameters,
-    rows, cols). ``names``/``bindings`` as ``compiled.generate_function``."""
+    rows, cols). ``names``/``bindings``/``dag`` as ``compiled.generate_function``."""
     index = {v.get_id(): j for j, v in enumerate(state_vars)}
     holder = {}
 
     def writer(dag, nm):
         holder["w"] = _JacobianWriter(dag, nm, index)
         return holder["w"]
-    src, params = generate_function(name, args, names, roots, bindings, writer=writer)
+    src, params = generate_function(name, args, names, roots, bindings, writer=writer,
+                                    dag=dag)
     w = holder["w"]
     return src, params, np.array(w.rows, dtype=np.int64), np.array(w.cols, dtype=np.int64)

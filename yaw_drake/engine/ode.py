@@ -26,6 +26,7 @@ import numba
 import numpy as np
 
 from .compiled import compile_functions, generate_function
+from .cse import Dag, _deep_recursion
 from .flatten import FlatOde, NotFlattenable
 from .jacobian import generate_jacobian
 from .tape import Tape
@@ -34,22 +35,45 @@ _ARGS = "t, x, w, p, out"
 
 
 @numba.njit(cache=True, nogil=True)
-def _piecewise_cubic(t, breaks, coefs, out):
-    """out[r] = sum_k coefs[seg, r, k] (t - breaks[seg])^k, t clamped to the breaks."""
-    n = breaks.shape[0] - 1
-    if t <= breaks[0]:
-        t = breaks[0]
-    elif t >= breaks[n]:
-        t = breaks[n]
-    seg = np.searchsorted(breaks, t, side="right") - 1
-    if seg > n - 1:
-        seg = n - 1
-    if seg < 0:
-        seg = 0
-    s = t - breaks[seg]
-    for r in range(coefs.shape[1]):
-        c = coefs[seg, r]
-        out[r] = c[0] + s * (c[1] + s * (c[2] + s * c[3]))
+def _fill_splines(t, w, pack):
+    """Every spline input of ``w`` at t, from ``pack`` (``_pack_splines``); the ends held."""
+    at = 1
+    for _ in range(int(pack[0])):
+        off, size, nb = int(pack[at]), int(pack[at + 1]), int(pack[at + 2])
+        b = pack[at + 3:at + 3 + nb]
+        c0 = at + 3 + nb
+        n = nb - 1
+        tk = t
+        if tk <= b[0]:
+            tk = b[0]
+        elif tk >= b[n]:
+            tk = b[n]
+        seg = np.searchsorted(b, tk, side="right") - 1
+        if seg > n - 1:
+            seg = n - 1
+        if seg < 0:
+            seg = 0
+        s = tk - b[seg]
+        for r in range(size):
+            k = c0 + 4 * (seg * size + r)
+            w[off + r] = pack[k] + s * (pack[k + 1] + s * (pack[k + 2] + s * pack[k + 3]))
+        at = c0 + 4 * n * size
+
+
+@numba.njit(cache=True, nogil=True)
+def _fill_splines_many(T, W, pack):
+    for i in range(T.shape[0]):
+        _fill_splines(T[i], W[i], pack)
+
+
+def _pack_splines(splines) -> np.ndarray:
+    """[count, then per spline: offset in w, rows, breaks' count, breaks, coefficients
+    (segment, row, power)]: one array, so the compiled call takes three arguments (each one
+    costs numba's dispatcher ~0.3 us a call)."""
+    parts = [[float(len(splines))]]
+    for off, size, breaks, coefs in splines:
+        parts += [[off, size, len(breaks)], breaks, coefs.ravel()]
+    return np.concatenate([np.asarray(q, dtype=float) for q in parts])
 
 
 @numba.njit(cache=True, nogil=True)
@@ -70,11 +94,10 @@ def _cubic_segments(pp):
     h = np.diff(breaks)
     ts = (breaks[:-1, None] + h[:, None] * frac[None, :]).ravel()
     vals = np.asarray(pp.vector_values(ts)).reshape(pp.rows(), n, 4)     # row, segment, point
-    coefs = np.empty((n, pp.rows(), 4))
-    for i in range(n):
-        s = h[i] * frac
-        V = np.vander(s, 4, increasing=True)
-        coefs[i] = np.linalg.solve(V, vals[:, i, :].T).T
+    s = h[:, None] * frac[None, :]                       # segment, point
+    V = np.ones((n, 4, 4))                                # np.vander(s_i, 4, increasing=True)
+    V[:, :, 1:] = np.multiply.accumulate(np.repeat(s[:, :, None], 3, axis=2), axis=2)
+    coefs = np.linalg.solve(V, vals.transpose(1, 2, 0)).transpose(0, 2, 1)   # one batched
     return breaks, coefs
 
 
@@ -90,15 +113,18 @@ class CompiledOde:
         names.update({v.get_id(): f"x[{j}]" for j, v in enumerate(flat.x)})
         names.update({v.get_id(): f"w[{k}]" for k, v in enumerate(flat.w)})
         tag = f"{self.n}_{len(flat.w)}"
-        rhs_src, self._p_rhs = generate_function(f"ode_rhs_{tag}", _ARGS, names, flat.xdot,
-                                                 flat.bindings)
-        jac_src, self._p_jac, self.rows, self.cols = generate_jacobian(
-            f"ode_jac_{tag}", _ARGS, names, flat.xdot, flat.x, flat.bindings)
         self.log_names = list(flat.logged)
         self.log_sizes = [len(flat.logged[k]) for k in self.log_names]
         log_roots = [e for k in self.log_names for e in flat.logged[k]]
-        log_src, self._p_log = generate_function(f"ode_logged_{tag}", _ARGS, names, log_roots,
-                                                 flat.bindings)
+        with _deep_recursion():        # one DAG for the three functions (shared signals once)
+            dag = Dag(list(flat.xdot) + log_roots, flat.bindings)
+        xdot_ids, log_ids = dag.roots[:self.n], dag.roots[self.n:]
+        rhs_src, self._p_rhs = generate_function(f"ode_rhs_{tag}", _ARGS, names, xdot_ids,
+                                                 dag=dag)
+        jac_src, self._p_jac, self.rows, self.cols = generate_jacobian(
+            f"ode_jac_{tag}", _ARGS, names, xdot_ids, flat.x, dag=dag)
+        log_src, self._p_log = generate_function(f"ode_logged_{tag}", _ARGS, names, log_ids,
+                                                 dag=dag)
         self._f = compile_functions({f"ode_rhs_{tag}": rhs_src})[f"ode_rhs_{tag}"]
         nx, nw = self.n, len(flat.w)
         if compiled_jacobian:
@@ -115,6 +141,7 @@ class CompiledOde:
         self._root = root_context
         for e in flat.exogenous:
             self._add_exogenous(e)
+        self._pack = _pack_splines(self._splines)
         self.evaluations = 0
         self.jacobian_evaluations = 0
 
@@ -151,8 +178,8 @@ class CompiledOde:
 
     def _fill_w(self, t):
         w = self._w
-        for off, size, breaks, coefs in self._splines:
-            _piecewise_cubic(t, breaks, coefs, w[off:off + size])
+        if self._splines:
+            _fill_splines(t, w, self._pack)
         for e, ctx in self._ports:
             ctx.SetTime(t)
             w[e.offset:e.offset + e.size] = e.port.Eval(e.system.GetMyContextFromRoot(ctx))
@@ -165,6 +192,33 @@ class CompiledOde:
         xb = self._x
         xb[:] = x
         self._f(t, xb, self._fill_w(t), self._p_rhs, out)
+
+    def rhs_callback(self):
+        """``rhs`` for an integrator's callback, with the least Python per call (~half of
+        ``rhs``'s: the spline inputs filled by one compiled call, no method lookups); it
+        counts in ``evaluations`` as ``rhs`` does."""
+        f, xb, w, p = self._f, self._x, self._w, self._p_rhs
+        if self._ports:
+            fill_w = self._fill_w
+
+            def rhs(t, x, out):
+                self.evaluations += 1
+                xb[:] = x
+                f(t, xb, fill_w(t), p, out)
+        elif self._splines:
+            pack = self._pack
+
+            def rhs(t, x, out):
+                self.evaluations += 1
+                xb[:] = x
+                _fill_splines(t, w, pack)
+                f(t, xb, w, p, out)
+        else:
+            def rhs(t, x, out):
+                self.evaluations += 1
+                xb[:] = x
+                f(t, xb, w, p, out)
+        return rhs
 
     def jacobian_values(self, t, x, out):
         """out = the structural non-zeros of d xdot / d x (CSC order: ``rows``, ``cols``)."""
@@ -196,11 +250,15 @@ class CompiledOde:
     def logged_many(self, T, X) -> dict:
         """The loggers' inputs at every (T[k], X[k]): {logger name: (size, len(T)) array}.
         Held inputs take their value on the interval each time starts (as in the run)."""
+        T = np.asarray(T, dtype=float)
         W = np.zeros((len(T), len(self._w)))
-        for k, t in enumerate(T):
-            if self._held:
-                self.hold(t)
-            W[k] = self._fill_w(t)
+        if self._held or self._ports:
+            for k, t in enumerate(T):
+                if self._held:
+                    self.hold(t)
+                W[k] = self._fill_w(t)
+        elif self._splines:
+            _fill_splines_many(T, W, self._pack)
         Y = self._log.many(T, X, W, self._p_log, sum(self.log_sizes))
         out, at = {}, 0
         for name, n in zip(self.log_names, self.log_sizes):

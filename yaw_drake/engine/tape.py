@@ -129,12 +129,35 @@ def _call(code, v, first, t, x, w, p, x_at, w_at, p_at, out_slots, out):
         out[k] = v[out_slots[k]]
 
 
+# Parsed tapes by (source, sizes), per process: a study's runs of one model structure write
+# the same source (the constants are parameters), so each is parsed once. The instructions
+# are shared (read-only); every Tape has its own slot array (threads of a Dask worker).
+_PARSED: dict = {}
+_PARSED_MAX = 16
+
+
 class Tape:
     """The function ``def f(t, x, w, p, out)`` of ``source`` (see the module doc) as a tape.
 
     ``nx``, ``nw``, ``np_``: sizes of x, w and p (the slots they are copied into)."""
 
     def __init__(self, source: str, nx: int, nw: int, np_: int):
+        key = (source, nx, nw, np_)
+        parsed = _PARSED.get(key)
+        if parsed is None:
+            self._parse(source, nx, nw, np_)
+            _PARSED[key] = (self.name, self.first, self.code, self.out_slots,
+                            self._v[:self.first].copy())
+            if len(_PARSED) > _PARSED_MAX:
+                _PARSED.pop(next(iter(_PARSED)))
+        else:                    # the same code again (a model differing in values only)
+            self.name, self.first, self.code, self.out_slots, init = parsed
+            self._v = np.zeros(self.first + len(self.code))   # this tape's own slots
+            self._v[:self.first] = init
+        self.x_at, self.w_at, self.p_at = 1, 1 + nx, 1 + nx + nw
+        self.instructions = len(self.code)
+
+    def _parse(self, source: str, nx: int, nw: int, np_: int):
         self.x_at, self.w_at, self.p_at = 1, 1 + nx, 1 + nx + nw
         self._slots = {}                        # source name -> slot
         self._consts = {}                       # literal value -> slot
@@ -167,7 +190,6 @@ class Tape:
             self.out_slots = fix(self.out_slots)
         self._v = np.zeros(self.first + len(self.code))
         self._v[:self.first] = self._init
-        self.instructions = len(self.code)
 
     @staticmethod
     def _index(node) -> int:
