@@ -16,7 +16,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from .engine.blocks import Wiring
 from .config import FRICTION_JOINTS, Scenario
 from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
-                      joint_inertias, make_linkage_plant)
+                      joint_inertias, shared_linkage_plant)
 from .units import G0
 from .systems.cable import CableRuns
 from .systems.feel import FeelUnit
@@ -357,7 +357,7 @@ def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = No
         ji, w, ins, outs, state_port = add_two_mass_plant(builder, sc, fused, _hinge_for_case(sc),
                                                           BODY_STATIONS_M, prescribed)
     elif fuse_plant:
-        plant, scene_graph = make_linkage_plant(gravity), None
+        plant, scene_graph = shared_linkage_plant(gravity), None
         plant_context = plant.CreateDefaultContext()
         apply_inertia_overrides(plant, plant_context, sc.linkage)
         ji = JointIndex(plant)

@@ -124,6 +124,19 @@ def make_linkage_plant(gravity_m_s2=(0.0, 0.0, 0.0)) -> MultibodyPlant:
     return plant
 
 
+_SHARED_PLANTS: dict = {}
+
+
+def shared_linkage_plant(gravity_m_s2=(0.0, 0.0, 0.0)) -> MultibodyPlant:
+    """``make_linkage_plant`` parsed once per process and gravity: for callers that only read
+    the finalized plant through their own contexts (the fused form's equations; a study's runs
+    would otherwise parse the SDF again for every run). Never modify it."""
+    key = tuple(float(g) for g in gravity_m_s2)
+    if key not in _SHARED_PLANTS:
+        _SHARED_PLANTS[key] = make_linkage_plant(key)
+    return _SHARED_PLANTS[key]
+
+
 def _load_linkage(plant, gravity_m_s2):
     parser = Parser(plant)
     pkg = SDF_DIR / "package.xml"
@@ -169,7 +182,7 @@ def joint_inertias(geometry: LinkageGeometry) -> dict:
     """Each joint's inertia about its own axis (kg m^2; the piston slide: kg), SDF values with
     ``geometry.inertia_overrides_kg_m2``: the diagonal of the plant's mass matrix (every body
     sits on its own joint to the world, so the matrix is diagonal)."""
-    plant = make_linkage_plant()
+    plant = shared_linkage_plant()
     ctx = plant.CreateDefaultContext()
     apply_inertia_overrides(plant, ctx, geometry)
     M = plant.CalcMassMatrix(ctx)

@@ -79,7 +79,10 @@ class _Writer:
     def __init__(self, dag: Dag, names: dict):
         self.dag, self.names = dag, names          # variable id -> source (x[3], t)
         self.lines, self.params, self._local = [], [], {}
-        self._shape = {}
+        # shapes depend on the DAG and the names alone: kept on the DAG for the next writer
+        # of the same model (the derivatives, their Jacobian, the logged signals)
+        memo = dag.__dict__.setdefault("_writer_shapes", {})
+        self._shape = memo.setdefault(frozenset(names.items()), {})
 
     def shape(self, i) -> str:
         """Hash of node i's expression with every non-literal constant masked."""
