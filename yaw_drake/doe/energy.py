@@ -18,17 +18,14 @@ quadrant angles its kinematics give (``plots.replay_bodies.with_linkage_joints``
 """
 import numpy as np
 
-from ..linkage import BODIES, JOINTS, JointIndex, apply_inertia_overrides, make_linkage_plant
+from ..linkage import BODIES, JOINTS
+from ..linkage import joint_inertias as linkage_joint_inertias
 
 
 def joint_inertias(scenario) -> dict:
-    """Diagonal of the linkage mass matrix by joint (kg m^2; kg for the piston slide)."""
-    plant = make_linkage_plant()
-    ctx = plant.CreateDefaultContext()
-    apply_inertia_overrides(plant, ctx, scenario.linkage)
-    m = plant.CalcMassMatrix(ctx)
-    ji = JointIndex(plant)
-    return {j: float(m[ji.v[j], ji.v[j]]) for j in JOINTS}
+    """Diagonal of the linkage mass matrix by joint (kg m^2; kg for the piston slide): the
+    model's own ``linkage.joint_inertias`` (one parsed plant per process)."""
+    return linkage_joint_inertias(scenario.linkage)
 
 
 def _two_mass(res) -> bool:
