@@ -270,7 +270,8 @@ def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
     the multiplexer of its input [aileron, rudder, gust]."""
     from .systems.aircraft import flight_case, make_aircraft
     case = flight_case(sc.flight_case)
-    aircraft = builder.AddNamedSystem("aircraft", make_aircraft(sc.flight_case))
+    aircraft = builder.AddNamedSystem("aircraft", make_aircraft(
+        sc.flight_case, derivative_factors=sc.aircraft_derivative_factors))
     nx = ji.nq + ji.nv
     rudder = builder.AddNamedSystem("rudder_to_aircraft", _selector(nx, ji.q["rudder_hinge"]))
     builder.Connect(state_port, rudder.get_input_port())

@@ -230,6 +230,8 @@ class Scenario:
     # assumed: 2e4 N*s/m keeps the servo pole -c/m_piston near -4.4e3 1/s; static stiffness c/tau 5e5 N/m
     pilot: PilotProfile = dc.field(default_factory=PedalPositionProfile)
     flight_case: str = "ground"   # "ground" (no aircraft loop) or a case of systems/aircraft.py
+    aircraft_derivative_factors: typing.Dict[str, float] = dc.field(default_factory=dict)
+    # stability derivative name -> factor on the flight case's value (tolerances, a model error)
     hinge_moment: HingeMoment = dc.field(default_factory=NullHingeMoment)
     yaw_damper: YawDamperParams = dc.field(default_factory=NoYawDamper)
     turbulence: Turbulence = dc.field(default_factory=NoTurbulence)
@@ -243,7 +245,10 @@ class Scenario:
     def check(self, path="scenario"):
         from .systems.aircraft import flight_case, known_cases
         if self.flight_case != "ground":
-            flight_case(self.flight_case)    # unknown names -> InputError listing the known ones
+            from .systems.aircraft import with_derivative_factors
+            with_derivative_factors(flight_case(self.flight_case),   # unknown names -> InputError
+                                    self.aircraft_derivative_factors,
+                                    f"{path}.aircraft_derivative_factors")
         else:
             for name in ("yaw_damper", "turbulence", "accelerations"):
                 v = getattr(self, name)
@@ -414,6 +419,21 @@ def scenario_from_yaml(text: str, where: str) -> Scenario:
 def dump_mapping(data: dict) -> str:
     """YAML text of a (tagged) scenario mapping; ``scenario_from_yaml`` reads it back."""
     return yaml.dump(data or {}, Dumper=_FastDumper, sort_keys=True)
+
+
+def scenario_text(name: str, overrides: typing.Sequence[str] = (), description: str = None) -> str:
+    """Scenario ``name`` with its ``base:`` resolved and ``overrides`` applied, as the YAML text
+    of one scenario mapping (a file ``load_scenario`` and ``simulate`` read back)."""
+    scenarios = _scenario_file(SCENARIOS_FILE)
+    if name not in scenarios:
+        raise InputError(str(SCENARIOS_FILE), f"no scenario '{name}'")
+    data = _resolve_base(scenarios, name, str(SCENARIOS_FILE))
+    for ov in overrides:
+        data = apply_override(data, ov)
+    if description is not None:
+        data["description"] = description
+    scenario_from_mapping(data, f"{SCENARIOS_FILE} [{name}]")      # checked before it is written
+    return yaml.dump(data, Dumper=_Dumper, sort_keys=False, width=100)
 
 
 def _resolve_base(scenarios: dict, name: str, where: str, seen=()) -> dict:

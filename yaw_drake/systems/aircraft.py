@@ -246,6 +246,24 @@ def build_aircraft(case: FlightCase, allow_unstable: bool = False) -> LinearSyst
     return sys_
 
 
-def make_aircraft(case_name: str, allow_unstable: bool = False) -> LinearSystem:
-    """The aircraft LinearSystem of a named flight case ('cruise', 'yaw_kick')."""
-    return build_aircraft(flight_case(case_name), allow_unstable)
+def with_derivative_factors(case: FlightCase, factors: dict, path: str = "aircraft_derivative_factors") \
+        -> FlightCase:
+    """The case with its stability derivatives multiplied by ``factors`` (name -> factor)."""
+    known = [f.name for f in dc.fields(StabilityDerivatives)]
+    for name, k in (factors or {}).items():
+        require(name in known, f"{path}.{name}", f"unknown derivative; known: {', '.join(known)}")
+        require(isinstance(k, (int, float)) and math.isfinite(k), f"{path}.{name}",
+                f"must be a finite number, got {k!r}")
+    if not factors:
+        return case
+    d = dc.replace(case.derivatives, **{n: getattr(case.derivatives, n) * float(k)
+                                        for n, k in factors.items()})
+    return dc.replace(case, derivatives=d)
+
+
+def make_aircraft(case_name: str, allow_unstable: bool = False, derivative_factors: dict = None) \
+        -> LinearSystem:
+    """The aircraft LinearSystem of a named flight case ('cruise', 'yaw_kick'), its derivatives
+    multiplied by ``derivative_factors`` (name -> factor; a tolerance or a model error)."""
+    return build_aircraft(with_derivative_factors(flight_case(case_name), derivative_factors),
+                          allow_unstable)

@@ -1,0 +1,239 @@
+"""Candidates: one effect at one location on top of the effects already named, its size fitted
+to every record at once.
+
+* ``Case``: one record (its drive and residual problem); a model is the baseline of each
+  case plus a tuple of ``(effect, location, size)``, put in through the library's switch;
+* screening (``predict``): from a candidate's signature at its reference size (one run per
+  record), the size that a linear scaling of the signature would fit and the weighted share
+  of the residual it would explain;
+* ``fit_candidate`` (a Dask task: every run inside the worker): a bounded search over
+  u = log(size) for the minimum of -2 log L_eff summed over the records, starting from the
+  screening's size: a coarse bracket, then safeguarded parabolic steps through the best three
+  points (the cost of a clearance or a breakaway is not smooth, so the steps never leave the
+  bracket of evaluated points without a new evaluation); returns every evaluation, the best
+  outputs and a neighbour's (a finite-difference sensitivity);
+* ``interval``: the 95 % interval of the size from the profile of -2 log L_eff in u, a parabola
+  through the evaluations near the optimum (its curvature is the Hessian), chi^2_1 = 3.84.
+"""
+from __future__ import annotations
+
+import dataclasses as dc
+import functools
+import math
+
+import numpy as np
+
+from . import effects as E
+from .evaluate import Job, run_job
+
+
+@dc.dataclass
+class Case:
+    drive: object                 # driving.Drive
+    problem: object               # residuals.Problem
+    channels: tuple               # channels asked of every run (outputs, then the rest)
+    extra: tuple = ()
+
+    def job(self, model: tuple, tag: str = "", extra: bool = False) -> Job:
+        return Job.make(self.drive.scenario_name, overrides_for(self.drive, model),
+                        self.drive.duration_s, self.problem.t, self.channels,
+                        self.extra if extra else (), tag)
+
+
+@functools.lru_cache(maxsize=16)
+def _baseline(name, overrides):
+    from ..config import load_scenario
+    return load_scenario(name, overrides=list(overrides))
+
+
+def baseline_scenario(drive):
+    return _baseline(drive.scenario_name, tuple(drive.overrides))
+
+
+def overrides_for(drive, model: tuple) -> list:
+    """The drive's --set strings and those of each (effect, location, size) of ``model``."""
+    sc = baseline_scenario(drive)
+    out = list(drive.overrides)
+    for effect, location, size in model:
+        out += E.at_size(sc, effect, location, size).overrides(sc)
+    return out
+
+
+def available(drive, effect) -> bool:
+    return not E.EFFECTS[effect].unavailable(baseline_scenario(drive))
+
+
+def score(cases, outs) -> tuple:
+    """(sum of -2 log L_eff, [excess per case], [residuals per case]) of run outputs, or
+    (inf, ...) when a run failed."""
+    if any(o is None or "error" in o for o in outs):
+        return math.inf, [math.inf] * len(cases), None
+    total, exc, res = 0.0, [], []
+    for c, o in zip(cases, outs):
+        r = c.problem.residuals(o["y"])
+        total += c.problem.m2ll(r)
+        exc.append(c.problem.excess(r))
+        res.append(r)
+    return total, exc, res
+
+
+# ---------------------------------------------------------------------------
+# screening
+def predict(case, base_y: dict, sig_y: dict) -> dict:
+    """Linear-scaling prediction for one record: alpha (size / reference size), explained
+    share of the weighted residual, the signature's excess at the reference size, and the
+    excess of the run at the reference size itself (``excess_ref``)."""
+    p = case.problem
+    num = den = tot = sig_exc = 0.0
+    for c in p.channels:
+        k = p.masks[c]
+        a, b, r0 = p.calibrate(c, base_y[c])
+        s = (np.asarray(sig_y[c]) - np.asarray(base_y[c]))[k]
+        w = 1.0 / max(np.mean(r0 ** 2), p.sigma[c] ** 2)
+        num += w * float(r0 @ s)
+        den += w * float(s @ s)
+        tot += w * float(r0 @ r0)
+        sig_exc += np.mean(s ** 2) / p.spans[c] ** 2
+    alpha = num / den if den > 0 else 0.0
+    explained = (num * num / den / tot) if (den > 0 and tot > 0 and alpha > 0) else 0.0
+    return {"alpha": alpha, "explained": explained, "num": num, "den": den, "tot": tot,
+            "signature_excess": sig_exc / len(p.channels),
+            "excess_ref": p.excess(p.residuals(sig_y))}
+
+
+def calibrated_part(s, m):
+    """The part of a signature s that a sensor's scale and bias on the model values m cannot
+    take up (its residual after least squares on [m, 1])."""
+    A = np.column_stack([m, np.ones_like(m)])
+    coef, *_ = np.linalg.lstsq(A, s, rcond=None)
+    return s - A @ coef
+
+
+def combine(preds: list, current_excess: list, thresholds: list) -> dict:
+    """One screening score over several records: the linear prediction (sums of the weighted
+    inner products) and the share of the current excess (in threshold units) that the run at
+    the reference size removed; ``explained`` is the larger of the two."""
+    num = sum(q["num"] for q in preds)
+    den = sum(q["den"] for q in preds)
+    tot = sum(q["tot"] for q in preds)
+    alpha = num / den if den > 0 else 0.0
+    linear = (num * num / den / tot) if (den > 0 and tot > 0 and alpha > 0) else 0.0
+    cur = sum(e / t for e, t in zip(current_excess, thresholds))
+    ref = sum(q["excess_ref"] / t for q, t in zip(preds, thresholds))
+    at_ref = max(0.0, 1.0 - ref / cur) if cur > 0 else 0.0
+    return {"alpha": alpha, "explained_linear": linear, "explained_at_reference": at_ref,
+            "explained": max(linear, at_ref),
+            "signature_excess": float(np.mean([q["signature_excess"] for q in preds]))}
+
+
+# ---------------------------------------------------------------------------
+# the fit (a Dask task)
+@dc.dataclass
+class FitTask:
+    cases: list
+    fixed: tuple                  # ((effect, location, size), ...) already in the model
+    effect: str
+    location: str
+    start_size: float
+    known: list = dc.field(default_factory=list)   # [(size, outputs per case)] already run
+    budget: int = 8
+    refit_fixed: bool = False     # not used by the search itself (the workflow refits)
+
+
+def fit_candidate(task: FitTask) -> dict:
+    """Bounded search of the candidate's size (module doc). Returns {'points': [(size, J,
+    excess per case)], 'size', 'J', 'outputs' (best, per case), 'neighbour': (size, outputs)}."""
+    e = E.EFFECTS[task.effect]
+    lo, hi = (math.log(b) for b in e.size_bounds)
+    pts = {}          # u -> (J, excess, outputs)
+
+    def f(u):
+        u = min(max(u, lo), hi)
+        for v in pts:
+            if abs(v - u) < 1e-3:
+                return pts[v][0]
+        model = tuple(task.fixed) + ((task.effect, task.location, math.exp(u)),)
+        outs = [run_job(c.job(model)) for c in task.cases]
+        J, exc, _ = score(task.cases, outs)
+        pts[u] = (J, exc, outs)
+        return J
+
+    for size, outs in task.known:
+        J, exc, _ = score(task.cases, outs)
+        pts[math.log(size)] = (J, exc, outs)
+    u0 = min(max(math.log(max(task.start_size, 1e-300)), lo), hi)
+    n0 = len(pts)
+    f(u0)
+    # coarse bracket: step outwards by a factor of 2 until the cost rises on both sides
+    step = math.log(2.0)
+    for direction in (-1.0, 1.0):
+        u = u0
+        while len(pts) - n0 < task.budget // 2 + 2:
+            un = min(max(u + direction * step, lo), hi)
+            if abs(un - u) < 1e-6:
+                break
+            if f(un) > f(u):
+                break
+            u = un
+    # parabolic refinement through the best three points
+    while len(pts) - n0 < task.budget + 2:
+        us = sorted(pts)
+        js = [pts[v][0] for v in us]
+        i = int(np.argmin(js))
+        if i == 0 or i == len(us) - 1:
+            if us[i] in (lo, hi) or abs(us[i] - lo) < 1e-6 or abs(us[i] - hi) < 1e-6:
+                break
+            f(us[i] + (-step if i == 0 else step))
+            continue
+        (a, fa), (b, fb), (c, fc) = (us[i - 1], js[i - 1]), (us[i], js[i]), (us[i + 1], js[i + 1])
+        den = (b - a) * (fb - fc) - (b - c) * (fb - fa)
+        num = (b - a) ** 2 * (fb - fc) - (b - c) ** 2 * (fb - fa)
+        un = b - 0.5 * num / den if den != 0 else 0.5 * (a + b)
+        if not (a < un < c) or not math.isfinite(un):
+            un = 0.5 * (a + b) if (b - a) > (c - b) else 0.5 * (b + c)
+        if min(abs(un - v) for v in us) < 0.01:
+            break
+        f(un)
+    us = sorted(pts)
+    best = min(us, key=lambda v: pts[v][0])
+    others = [v for v in us if v != best and math.isfinite(pts[v][0])]
+    nb = min(others, key=lambda v: abs(v - best)) if others else None
+    return {"effect": task.effect, "location": task.location,
+            "points": [(math.exp(v), pts[v][0], pts[v][1]) for v in us],
+            "size": math.exp(best), "J": pts[best][0], "excess": pts[best][1],
+            "outputs": pts[best][2],
+            "neighbour": (math.exp(nb), pts[nb][2]) if nb is not None else None,
+            "runs": len(pts) - n0,
+            "n_eff_fit": float(sum(c.problem.total_n_eff() for c in task.cases))}
+
+
+def interval(points, best_size, J_scale: float = 1.0, bounds=None) -> dict:
+    """95 % interval of the size from a parabola in u = log(size) through the evaluations
+    within reach of the optimum (module doc). ``J_scale`` rescales -2 log L_eff to the
+    effective sample sizes of the final residual."""
+    pts = sorted((math.log(s), J * J_scale) for s, J, _ in points if math.isfinite(J))
+    ub = math.log(best_size)
+    near = sorted(pts, key=lambda p: abs(p[0] - ub))[:5]
+    out = {"method": "profile of -2 log L_eff in log(size), parabola through the evaluations "
+                     "near the optimum (Hessian); chi2_1 95 % = 3.84",
+           "flat": False, "at_bound": False}
+    lo_b, hi_b = (math.log(b) for b in bounds) if bounds else (-math.inf, math.inf)
+    out["at_bound"] = bool(abs(ub - lo_b) < 1e-3 or abs(ub - hi_b) < 1e-3)
+    if len(near) < 3:
+        out.update({"low": None, "high": None, "sd_log": None, "flat": True})
+        return out
+    u = np.array([p[0] for p in near])
+    j = np.array([p[1] for p in near])
+    A = np.column_stack([(u - ub) ** 2, u - ub, np.ones_like(u)])
+    (c2, c1, c0), *_ = np.linalg.lstsq(A, j, rcond=None)
+    if c2 <= 0:
+        out.update({"low": math.exp(lo_b) if math.isfinite(lo_b) else 0.0,
+                    "high": math.exp(hi_b) if math.isfinite(hi_b) else None,
+                    "sd_log": None, "flat": True})
+        return out
+    sd = math.sqrt(1.0 / c2)          # J = (u - u*)^2 / sd^2 + const (J is -2 log L)
+    half = 1.96 * sd
+    lo, hi = max(ub - half, lo_b), min(ub + half, hi_b)
+    out.update({"low": math.exp(lo), "high": math.exp(hi), "sd_log": sd,
+                "flat": bool(half > math.log(10.0))})
+    return out

@@ -1,0 +1,344 @@
+"""The diagnosis report: ``report.json`` (the keys of interfaces.md and more), the augmented
+scenario, the plots and the human summary; the output directory written whole or not at all
+(a temporary sibling directory renamed into place)."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..jsonable import jsonable
+from . import decide, effects as E, isolability
+from .fitting import baseline_scenario, calibrated_part, interval
+from .residuals import full_residual, whiteness, window_gaps
+
+GAP_METRIC = ("RMS of each compared channel's residual (after that sensor's scale and bias are "
+              "fitted within their tolerance) divided by the channel's measured span (1st-99th "
+              "percentile range), root-mean-square over the channels (and over the records); "
+              "noise included (noise_floor says how much)")
+
+
+def _rms_gap(gaps):
+    return float(math.sqrt(np.mean(np.square(gaps))))
+
+
+def _placed(d, m, ci=0):
+    sc = baseline_scenario(d.drives[ci])
+    return E.at_size(sc, m[0], m[1], m[2]), sc
+
+
+def _named_entry(d, m, rnd_infos):
+    key = E.key_of(m[0], m[1])
+    placed, sc = _placed(d, m)
+    e = E.EFFECTS[m[0]]
+    base = e.base(sc, m[1])
+    fit = d.named_fits.get(m[:2])
+    n_final = sum(p.total_n_eff() for p in d.problems)
+    iv = interval(fit["points"], m[2], n_final / max(fit.get("n_eff_fit", n_final), 1e-9),
+                  e.size_bounds) if fit else {"low": None, "high": None, "flat": True}
+    prim = e.primary()
+
+    def param_at(size):
+        return None if size is None else float(e.values_at(size, base)[prim])
+
+    iv = _with_nuisance(d, key, m[2], iv, e.size_bounds)
+    lo, hi = param_at(iv.get("low")), param_at(iv.get("high"))
+    if lo is not None and hi is not None and lo > hi:
+        lo, hi = hi, lo
+    entry = {"name": m[0], "parameters": placed.parameters(), "key": key,
+             "size": m[2], "size_meaning": e.size_doc,
+             "interval_95": {prim: [lo, hi], "size": [iv.get("low"), iv.get("high")],
+                             "method": iv.get("method", "")},
+             "baseline_parameters": base}
+    # confidence: BIC weights of the round that named it, the a priori group sharing its score
+    info = next((r for r in rnd_infos if key in r["candidates"] and r["best"] == key), None)
+    group = isolability.group_of(d.iso, key)
+    if info is not None:
+        dbic = {k: v["delta_bic"] for k, v in info["candidates"].items()}
+        for g in group:
+            dbic.setdefault(g, dbic[key])
+        w = decide.confidence(dbic)
+        best = dbic[key]
+        amb = sorted({k for k, v in dbic.items() if v >= best - decide.STRONG_SUPPORT} | set(group))
+        same = sum(v for k, v in w.items() if E.split_key(k)[0] == m[0])
+        entry["confidence"] = float(same)
+        entry["location_confidence"] = float(w[key] / same) if same > 0 else 0.0
+        entry["delta_bic"] = best
+        entry["ambiguity_set"] = amb
+    else:
+        entry.update({"confidence": None, "ambiguity_set": sorted(group)})
+    entry["identifiability"] = _identifiability(d, m, fit, iv, entry["ambiguity_set"])
+    return entry
+
+
+def _with_nuisance(d, key, size, iv, bounds):
+    """The statistical interval widened by the nuisance spread (quadrature in log size)."""
+    u = d.uncertainty
+    if not u or key not in u["keys"] or iv.get("sd_log") is None:
+        return iv
+    i = u["keys"].index(key)
+    var_n = float(u["cov_log"][i, i])
+    if not math.isfinite(var_n):
+        return iv
+    sd = math.sqrt(iv["sd_log"] ** 2 + var_n)
+    ub = math.log(size)
+    lo_b, hi_b = (math.log(b) for b in bounds)
+    out = dict(iv)
+    out.update({"low": math.exp(max(ub - 1.96 * sd, lo_b)), "high": math.exp(min(ub + 1.96 * sd,
+                                                                                hi_b)),
+                "sd_log": sd, "sd_log_statistical": iv["sd_log"], "sd_log_nuisance": math.sqrt(var_n),
+                "flat": bool(1.96 * sd > math.log(10.0)),
+                "method": (f"95 % in log(size): statistical part from the profile of -2 log L_eff "
+                           f"(parabola through the fit's evaluations: Hessian), nuisance part from "
+                           f"{u['draws']} runs with the nuisances drawn at +-{u['nuisance']:g} "
+                           f"(first-order shift of the estimate), in quadrature")})
+    return out
+
+
+def _identifiability(d, m, fit, iv, amb):
+    out = {"at_bound": bool(iv.get("at_bound")), "flat": bool(iv.get("flat")),
+           "interval_method": iv.get("method", "")}
+    if fit and fit.get("neighbour"):
+        s_nb, outs_nb = fit["neighbour"]
+        du = math.log(s_nb) - math.log(fit["size"])
+        absorbed = {}
+        for ci, (p, o_b, o_n) in enumerate(zip(d.problems, fit["outputs"], outs_nb)):
+            if o_n is None or "error" in o_n:
+                continue
+            for c in p.channels:
+                k = p.masks[c]
+                s = (np.asarray(o_n["y"][c]) - np.asarray(o_b["y"][c]))[k] / du
+                ss = float(s @ s)
+                if ss <= 0:
+                    continue
+                rest = calibrated_part(s, np.asarray(o_b["y"][c])[k])
+                absorbed[c] = 1.0 - float(rest @ rest) / ss
+        out["sensor_calibration_correlation"] = {c: math.sqrt(max(v, 0.0))
+                                                 for c, v in absorbed.items()}
+        out["correlated_with_sensor_calibration"] = sorted(c for c, v in absorbed.items()
+                                                           if v > 0.95 ** 2)
+    u = d.uncertainty
+    if u and len(u["keys"]) > 1:
+        i = u["keys"].index(E.key_of(*m[:2]))
+        corr = {k: float(u["corr"][i, j]) for j, k in enumerate(u["keys"]) if j != i}
+        out["correlation_with_named"] = corr
+        out["correlated_named"] = sorted(k for k, v in corr.items() if abs(v) > 0.95)
+    others = [k for k in amb if k != E.key_of(*m[:2])]
+    if others:
+        sep = {}
+        for k in others:
+            a, b = sorted([k, E.key_of(*m[:2])])
+            sep[k] = d.iso["separating_channels"].get(f"{a} | {b}", [])
+        out["separated_by_channels"] = sep
+        out["separated_by_maneuvers"] = _maneuvers_separating(E.key_of(*m[:2]), others)
+    return out
+
+
+def _maneuvers_separating(key, others) -> dict:
+    cal = decide.load_calibration()
+    out = {}
+    for k in others:
+        ok = []
+        for man, entry in cal.get("maneuvers", {}).items():
+            pairs = entry.get("isolability", {}).get("inseparable_pairs", [])
+            cands = entry.get("isolability", {}).get("candidates", [])
+            if key in cands and k in cands and not any({key, k} == {a, b} for a, b, _ in pairs):
+                ok.append(man)
+        out[k] = ok
+    return out
+
+
+def build(d, final) -> dict:
+    res0 = d._residuals(d.base)
+    res1 = d._residuals(final)
+    for p, r in zip(d.problems, res1):
+        p.set_n_eff(r)
+    E1 = [p.excess(r) for p, r in zip(d.problems, res1)]
+    gaps0 = [p.gap(r) for p, r in zip(d.problems, res0)]
+    gaps1 = [p.gap(r) for p, r in zip(d.problems, res1)]
+    named = [_named_entry(d, m, d.rounds) for m in d.model]
+    if d.model:
+        verdict = "named" if decide.explained(E1, d.E0, d.tau) else "unexplained"
+    else:
+        verdict = "unexplained" if any(e > t for e, t in zip(d.E0, d.tau)) else "none"
+    files, windows = [], []
+    for ci, (rec, drv, p) in enumerate(zip(d.recs, d.drives, d.problems)):
+        full0 = {c: full_residual(p, c, d.base[ci]["y"][c]) for c in p.channels}
+        full1 = {c: full_residual(p, c, final[ci]["y"][c]) for c in p.channels}
+        wg0 = window_gaps(p, d.windows[ci], full0)
+        wg1 = window_gaps(p, d.windows[ci], full1)
+        for w, a, b in zip(d.windows[ci], wg0, wg1):
+            windows.append({"t0_s": w["t0_s"], "t1_s": w["t1_s"], "channel": w["channel"],
+                            "file": rec.path, "regime": w["regime"], "features": w["features"],
+                            "gap_before": a, "gap_after": b, "peak": w["peak"]})
+        files.append({
+            "file": rec.path, "maneuver": rec.metadata.get("maneuver"),
+            "conditions": {k: v for k, v in rec.metadata.items() if k != "source"},
+            "input": {"channel": drv.input_channel, "mode": drv.mode, "note": drv.note,
+                      "knots": drv.knots},
+            "channels": p.channels, "samples": len(p.t),
+            "gap_before": gaps0[ci], "gap_after": gaps1[ci], "noise_floor": p.noise_floor(),
+            "excess_before": d.E0[ci], "excess_after": E1[ci],
+            "excess_threshold": d.tau[ci],
+            "channel_gap_before": p.channel_gaps(res0[ci]),
+            "channel_gap_after": p.channel_gaps(res1[ci]),
+            "effective_samples_after": dict(p.n_eff),
+            "whiteness_after": {c: whiteness(res1[ci][c]) for c in p.channels},
+            "thresholds": d.thr[ci].to_json()})
+    cands = _candidates(d)
+    rep = {
+        "verdict": verdict,
+        "missing_effects": named if verdict == "named" else [],
+        "partial_effects": named if verdict == "unexplained" else [],
+        "gap_before": _rms_gap(gaps0), "gap_after": _rms_gap(gaps1), "gap_metric": GAP_METRIC,
+        "gap_reduction": (1.0 - _rms_gap(gaps1) / _rms_gap(gaps0)) if _rms_gap(gaps0) > 0 else 0.0,
+        "noise_floor": _rms_gap([p.noise_floor() for p in d.problems]),
+        "windows": windows,
+        "candidates": cands,
+        "ambiguity_sets": [n["ambiguity_set"] for n in named if len(n["ambiguity_set"]) > 1],
+        "isolability": {k: d.iso[k] for k in ("magnitude_over_threshold", "candidates",
+                                              "detectable", "inseparable_pairs", "groups",
+                                              "separating_channels")},
+        "thresholds": {"excess": d.tau, "strong_support_delta_bic": decide.STRONG_SUPPORT,
+                       "explained_fraction_left": decide.EXPLAINED,
+                       "calibration": d.thr[0].to_json(),
+                       "rules": decide.__doc__.split("Decision rules")[1].strip()},
+        "unexplained_where": ([w for w in windows if w["gap_after"] > math.sqrt(d.tau[0])]
+                              if verdict == "unexplained" else []),
+        "files": files,
+        "rounds": [{"screened": r["screened"], "fitted": r["candidates"], "best": r["best"]}
+                   for r in d.rounds],
+        "cost": {"model_runs": d.runs, "wall_s": None},
+    }
+    import time
+    rep["cost"]["wall_s"] = time.perf_counter() - d.wall0
+    return jsonable(rep)
+
+
+def _candidates(d) -> list:
+    rows, seen = [], set()
+    for rnd, r in enumerate(d.rounds):
+        for k, v in sorted(r["candidates"].items(), key=lambda kv: -kv[1]["delta_bic"]):
+            if (k, rnd) in seen:
+                continue
+            seen.add((k, rnd))
+            res = r["results"][k]
+            gaps = [p.gap(x) for p, x in zip(d.problems, d._residuals(res["outputs"]))]
+            eff, loc = E.split_key(k)
+            rows.append({"name": eff, "location": loc, "key": k, "round": rnd + 1,
+                         "fitted": True, "score": v["delta_bic"], "gap_after": _rms_gap(gaps),
+                         "size": v["size"], "supported": v["supported"],
+                         "excess_drop_thresholds": v["excess_drop_thresholds"]})
+        for k, v in r["screened"].items():
+            if k in r["candidates"]:
+                continue
+            eff, loc = E.split_key(k)
+            rows.append({"name": eff, "location": loc, "key": k, "round": rnd + 1,
+                         "fitted": False, "score": None, "gap_after": None,
+                         "explained_predicted": v["explained_predicted"]})
+    return rows
+
+
+# ---------------------------------------------------------------------------
+def summary(rep) -> str:
+    lines = [f"verdict: {rep['verdict']}  (gap {rep['gap_before']:.4f} -> {rep['gap_after']:.4f}, "
+             f"noise floor {rep['noise_floor']:.4f})"]
+    for e in rep["missing_effects"] + rep["partial_effects"]:
+        prim = [k for k in e["interval_95"] if k not in ("size", "method")][0]
+        lo, hi = e["interval_95"][prim]
+        iv = f" [{lo:.3g}, {hi:.3g}]" if lo is not None and hi is not None else ""
+        conf = f", confidence {e['confidence']:.2f}" if e.get("confidence") is not None else ""
+        amb = (f"; cannot be told from {', '.join(k for k in e['ambiguity_set'] if k != e['key'])}"
+               if len(e["ambiguity_set"]) > 1 else "")
+        lines.append(f"  {e['key']}: {prim} = {e['parameters'][prim]:.4g}{iv} (95 %){conf}{amb}")
+    if rep["verdict"] == "unexplained":
+        where = rep["unexplained_where"][:3]
+        lines.append("  a residual remains that no candidate explains" +
+                     (": " + "; ".join(f"{w['channel']} {w['t0_s']:.2f}-{w['t1_s']:.2f} s "
+                                       f"({', '.join(w['regime'])})" for w in where)
+                      if where else ""))
+    if rep["verdict"] == "none":
+        lines.append("  the gap is within noise and nuisance: nothing named")
+    return "\n".join(lines)
+
+
+def write(d, rep, out) -> Path:
+    """Write the report, the augmented scenario(s) and the plots to ``out`` atomically."""
+    from ..config import scenario_text
+    from .fitting import overrides_for
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.parent / f".{out.name}.tmp-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir()
+    try:
+        plots = _plots(d, rep, tmp)
+        added = ", ".join(e["key"] for e in rep["missing_effects"] + rep["partial_effects"])
+        for ci, drv in enumerate(d.drives):
+            text = scenario_text(drv.scenario_name, overrides_for(drv, d.model),
+                                 f"augmented by yaw-drake diagnose of {d.recs[ci].path}: "
+                                 f"{added or 'nothing added'} (verdict {rep['verdict']})")
+            name = "augmented_scenario.yaml" if ci == 0 else \
+                f"augmented_{Path(d.recs[ci].path).stem}.yaml"
+            (tmp / name).write_text(text)
+        rep["outputs"] = {"report": str(out / "report.json"),
+                          "augmented_scenario": str(out / "augmented_scenario.yaml"),
+                          "plots": [str(out / Path(p).name) for p in plots]}
+        (tmp / "report.json").write_text(json.dumps(jsonable(rep), indent=2))
+        old = None
+        if out.exists():
+            old = out.parent / f".{out.name}.old-{os.getpid()}"
+            os.replace(out, old)
+        os.replace(tmp, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out
+
+
+def _plots(d, rep, out: Path) -> list:
+    from ..plots import diagnosis as plot
+    files = []
+    for ci, (rec, p) in enumerate(zip(d.recs, d.problems)):
+        stem = Path(rec.path).stem
+        ch, rs = {}, {}
+        for c in p.channels:
+            a0, b0, _ = p.calibrate(c, d.base[ci]["y"][c])
+            a1, b1, _ = p.calibrate(c, d.final[ci]["y"][c])
+            base = (1 + a0) * np.asarray(d.base[ci]["y"][c]) + b0
+            aug = (1 + a1) * np.asarray(d.final[ci]["y"][c]) + b1 if d.model else None
+            ch[c] = (p.y[c], base, aug, p.masks[c])
+            rs[c] = (full_residual(p, c, d.base[ci]["y"][c]),
+                     full_residual(p, c, d.final[ci]["y"][c]) if d.model else None, p.spans[c])
+        title = (f"{rec.path}: {rep['verdict']}; gap {rep['files'][ci]['gap_before']:.4f} -> "
+                 f"{rep['files'][ci]['gap_after']:.4f}")
+        files.append(plot.traces(p.t, ch, d.windows[ci], out / f"traces_{stem}.png", title))
+        files.append(plot.residuals(p.t, rs, d.windows[ci], out / f"residuals_{stem}.png", title))
+    rows = []
+    named = {e["key"] for e in rep["missing_effects"] + rep["partial_effects"]}
+    for c in rep["candidates"]:
+        if c["round"] != 1 and not c["fitted"]:
+            continue
+        expl = c.get("explained_predicted")
+        if expl is None:
+            r = d.rounds[c["round"] - 1]["screened"].get(c["key"], {})
+            expl = r.get("explained_predicted", 0.0)
+        rows.append((f"{c['key']} (round {c['round']})", c["score"], expl,
+                     c["key"] in named and c.get("supported", False)))
+    rows.sort(key=lambda r: (r[1] is None, -(r[1] or 0.0), -r[2]))
+    if rows:
+        files.append(plot.candidates(rows, out / "candidates.png",
+                                     f"candidates: {rep['verdict']}"))
+    return files
+
+
+def print_summary(rep, stream=sys.stderr):
+    print(summary(rep), file=stream, flush=True)

@@ -1,0 +1,337 @@
+"""The diagnosis: records in, a report out (``diagnose`` of interfaces.md).
+
+1. Read the records strictly (``measured.read``), drive each baseline with its inputs and
+   conditions (``driving``), run them.
+2. Localize: residual per channel after each sensor's calibration, the windows where it stands
+   above noise and nuisance, their regime and the residual's features (``residuals``).
+3. Run every candidate of the library (``effects``) at its reference size on each record's
+   inputs: the isolability table (``isolability``), before any fit.
+4. Rounds: screen the candidates from those runs (``fitting.predict``), fit the best of
+   distinct ambiguity groups in parallel (``fitting.fit_candidate`` on Dask), rank them by
+   Delta BIC_eff, name the best if it is supported (``decide``), look for another on top; then
+   one backward pass (drop each named effect and re-test; refit each with the others fixed).
+5. Run the augmented model: the gap before and after per record, channel and window, the
+   whiteness of what remains, 95 % intervals, identifiability, ambiguity sets, the verdict.
+
+``diagnose(files, out, options)`` returns the report (``report.build`` keys); with ``out`` the
+directory is written whole or not at all (``report.write``).
+"""
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+import sys
+import time
+
+import numpy as np
+
+from .. import measured
+from ..errors import RunError
+from . import decide, driving, effects as E, isolability
+from .evaluate import REGIME_SIGNALS, run_job
+from .fitting import Case, FitTask, available, combine, fit_candidate, predict
+from . import uncertainty as U
+from .parallel import Runner
+from .residuals import Problem, regimes, windows
+
+VOCAB_COLUMNS = tuple(f"{k}_{u}" for k, u in measured.CHANNELS.items())
+
+
+@dc.dataclass
+class Options:
+    nuisance: float = None        # assumed nuisance F (None: the calibration's)
+    input_mode: str = "auto"      # auto | commanded | measured (driving)
+    max_effects: int = 2
+    finalists: int = 3            # candidates fitted fully per round (distinct groups)
+    fit_budget: int = 7           # model runs per fit beyond the known ones
+    workers: int = 2              # LocalCluster workers (0: in this process)
+    scheduler: str = None         # address of an existing Dask scheduler
+    nuisance_draws: int = U.DRAWS  # perturbed runs of the augmented model for the intervals
+    progress: bool = True
+    client: object = None         # an existing dask.distributed.Client
+
+
+def log(opts, text):
+    if opts.progress:
+        print(text, file=sys.stderr, flush=True)
+
+
+class Diagnosis:
+    """The state of one diagnosis (module doc); ``run()`` returns the report dict."""
+
+    def __init__(self, files, opts: Options):
+        self.opts = opts
+        self.wall0 = time.perf_counter()
+        self.recs = [measured.read(f, warn=opts.progress) for f in files]
+        self.drives = [driving.drive(r, opts.input_mode) for r in self.recs]
+        self.thr = [decide.thresholds(r.metadata["maneuver"], opts.nuisance) for r in self.recs]
+        f = self.thr[0].nuisance
+        self.problems = [Problem.make(r, d, f) for r, d in zip(self.recs, self.drives)]
+        self.cases = [Case(d, p, tuple(p.channels) + tuple(c for c in VOCAB_COLUMNS
+                                                             if c not in p.channels),
+                           REGIME_SIGNALS)
+                      for d, p in zip(self.drives, self.problems)]
+        self.tau = [t.excess for t in self.thr]
+        self.runs = 0
+        self.model_evals = 0
+
+    # ------------------------------------------------------------------
+    def _map(self, fn, items, label):
+        out = self.runner.map(fn, items, label)
+        return out
+
+    def _run_models(self, models: list, label: str, extra=False) -> list:
+        """Per model: the outputs of every case."""
+        jobs = [c.job(m, extra=extra) for m in models for c in self.cases]
+        outs = self._map(run_job, jobs, label)
+        self.runs += len(jobs)
+        self.model_evals += sum(o.get("evals", 0) for o in outs)
+        n = len(self.cases)
+        return [outs[i * n:(i + 1) * n] for i in range(len(models))]
+
+    def _residuals(self, outs):
+        return [p.residuals(o["y"]) for p, o in zip(self.problems, outs)]
+
+    def _excess(self, outs):
+        return [p.excess(r) for p, r in zip(self.problems, self._residuals(outs))]
+
+    def _m2ll(self, outs):
+        return sum(p.m2ll(r) for p, r in zip(self.problems, self._residuals(outs)))
+
+    # ------------------------------------------------------------------
+    def run(self) -> dict:
+        opts = self.opts
+        with Runner(opts.scheduler, opts.workers, opts.progress, opts.client) as self.runner:
+            return self._run()
+
+    def _run(self):
+        opts = self.opts
+        names = ", ".join(r.path for r in self.recs)
+        log(opts, f"diagnose {names}: baseline ({', '.join(d.mode + ' input' for d in self.drives)})")
+        base = self._run_models([()], "baseline", extra=True)[0]
+        for o, r in zip(base, self.recs):
+            if "error" in o:
+                raise RunError(f"{r.path}: baseline run failed: {o['error']}")
+        self.base = base
+        res0 = self._residuals(base)
+        for p, r in zip(self.problems, res0):
+            p.set_n_eff(r)
+        self.E0 = [p.excess(r) for p, r in zip(self.problems, res0)]
+        self.windows = [self._windows(ci) for ci in range(len(self.cases))]
+        keys = [k for k in E.candidate_keys(self._scenario(0))
+                if all(available(d, k[0]) for d in self.drives)]
+        self.keys = keys
+        log(opts, f"  gap {self._gaps(base)}; excess {self._units(self.E0)} thresholds; "
+                  f"{sum(len(w) for w in self.windows)} windows; {len(keys)} candidates")
+        sig = self._signatures((), keys, "candidates at reference size")
+        self.iso = isolability.table(self.cases, [o["y"] for o in base],
+                                     {E.key_of(*k): [o["y"] if "error" not in o else None
+                                                     for o in sig[k]] for k in keys},
+                                     float(np.mean(self.tau)))
+        self.signatures0 = sig
+        model, cur = (), base
+        cur_E = list(self.E0)
+        self.rounds, self.fits, named_fits = [], {}, {}
+        detected = any(e > t for e, t in zip(self.E0, self.tau))
+        for rnd in range(opts.max_effects if detected else 0):
+            if rnd > 0:
+                remaining = [k for k in keys if k[:2] not in [m[:2] for m in model]]
+                sig = self._signatures(model, remaining, f"round {rnd + 1}: candidates")
+            ranked = self._screen(cur, sig, cur_E)
+            fin = self._finalists(ranked)
+            log(opts, f"  round {rnd + 1}: screened {len(ranked)}, fitting "
+                      f"{', '.join(E.key_of(*k) for k in fin)}")
+            results = self._map(fit_candidate, [FitTask(self.cases, model, k[0], k[1],
+                                                        ranked[k]["start"],
+                                                        known=[(ranked[k]["ref"], sig[k])],
+                                                        budget=opts.fit_budget)
+                                                for k in fin], f"round {rnd + 1}: fits")
+            self.runs += sum(r["runs"] * len(self.cases) for r in results)
+            rnd_info = self._rank(cur, cur_E, results, ranked)
+            self.rounds.append(rnd_info)
+            best = rnd_info["best"]
+            if best is None or not rnd_info["candidates"][best]["supported"]:
+                break
+            r = rnd_info["results"][best]
+            k = (r["effect"], r["location"])
+            model = model + ((r["effect"], r["location"], r["size"]),)
+            named_fits[k] = r
+            cur, cur_E = r["outputs"], list(r["excess"])
+            log(opts, f"  named {E.key_of(*k)} (size {r['size']:.4g}); excess now "
+                      f"{self._units(cur_E)} thresholds")
+            if decide.explained(cur_E, self.E0, self.tau):
+                break
+        if len(model) >= 2:
+            model, cur, cur_E, named_fits = self._backward(model, named_fits)
+        self.model = model
+        self.named_fits = named_fits
+        final = self._run_models([model], "augmented model", extra=True)[0] if model else base
+        self.final = final
+        self.uncertainty = self._uncertainty(model, final) if model else None
+        return self._report(final)
+
+    def _uncertainty(self, model, final):
+        """The nuisance spread of the named sizes (``uncertainty``): sensitivity runs and
+        ``nuisance_draws`` perturbed runs of the augmented model, in one batch."""
+        from ..config import load_scenario
+        from .evaluate import Job
+        from .fitting import overrides_for
+        from .nuisance import perturbation
+        f = self.thr[0].nuisance
+        sens = [tuple((e, l, s * math.exp(U.DU)) if i == j else (e, l, s)
+                      for j, (e, l, s) in enumerate(model)) for i in range(len(model))]
+        jobs = [c.job(m) for m in sens for c in self.cases]
+        for j in range(self.opts.nuisance_draws):
+            for c in self.cases:
+                ovs = overrides_for(c.drive, model)
+                sc = load_scenario(c.drive.scenario_name, overrides=ovs)
+                pert, _ = perturbation(sc, f, U.SEED0 + j)
+                jobs.append(Job.make(c.drive.scenario_name, ovs + pert, c.drive.duration_s,
+                                     c.problem.t, c.channels))
+        outs = self._map(run_job, jobs, "uncertainty (nuisance draws)")
+        self.runs += len(jobs)
+        n = len(self.cases)
+        groups = [outs[i * n:(i + 1) * n] for i in range(len(jobs) // n)]
+        ok = lambda g: all("error" not in o for o in g)  # noqa: E731
+        sens_o, draws = groups[:len(model)], groups[len(model):]
+        if not all(ok(g) for g in sens_o):
+            return None
+        res = self._residuals(final)
+        out = U.spread(self.problems, final, sens_o, [g if ok(g) else None for g in draws], res)
+        out["keys"] = [E.key_of(e, l) for e, l, _ in model]
+        out["nuisance"] = f
+        return out
+
+    # ------------------------------------------------------------------
+    def _scenario(self, ci):
+        from .fitting import baseline_scenario
+        return baseline_scenario(self.drives[ci])
+
+    def _signatures(self, model, keys, label):
+        models = [model + ((k[0], k[1], E.EFFECTS[k[0]].reference_size),) for k in keys]
+        outs = self._run_models(models, label)
+        return dict(zip(keys, outs))
+
+    def _screen(self, cur, sig, cur_E) -> dict:
+        out = {}
+        for k, outs in sig.items():
+            if any("error" in o for o in outs):
+                continue
+            preds = [predict(c, co["y"], o["y"]) for c, co, o in zip(self.cases, cur, outs)]
+            q = combine(preds, cur_E, self.tau)
+            e = E.EFFECTS[k[0]]
+            ref = e.reference_size
+            lo, hi = e.size_bounds
+            alpha = min(max(q["alpha"], 0.1), 10.0) if q["alpha"] > 0 else 1.0
+            start = min(max(ref * alpha, lo), hi)
+            q.update({"ref": ref, "start": start})
+            out[k] = q
+        return dict(sorted(out.items(), key=lambda kv: -kv[1]["explained"]))
+
+    def _finalists(self, ranked) -> list:
+        """The best-screened candidates of distinct ambiguity groups, while their score is at
+        least half the best's (at most ``finalists``)."""
+        fin, groups = [], []
+        top = max((q["explained"] for q in ranked.values()), default=0.0)
+        for k in ranked:
+            if fin and ranked[k]["explained"] < 0.5 * top:
+                break
+            g = isolability.group_of(self.iso, E.key_of(*k))
+            if any(E.key_of(*f) in g for f in fin) and len(g) > 1:
+                continue
+            fin.append(k)
+            groups.append(g)
+            if len(fin) >= self.opts.finalists:
+                break
+        return fin
+
+    def _rank(self, cur, cur_E, results, ranked) -> dict:
+        """Delta BIC_eff of each fitted candidate over the current model, with the effective
+        sample sizes of the best candidate's residual."""
+        ok = [r for r in results if math.isfinite(r["J"])]
+        info = {"candidates": {}, "results": {}, "best": None, "screened": {}}
+        for k, q in ranked.items():
+            info["screened"][E.key_of(*k)] = {"explained_predicted": q["explained"],
+                                              "size_predicted": q["start"]}
+        if not ok:
+            return info
+        best_r = min(ok, key=lambda r: r["J"])
+        for p, r in zip(self.problems, self._residuals(best_r["outputs"])):
+            p.set_n_eff(r)
+        n_eff = sum(p.total_n_eff() for p in self.problems)
+        m_cur = self._m2ll(cur)
+        for r in ok:
+            key = E.key_of(r["effect"], r["location"])
+            dbic = m_cur - self._m2ll(r["outputs"]) - math.log(max(n_eff, 2.0))
+            sup, drop, worst = decide.supported(cur_E, r["excess"], self.tau, dbic)
+            info["candidates"][key] = {"delta_bic": dbic, "supported": sup,
+                                       "excess_drop_thresholds": drop,
+                                       "worst_increase_thresholds": worst,
+                                       "size": r["size"], "excess_after": r["excess"],
+                                       "J": r["J"], "n_eff_total": n_eff}
+            info["results"][key] = r
+        sup = {k: v for k, v in info["candidates"].items() if v["supported"]}
+        pool = sup or info["candidates"]
+        info["best"] = max(pool, key=lambda k: pool[k]["delta_bic"])
+        return info
+
+    def _backward(self, model, named_fits):
+        """Drop each named effect and re-test; refit each with the others fixed."""
+        opts = self.opts
+        log(opts, f"  backward pass over {', '.join(E.key_of(*m[:2]) for m in model)}")
+        full = self._run_models([model], "backward: full model")[0]
+        full_E = self._excess(full)
+        without = self._run_models([tuple(x for x in model if x is not m) for m in model],
+                                   "backward: each dropped")
+        keep = []
+        for m, outs in zip(model, without):
+            e = self._excess(outs)
+            sup, drop, _ = decide.supported(e, full_E, self.tau, math.inf)
+            if sup:
+                keep.append(m)
+            else:
+                log(opts, f"  dropped {E.key_of(*m[:2])}: removing it costs {drop:.2f} thresholds")
+        model = tuple(keep)
+        if not model:
+            return (), self.base, list(self.E0), {}
+        tasks = [FitTask(self.cases, tuple(x for x in model if x is not m), m[0], m[1], m[2],
+                         budget=max(4, opts.fit_budget - 2)) for m in model]
+        results = self._map(fit_candidate, tasks, "backward: refit each") if len(model) > 1 \
+            else [named_fits[model[0][:2]]]
+        self.runs += sum(r.get("runs", 0) * len(self.cases) for r in results if len(model) > 1)
+        new, fits = [], {}
+        for m, r in zip(model, results):
+            new.append((m[0], m[1], r["size"]))
+            fits[m[:2]] = r
+        model = tuple(new)
+        outs = self._run_models([model], "backward: refitted model")[0]
+        return model, outs, self._excess(outs), fits
+
+    # ------------------------------------------------------------------
+    def _windows(self, ci):
+        p, o = self.problems[ci], self.base[ci]["y"]
+        wins = windows(p, o, math.sqrt(self.tau[ci]))
+        for w in wins:
+            w.update(regimes(p, w, o))
+        return wins
+
+    def _gaps(self, outs):
+        return ", ".join(f"{p.gap(r):.4f}" for p, r in zip(self.problems, self._residuals(outs)))
+
+    def _units(self, exc):
+        return ", ".join(f"{e / t:.2f}" for e, t in zip(exc, self.tau))
+
+    def _report(self, final) -> dict:
+        from .report import build
+        return build(self, final)
+
+
+def diagnose(files, out=None, options: Options = None) -> dict:
+    """Diagnose ``files`` (CSV records of one unit); write ``out`` when given (report module)."""
+    opts = options or Options()
+    d = Diagnosis(list(files), opts)
+    rep = d.run()
+    if out is not None:
+        from .report import write
+        write(d, rep, out)
+    return rep
