@@ -105,6 +105,26 @@ def cmd_doe(args):
     return command(args)
 
 
+def cmd_synth(args):
+    from .diagnose.synth import synth
+    channels = [c.strip() for c in args.channels.split(",") if c.strip()] if args.channels else None
+    path, truth = synth(args.maneuver, args.o, hides=args.hide, noise=args.noise,
+                        perturb=args.perturb, seed=args.seed, sets=args.set, rate_hz=args.rate,
+                        channels=channels, duration_s=args.duration, bits=args.bits,
+                        progress=not args.json)
+    return {"csv": str(path), **truth.to_json()}
+
+
+def cmd_diagnose(args):
+    from .diagnose.report import print_summary
+    from .diagnose.workflow import Options, diagnose
+    opts = Options(nuisance=args.nuisance, input_mode=args.input, max_effects=args.max_effects,
+                   workers=args.workers, scheduler=args.scheduler, baseline_sets=args.set)
+    rep = diagnose(args.files, out=args.out, options=opts)
+    print_summary(rep)
+    return rep
+
+
 def cmd_run(args):
     """The main job (make run): every study into --out, summary.json there."""
     from .studies.main_run import run_all
@@ -221,6 +241,46 @@ def parser() -> argparse.ArgumentParser:
                    help="run --study on the full linkage (OUT/full) and on the simplified "
                    "two-mass plant (OUT/simplified) and report the screening error "
                    "(OUT/screening)")
+    p = add("synth", cmd_synth, "write 'measured' data from the truth model with effects hidden",
+            "Simulate a maneuver's truth model with the named effects hidden in it (any effect "
+            "of the diagnosis library, several at once), seeded nuisance differences from "
+            "nominal (--perturb) and sensor noise and quantization (--noise, --bits), and write "
+            "it in the measured-data CSV format. The file says only the test conditions. "
+            "--set applies to the truth only (a difference no library holds).")
+    p.add_argument("--maneuver", required=True, help="static_sweep, pedal_release, kick_and_rest, "
+                   "rudder_doublet or any scenario name")
+    p.add_argument("--hide", action="append", default=[], metavar="EFFECT[:k=v,...]",
+                   help="an effect of the vocabulary, e.g. rod_end_backlash:clearance_m=8e-4,"
+                        "location=front (repeatable)")
+    p.add_argument("--noise", type=float, default=0.002, help="sensor noise: standard deviation "
+                   "as a fraction of each channel's span (default 0.002)")
+    p.add_argument("--perturb", type=float, default=0.02, help="nuisance differences from nominal "
+                   "within +-F (default 0.02)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--rate", type=float, default=200.0, help="sample rate, Hz (default 200)")
+    p.add_argument("--channels", default=None, help="comma-separated columns to write (default: "
+                   "every channel of the maneuver)")
+    p.add_argument("--duration", type=float, default=None, help="record length, s (default: the "
+                   "maneuver's)")
+    p.add_argument("--bits", type=int, default=12, help="quantization: span / 2^bits (0: none)")
+    p.add_argument("-o", "--output", dest="o", required=True, metavar="FILE.csv")
+    p = add("diagnose", cmd_diagnose, "localize the gap, name the missing effect, add it",
+            "Simulate the baseline model with the measured inputs and conditions, localize the "
+            "residual (windows, regimes), tell which candidates the channels cannot separate, "
+            "fit each candidate effect (bounded, multistart, on Dask), decide by an information "
+            "criterion with calibrated thresholds (named / none / unexplained), add the named "
+            "effects (augmented_scenario.yaml) and report the gap before and after.")
+    p.add_argument("files", nargs="+", metavar="FILE.csv")
+    p.add_argument("--out", default=None, help="directory for report.json, "
+                   "augmented_scenario.yaml and the plots")
+    p.add_argument("--scheduler", default=None, help="address of a Dask scheduler (default: a "
+                   "local cluster)")
+    p.add_argument("--workers", type=int, default=2, help="local cluster workers (0: in process)")
+    p.add_argument("--nuisance", type=float, default=None, help="assumed nuisance F (default: "
+                   "the thresholds' calibration level)")
+    p.add_argument("--input", default="auto", choices=("auto", "commanded", "measured"),
+                   help="how the measured input drives the baseline")
+    p.add_argument("--max-effects", type=int, default=2)
     return ap
 
 

@@ -55,21 +55,31 @@ def load_calibration(path: Path = DATA) -> dict:
     return json.loads(Path(path).read_text())
 
 
-def thresholds(maneuver: str, nuisance: float = None, calibration: dict = None) -> Thresholds:
+def thresholds(maneuver: str, duration_s: float = None, nuisance: float = None,
+               calibration: dict = None) -> Thresholds:
+    """The calibrated threshold of a maneuver's record of ``duration_s`` (the entry of the same
+    maneuver with the nearest length), scaled to the assumed ``nuisance``."""
     cal = load_calibration() if calibration is None else calibration
     f_cal = float(cal.get("nuisance", 0.02))
     f = f_cal if nuisance is None else float(nuisance)
     entries = cal.get("maneuvers", {})
-    if maneuver in entries:
-        exc, src = float(entries[maneuver]["excess_threshold"]), f"calibrated ({maneuver})"
+    same = {k: v for k, v in entries.items() if v.get("maneuver", k) == maneuver}
+    if same:
+        dur = duration_s if duration_s is not None else 0.0
+        name = min(same, key=lambda k: abs(math.log(max(same[k]["duration_s"], 1e-3) /
+                                                    max(dur, 1e-3))) if dur else 0.0)
+        e = same[name]
+        exc, records = float(e["excess_threshold"]), int(e.get("records", 0))
+        src = f"calibrated ({name}, {e['duration_s']:g} s)"
+        if dur and abs(e["duration_s"] - dur) > 0.1 * e["duration_s"]:
+            src += f"; nearest calibrated length to this {dur:g} s record"
     elif entries:
         exc = max(float(v["excess_threshold"]) for v in entries.values())
-        src = f"{FALLBACK} (no calibration for {maneuver})"
+        records, src = 0, f"{FALLBACK} (no calibration for {maneuver})"
     else:
-        exc, src = 3.0e-5, "uncalibrated default"
+        exc, records, src = 3.0e-5, 0, "uncalibrated default"
     return Thresholds(exc * (f / f_cal) ** 2, f, f_cal, float(cal.get("noise", 0.002)),
-                      float(cal.get("false_alarm_target", 0.05)),
-                      int(entries.get(maneuver, {}).get("records", 0)), src)
+                      float(cal.get("false_alarm_target", 0.01)), records, src)
 
 
 def excess_units(excess: list, thr: list) -> list:

@@ -118,11 +118,15 @@ class _Friction(Effect):
     def base(self, sc, location):
         f = self._current(sc, location)
         if isinstance(f, AdamsFriction):
-            return {"static_N": f.static_force, "ratio": f.mu_static / f.mu_dynamic}
-        return {"static_N": 0.0, "ratio": self.ratio_default}
+            out = {"static_N": f.static_force, "ratio": f.mu_static / f.mu_dynamic}
+        else:
+            out = {"static_N": 0.0, "ratio": self.ratio_default}
+        return {p.key: out[p.key] for p in self.params}
 
     def values_at(self, size, base):
-        return {"static_N": base["static_N"] + size, "ratio": base["ratio"]}
+        out = dict(base)
+        out["static_N"] = base["static_N"] + size
+        return out
 
     def size_of(self, values, base):
         return values["static_N"] - base["static_N"]

@@ -191,7 +191,7 @@ def fit_candidate(task: FitTask) -> dict:
         un = b - 0.5 * num / den if den != 0 else 0.5 * (a + b)
         if not (a < un < c) or not math.isfinite(un):
             un = 0.5 * (a + b) if (b - a) > (c - b) else 0.5 * (b + c)
-        if min(abs(un - v) for v in us) < 0.01:
+        if min(abs(un - v) for v in us) < 0.03:      # 3 % in size: well inside any interval
             break
         f(un)
     us = sorted(pts)

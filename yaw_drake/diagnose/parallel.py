@@ -68,13 +68,16 @@ class Runner:
 
 
 class _Bar:
+    """A progress bar redrawn in place on a terminal; one line per stage otherwise."""
+
     def __init__(self, label, n, on):
         self.label, self.n, self.k, self.on = label, n, 0, on
+        self.tty = on and sys.stderr.isatty()
         self.t0 = time.perf_counter()
         self._draw()
 
     def _draw(self):
-        if not self.on:
+        if not self.tty:
             return
         w = 24
         fill = int(w * self.k / self.n)
@@ -87,6 +90,8 @@ class _Bar:
         self._draw()
 
     def done(self):
-        if self.on:
+        if self.tty:
             sys.stderr.write("\n")
-            sys.stderr.flush()
+        elif self.on:
+            sys.stderr.write(f"  {self.label}: {self.n} runs, {time.perf_counter() - self.t0:.1f} s\n")
+        sys.stderr.flush()

@@ -17,10 +17,11 @@ from . import decide, effects as E, isolability
 from .fitting import baseline_scenario, calibrated_part, interval
 from .residuals import full_residual, whiteness, window_gaps
 
-GAP_METRIC = ("RMS of each compared channel's residual (after that sensor's scale and bias are "
-              "fitted within their tolerance) divided by the channel's measured span (1st-99th "
-              "percentile range), root-mean-square over the channels (and over the records); "
-              "noise included (noise_floor says how much)")
+GAP_METRIC = ("excess RMS residual: each compared channel's residual (after that sensor's scale "
+              "and bias are fitted within their tolerance) as a fraction of the channel's measured "
+              "span (1st-99th percentile range), mean-square over the samples and the channels, "
+              "minus the same of the noise (second-difference estimate), square root; "
+              "root-mean-square over the records. raw_gap_* include the noise; noise_floor is it")
 
 
 def _rms_gap(gaps):
@@ -70,6 +71,16 @@ def _named_entry(d, m, rnd_infos):
         entry["location_confidence"] = float(w[key] / same) if same > 0 else 0.0
         entry["delta_bic"] = best
         entry["ambiguity_set"] = amb
+        alts = []
+        for k in amb:
+            if k == key or k not in info["results"]:
+                continue
+            r = info["results"][k]
+            pl, _ = _placed(d, (r["effect"], r["location"], r["size"]))
+            alts.append({"key": k, "parameters": pl.parameters(), "size": r["size"],
+                         "delta_bic": info["candidates"][k]["delta_bic"],
+                         "weight": w.get(k, 0.0)})
+        entry["alternatives"] = sorted(alts, key=lambda a: -a["delta_bic"])
     else:
         entry.update({"confidence": None, "ambiguity_set": sorted(group)})
     entry["identifiability"] = _identifiability(d, m, fit, iv, entry["ambiguity_set"])
@@ -183,6 +194,7 @@ def build(d, final) -> dict:
                       "knots": drv.knots},
             "channels": p.channels, "samples": len(p.t),
             "gap_before": gaps0[ci], "gap_after": gaps1[ci], "noise_floor": p.noise_floor(),
+            "raw_gap_before": p.raw_gap(res0[ci]), "raw_gap_after": p.raw_gap(res1[ci]),
             "excess_before": d.E0[ci], "excess_after": E1[ci],
             "excess_threshold": d.tau[ci],
             "channel_gap_before": p.channel_gaps(res0[ci]),
@@ -198,6 +210,8 @@ def build(d, final) -> dict:
         "gap_before": _rms_gap(gaps0), "gap_after": _rms_gap(gaps1), "gap_metric": GAP_METRIC,
         "gap_reduction": (1.0 - _rms_gap(gaps1) / _rms_gap(gaps0)) if _rms_gap(gaps0) > 0 else 0.0,
         "noise_floor": _rms_gap([p.noise_floor() for p in d.problems]),
+        "raw_gap_before": _rms_gap([p.raw_gap(r) for p, r in zip(d.problems, res0)]),
+        "raw_gap_after": _rms_gap([p.raw_gap(r) for p, r in zip(d.problems, res1)]),
         "windows": windows,
         "candidates": cands,
         "ambiguity_sets": [n["ambiguity_set"] for n in named if len(n["ambiguity_set"]) > 1],

@@ -8,14 +8,19 @@ Definitions (reported with every diagnosis):
   sensor scale a_c and bias b_c are fitted by bounded least squares within the sensors'
   tolerance (|a| <= ``scale_tol``, |b| <= ``bias_tol`` x span): a sensor's calibration is a
   nuisance, not an effect;
-* ``gap`` = sqrt(mean over channels of mean(r_c^2) / span_c^2): the RMS residual as a fraction
-  of each channel's measured span (1st-99th percentile range), averaged over the channels in
-  the mean-square sense; ``noise_floor`` the same with the noise standard deviations (second
-  difference estimate), ``excess`` = gap^2 - noise_floor^2 (what noise does not explain);
-* likelihood: -2 log L = sum_c n_eff,c log(max(mean(r_c^2), sigma_c^2)), Gaussian with each
-  channel's variance profiled out, where n_eff,c = n_c (1 - rho_c) / (1 + rho_c) with rho_c
-  the lag-1 autocorrelation of a reference residual (AR(1) effective sample size): an
-  information criterion on autocorrelated residuals would otherwise overstate the evidence.
+* ``raw_gap`` = sqrt(mean over channels of mean(r_c^2) / span_c^2): the RMS residual as a
+  fraction of each channel's measured span (1st-99th percentile range), averaged over the
+  channels in the mean-square sense; ``noise_floor`` the same with the noise standard
+  deviations (second-difference estimate); ``excess`` = raw_gap^2 - noise_floor^2 and
+  ``gap`` = sqrt(excess): the RMS disagreement that noise does not explain (the interface's
+  gap_before / gap_after);
+* likelihood: -2 log L = N_eff log(raw_gap^2), Gaussian in the span-normalized residuals with
+  one variance profiled out (the fit minimizes the gap), where N_eff is the mean over the
+  channels of n_eff,c = n_c (1 - rho_c) / (1 + rho_c), rho_c the lag-1 autocorrelation of a
+  reference residual (AR(1) effective sample size), times the effective number of channels
+  (participation ratio of their residual correlation): an information criterion on
+  autocorrelated residuals, or on channels that repeat each other (rudder and piston), would
+  otherwise overstate the evidence.
 """
 from __future__ import annotations
 
@@ -68,31 +73,61 @@ class Problem:
     def residuals(self, model_y: dict) -> dict:
         return {c: self.calibrate(c, model_y[c])[2] for c in self.channels}
 
-    def gap(self, res: dict) -> float:
+    def raw_gap(self, res: dict) -> float:
         return math.sqrt(np.mean([np.mean(res[c] ** 2) / self.spans[c] ** 2
                                   for c in self.channels]))
+
+    def gap(self, res: dict) -> float:
+        return math.sqrt(self.excess(res))
 
     def noise_floor(self) -> float:
         return math.sqrt(np.mean([(self.sigma[c] / self.spans[c]) ** 2 for c in self.channels]))
 
     def excess(self, res: dict) -> float:
-        return max(self.gap(res) ** 2 - self.noise_floor() ** 2, 0.0)
+        return max(self.raw_gap(res) ** 2 - self.noise_floor() ** 2, 0.0)
 
     def channel_gaps(self, res: dict) -> dict:
         return {c: float(math.sqrt(np.mean(res[c] ** 2)) / self.spans[c]) for c in self.channels}
 
     def set_n_eff(self, res: dict):
+        """Effective sample sizes of a reference residual: per channel (AR(1)), and in all,
+        their mean times the effective number of channels (participation ratio of the
+        channels' residual correlation: duplicated channels count once)."""
         self.n_eff = {c: effective_sample_size(res[c]) for c in self.channels}
-
-    def m2ll(self, res: dict) -> float:
-        """-2 log L with the effective sample sizes (module doc)."""
-        if not self.n_eff:
-            self.set_n_eff(res)
-        return float(sum(self.n_eff[c] * math.log(max(np.mean(res[c] ** 2), self.sigma[c] ** 2))
-                         for c in self.channels))
+        self.channels_eff = effective_channels(self, res)
 
     def total_n_eff(self) -> float:
-        return float(sum(self.n_eff.values()))
+        return float(np.mean(list(self.n_eff.values())) * getattr(self, "channels_eff",
+                                                                  len(self.channels)))
+
+    def m2ll(self, res: dict) -> float:
+        """-2 log L (module doc): N_eff log(mean-square residual / span^2)."""
+        if not self.n_eff:
+            self.set_n_eff(res)
+        s = self.raw_gap(res) ** 2
+        return float(self.total_n_eff() * math.log(max(s, 0.25 * self.noise_floor() ** 2,
+                                                         1e-300)))
+
+
+def effective_channels(p: Problem, res: dict) -> float:
+    common = np.ones(len(p.t), bool)
+    for c in p.channels:
+        common &= p.masks[c]
+    if len(p.channels) < 2 or common.sum() < 10:
+        return float(len(p.channels))
+    cols = []
+    for c in p.channels:
+        full = np.full(len(p.t), np.nan)
+        full[p.masks[c]] = res[c]
+        cols.append(full[common])
+    x = np.array(cols)
+    x = x - x.mean(axis=1, keepdims=True)
+    sd = x.std(axis=1)
+    if np.any(sd <= 0):
+        return float(len(p.channels))
+    r = np.corrcoef(x)
+    lam = np.clip(np.linalg.eigvalsh(r), 0.0, None)
+    return float(lam.sum() ** 2 / (lam ** 2).sum())
 
 
 def effective_sample_size(r) -> float:

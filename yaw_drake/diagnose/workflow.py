@@ -47,6 +47,7 @@ class Options:
     workers: int = 2              # LocalCluster workers (0: in this process)
     scheduler: str = None         # address of an existing Dask scheduler
     nuisance_draws: int = U.DRAWS  # perturbed runs of the augmented model for the intervals
+    baseline_sets: tuple = ()     # --set strings on the baseline model (the engineer's model)
     progress: bool = True
     client: object = None         # an existing dask.distributed.Client
 
@@ -64,7 +65,11 @@ class Diagnosis:
         self.wall0 = time.perf_counter()
         self.recs = [measured.read(f, warn=opts.progress) for f in files]
         self.drives = [driving.drive(r, opts.input_mode) for r in self.recs]
-        self.thr = [decide.thresholds(r.metadata["maneuver"], opts.nuisance) for r in self.recs]
+        for drv in self.drives:
+            drv.overrides = list(opts.baseline_sets) + list(drv.overrides)
+            drv.scenario()              # a bad --set is bad input, before any run
+        self.thr = [decide.thresholds(r.metadata["maneuver"], float(r.t[-1] - r.t[0]),
+                                      opts.nuisance) for r in self.recs]
         f = self.thr[0].nuisance
         self.problems = [Problem.make(r, d, f) for r, d in zip(self.recs, self.drives)]
         self.cases = [Case(d, p, tuple(p.channels) + tuple(c for c in VOCAB_COLUMNS
@@ -141,13 +146,17 @@ class Diagnosis:
             fin = self._finalists(ranked)
             log(opts, f"  round {rnd + 1}: screened {len(ranked)}, fitting "
                       f"{', '.join(E.key_of(*k) for k in fin)}")
-            results = self._map(fit_candidate, [FitTask(self.cases, model, k[0], k[1],
-                                                        ranked[k]["start"],
-                                                        known=[(ranked[k]["ref"], sig[k])],
-                                                        budget=opts.fit_budget)
-                                                for k in fin], f"round {rnd + 1}: fits")
-            self.runs += sum(r["runs"] * len(self.cases) for r in results)
+            results = self._fit(model, fin, ranked, sig, f"round {rnd + 1}: fits")
             rnd_info = self._rank(cur, cur_E, results, ranked)
+            best = rnd_info["best"]
+            if best is not None and rnd_info["candidates"][best]["supported"]:
+                # the members of its ambiguity group, fitted too: their parameters differ
+                group = isolability.group_of(self.iso, best)
+                more = [k for k in ranked if E.key_of(*k) in group and k not in fin]
+                if more:
+                    results += self._fit(model, more, ranked, sig,
+                                         f"round {rnd + 1}: its ambiguity group")
+                    rnd_info = self._rank(cur, cur_E, results, ranked)
             self.rounds.append(rnd_info)
             best = rnd_info["best"]
             if best is None or not rnd_info["candidates"][best]["supported"]:
@@ -165,7 +174,7 @@ class Diagnosis:
             model, cur, cur_E, named_fits = self._backward(model, named_fits)
         self.model = model
         self.named_fits = named_fits
-        final = self._run_models([model], "augmented model", extra=True)[0] if model else base
+        final = self._run_models([model], "augmented model")[0] if model else base
         self.final = final
         self.uncertainty = self._uncertainty(model, final) if model else None
         return self._report(final)
@@ -227,6 +236,16 @@ class Diagnosis:
             q.update({"ref": ref, "start": start})
             out[k] = q
         return dict(sorted(out.items(), key=lambda kv: -kv[1]["explained"]))
+
+    def _fit(self, model, keys, ranked, sig, label):
+        results = self._map(fit_candidate, [FitTask(self.cases, model, k[0], k[1],
+                                                    ranked[k]["start"],
+                                                    known=[(ranked[k]["ref"], sig[k])],
+                                                    budget=self.opts.fit_budget)
+                                            for k in keys], label)
+        self.runs += sum(r["runs"] * len(self.cases) for r in results)
+        log(self.opts, f"  {label}: {sum(r['runs'] for r in results)} runs")
+        return results
 
     def _finalists(self, ranked) -> list:
         """The best-screened candidates of distinct ambiguity groups, while their score is at

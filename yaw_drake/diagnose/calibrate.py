@@ -1,0 +1,223 @@
+"""Threshold calibration: measured on clean perturbed records, stored in
+``data/diagnosis_thresholds.json`` (read by ``decide``).
+
+For each maneuver (and record length):
+
+* ``records`` clean records (``synth``, nothing hidden, ``--perturb F --noise N``, seeds
+  ``SEED0..``) are run through the baseline: their excess gap (``residuals``) has a normal fit;
+  the threshold is its (1 - ``false_alarm``) quantile (default 1 %), never below 1.25 times the
+  largest clean value seen. A clean record above it is a false alarm;
+* each candidate's *detection threshold*: the size at which the effect, hidden in the nominal
+  model without noise or nuisance, makes an excess equal to the threshold (bisection in log
+  size); the suite draws its magnitudes from 0.5x to 5x of these;
+* the isolability table of the maneuver at its nominal inputs (``isolability``), so that a
+  diagnosis can say which maneuver would separate an ambiguity set.
+
+``python -m yaw_drake.diagnose.calibrate --records 20`` (or ``yaw-drake diagnose-calibrate``)
+rewrites the file; it resumes from a partial file (maneuvers already done are kept unless
+``--redo``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .. import measured
+from . import decide, driving, effects as E, isolability
+from .evaluate import run_job
+from .fitting import Case, baseline_scenario
+from .parallel import Runner
+from .residuals import Problem
+
+SEED0 = 5000
+# maneuver -> record length (s) of the calibrated entries; None: the maneuver's own duration
+MANEUVERS = {"pedal_release": [None], "static_sweep": [None], "rudder_doublet": [None, 8.0],
+             "kick_and_rest": [None, 10.0]}
+
+
+def entry_name(maneuver, duration):
+    return maneuver if duration is None else f"{maneuver}@{duration:g}s"
+
+
+def clean_stat(args) -> dict:
+    """Excess of one clean record (a Dask task)."""
+    maneuver, duration, seed, perturb, noise = args
+    from .synth import synth
+    with tempfile.TemporaryDirectory() as tmp:
+        path, _ = synth(maneuver, Path(tmp) / "clean.csv", noise=noise, perturb=perturb,
+                        seed=seed, duration_s=duration)
+        rec = measured.read(path, warn=False)
+    d = driving.drive(rec)
+    p = Problem.make(rec, d, perturb)
+    out = run_job(Case(d, p, tuple(p.channels)).job(()))
+    if "error" in out:
+        return {"seed": seed, "error": out["error"]}
+    r = p.residuals(out["y"])
+    return {"seed": seed, "excess": p.excess(r), "gap": p.gap(r), "mode": d.mode}
+
+
+def _nominal_case(maneuver, duration):
+    from .synth import synth
+    with tempfile.TemporaryDirectory() as tmp:
+        path, _ = synth(maneuver, Path(tmp) / "nominal.csv", noise=0.0, perturb=0.0, seed=0,
+                        duration_s=duration, bits=0)
+        rec = measured.read(path, warn=False)
+    d = driving.drive(rec)
+    p = Problem.make(rec, d, 0.02)
+    return rec, d, p
+
+
+def detection_size(args) -> dict:
+    """Size of one candidate whose noise-free excess over the nominal baseline is the
+    threshold (a Dask task; bisection in log size)."""
+    maneuver, duration, effect, location, threshold = args
+    rec, d, p = _nominal_case(maneuver, duration)
+    chans = tuple(p.channels)
+    base = run_job(Case(d, p, chans).job(()))
+    e = E.EFFECTS[effect]
+    lo, hi = (math.log(b) for b in e.size_bounds)
+
+    def excess(u):
+        o = run_job(Case(d, p, chans).job(((effect, location, math.exp(u)),)))
+        if "error" in o:
+            return math.inf
+        q = Problem(p.t, p.channels, {c: o["y"][c] for c in chans}, p.masks,
+                    {c: 1e-12 for c in chans},
+                    {c: max(driving.span(o["y"][c][p.masks[c]]), 1e-12) for c in chans},
+                    p.scale_tol, p.bias_tol)
+        return q.excess(q.residuals(base["y"]))
+
+    u = math.log(e.reference_size)
+    x = excess(u)
+    evals = 1
+    # excess ~ size^2 to first order: jump there, then bisect between bracketing sizes
+    for _ in range(2):
+        if x > 0 and math.isfinite(x):
+            u = min(max(u + 0.5 * math.log(threshold / x), lo), hi)
+            x = excess(u)
+            evals += 1
+    a, b = (lo, u) if x >= threshold else (u, hi)
+    for _ in range(4):
+        mid = 0.5 * (a + b)
+        xm = excess(mid)
+        evals += 1
+        if xm >= threshold:
+            b = mid
+        else:
+            a = mid
+        if abs(b - a) < 0.05:
+            break
+    size = math.exp(b)
+    return {"key": E.key_of(effect, location), "size": size,
+            "parameters": E.at_size(baseline_scenario(d), effect, location, size).parameters(),
+            "detectable": b < hi - 1e-6, "runs": evals + 1}
+
+
+def nominal_isolability(args) -> dict:
+    maneuver, duration, threshold = args
+    rec, d, p = _nominal_case(maneuver, duration)
+    case = Case(d, p, tuple(p.channels) + tuple(c for c in
+                                                (f"{k}_{u}" for k, u in measured.CHANNELS.items())
+                                                if c not in p.channels))
+    base = run_job(case.job(()))
+    sigs = {}
+    for eff, loc in E.candidate_keys(baseline_scenario(d)):
+        o = run_job(case.job(((eff, loc, E.EFFECTS[eff].reference_size),)))
+        sigs[E.key_of(eff, loc)] = [o["y"] if "error" not in o else None]
+    tab = isolability.table([case], [base["y"]], sigs, threshold)
+    return {k: tab[k] for k in ("candidates", "detectable", "inseparable_pairs", "groups",
+                                "separating_channels")}
+
+
+def clean_quantile(values, q) -> float:
+    """Quantile q of a normal fitted to the clean excesses (a difference of two variance
+    estimates, so about normal, and zero or below where the noise estimate is high)."""
+    from scipy.stats import norm
+    v = np.asarray(values, float)
+    if len(v) < 2:
+        return float(3.0 * v.max()) if len(v) else 0.0
+    return float(v.mean() + norm.ppf(q) * v.std(ddof=1))
+
+
+def calibrate(maneuvers=None, records=20, perturb=0.02, noise=0.002, false_alarm=0.01,
+              path: Path = decide.DATA, runner: Runner = None, redo=False, progress=True) -> dict:
+    maneuvers = maneuvers or MANEUVERS
+    data = decide.load_calibration(path) if not redo else {}
+    if data and (data.get("nuisance") != perturb or data.get("noise") != noise):
+        data = {}
+    data.update({"nuisance": perturb, "noise": noise, "false_alarm_target": false_alarm,
+                 "method": __doc__.split("For each maneuver (and record length):")[1].strip()})
+    data.setdefault("maneuvers", {})
+    own = runner is None
+    runner = runner or Runner(progress=progress)
+    try:
+        for man, durations in maneuvers.items():
+            for dur in durations:
+                name = entry_name(man, dur)
+                if name in data["maneuvers"] and not redo:
+                    continue
+                stats = runner.map(clean_stat, [(man, dur, SEED0 + i, perturb, noise)
+                                                for i in range(records)], f"{name}: clean")
+                exc = [s["excess"] for s in stats if "excess" in s]
+                thr = max(clean_quantile(exc, 1.0 - false_alarm), 1.25 * max(exc))
+                _, d, _ = _nominal_case(man, dur)
+                keys = E.candidate_keys(baseline_scenario(d))
+                det = runner.map(detection_size, [(man, dur, e, l, thr) for e, l in keys],
+                                 f"{name}: detection")
+                iso = runner.map(nominal_isolability, [(man, dur, thr)], f"{name}: isolability")[0]
+                data["maneuvers"][name] = {
+                    "maneuver": man, "duration_s": dur if dur is not None else float(d.duration_s),
+                    "records": len(exc), "excess_threshold": thr,
+                    "clean_excess": {"median": float(np.median(exc)), "max": float(max(exc)),
+                                     "values": exc},
+                    "detection_thresholds": {x["key"]: x for x in det},
+                    "isolability": iso}
+                _write(path, data)
+                if progress:
+                    print(f"{name}: threshold {thr:.3g} (clean median {np.median(exc):.3g}, max "
+                          f"{max(exc):.3g}, {len(exc)} records)", file=sys.stderr)
+    finally:
+        if own:
+            runner.close()
+    return data
+
+
+def _write(path, data):
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    os.replace(tmp, path)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--records", type=int, default=20)
+    ap.add_argument("--perturb", type=float, default=0.02)
+    ap.add_argument("--noise", type=float, default=0.002)
+    ap.add_argument("--false-alarm", type=float, default=0.01)
+    ap.add_argument("--maneuver", action="append", default=None,
+                    help="maneuver[@duration] to calibrate (default: all of MANEUVERS)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--scheduler", default=None)
+    ap.add_argument("--redo", action="store_true")
+    ap.add_argument("--out", default=str(decide.DATA))
+    a = ap.parse_args(argv)
+    mans = None
+    if a.maneuver:
+        mans = {}
+        for m in a.maneuver:
+            name, _, dur = m.partition("@")
+            mans.setdefault(name, []).append(float(dur.rstrip("s")) if dur else None)
+    with Runner(a.scheduler, a.workers) as r:
+        calibrate(mans, a.records, a.perturb, a.noise, a.false_alarm, Path(a.out), r, a.redo)
+
+
+if __name__ == "__main__":
+    main()
