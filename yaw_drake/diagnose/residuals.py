@@ -64,10 +64,17 @@ class Problem:
         """(a, b, residual) of channel c against model values m (full-length arrays)."""
         k = self.masks[c]
         y, mm = self.y[c][k], np.asarray(m, float)[k]
-        A = np.column_stack([mm, np.ones_like(mm)])
         bt = self.bias_tol * self.spans[c]
-        sol = lsq_linear(A, y - mm, bounds=([-self.scale_tol, -bt], [self.scale_tol, bt]))
-        a, b = sol.x
+        cols, lo, hi = [], [], []
+        for col, tol in ((mm, self.scale_tol), (np.ones_like(mm), bt)):
+            if tol > 0:
+                cols.append(col)
+                lo.append(-tol)
+                hi.append(tol)
+        x = lsq_linear(np.column_stack(cols), y - mm, bounds=(lo, hi)).x if cols else []
+        x = list(x)
+        a = x.pop(0) if self.scale_tol > 0 else 0.0
+        b = x.pop(0) if bt > 0 else 0.0
         return float(a), float(b), y - (1.0 + a) * mm - b
 
     def residuals(self, model_y: dict) -> dict:
@@ -248,7 +255,8 @@ def regimes(p: Problem, window: dict, base: dict) -> dict:
         f = np.fft.rfftfreq(len(r), dt)
         j = int(np.argmax(spec[1:])) + 1
         feats["dominant_frequency_Hz"] = float(f[j])
-        feats["band"] = ("quasi-static" if f[j] < 0.5 else
+        offset = np.mean(r) ** 2 > np.var(r)         # mostly an offset over the window
+        feats["band"] = ("quasi-static" if offset or f[j] < 0.5 else
                          "0.5-3 Hz" if f[j] < 3 else "3-10 Hz" if f[j] < 10 else "above 10 Hz")
     if len(r):
         feats["mean_of_span"] = float(np.mean(r) / p.spans[c])
