@@ -125,6 +125,31 @@ def cmd_diagnose(args):
     return rep
 
 
+def cmd_diagnosis_suite(args):
+    from .diagnose.suite import MANEUVERS, markdown, run_suite
+    s = run_suite(args.out, args.records, args.seed, tuple(args.maneuver or MANEUVERS),
+                  args.scheduler, args.workers, progress=True)
+    print(markdown(s), file=sys.stderr)
+    return s
+
+
+def cmd_diagnosis_calibrate(args):
+    from .diagnose.calibrate import calibrate, entry_name
+    from .diagnose.parallel import Runner
+    from .diagnose.suite import split_maneuver
+    mans = None
+    if args.maneuver:
+        mans = {}
+        for m in args.maneuver:
+            name, dur = split_maneuver(m)
+            mans.setdefault(name, []).append(dur)
+    with Runner(args.scheduler, args.workers) as r:
+        data = calibrate(mans, args.records, args.perturb, args.noise, args.false_alarm,
+                         runner=r, redo=args.redo)
+    return {k: {"excess_threshold": v["excess_threshold"], "records": v["records"]}
+            for k, v in data["maneuvers"].items()}
+
+
 def cmd_run(args):
     """The main job (make run): every study into --out, summary.json there."""
     from .studies.main_run import run_all
@@ -281,6 +306,33 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--input", default="auto", choices=("auto", "commanded", "measured"),
                    help="how the measured input drives the baseline")
     p.add_argument("--max-effects", type=int, default=2)
+    p = add("diagnosis-suite", cmd_diagnosis_suite, "N records drawn from a seed, diagnosed and "
+            "scored (resumable)",
+            "Draw N records from a seed (0, 1 or 2 hidden effects, magnitudes log-uniform "
+            "between 0.5x and 5x each effect's detection threshold, about 10 % out-of-library "
+            "decoys through --set), diagnose each (one JSON per record in --out as it "
+            "completes; a rerun resumes) and write the confusion matrix, isolation rate, false "
+            "alarms, decoys flagged, parameter errors, interval coverage and time per record.")
+    p.add_argument("--out", required=True, help="directory for the records and summary.json")
+    p.add_argument("--records", type=int, default=20)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--maneuver", action="append", default=None, metavar="M[@SECONDS]")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--scheduler", default=None)
+    p = add("diagnosis-calibrate", cmd_diagnosis_calibrate, "measure the diagnosis thresholds "
+            "on clean perturbed records (data/diagnosis_thresholds.json)",
+            "Synthesize clean perturbed noisy records of each maneuver, diagnose them against "
+            "the baseline and set each decision threshold at the chosen false-alarm rate; "
+            "written to yaw_drake/data/diagnosis_thresholds.json (finished records are kept; "
+            "--redo starts over).")
+    p.add_argument("--records", type=int, default=20)
+    p.add_argument("--perturb", type=float, default=0.02)
+    p.add_argument("--noise", type=float, default=0.002)
+    p.add_argument("--false-alarm", type=float, default=0.01)
+    p.add_argument("--maneuver", action="append", default=None, metavar="M[@SECONDS]")
+    p.add_argument("--redo", action="store_true")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--scheduler", default=None)
     return ap
 
 

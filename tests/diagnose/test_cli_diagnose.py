@@ -15,14 +15,14 @@ def cli(*args):
 
 
 @pytest.mark.parametrize("text,needle", [
-    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,nan,1\n", "row 4, column pedal_pos_m"),
-    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,inf,1\n", "row 4, column pedal_pos_m"),
-    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0,1,1\n", "row 4, column t_s"),
+    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,nan,1\n", "row 5, column pedal_pos_m"),
+    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,inf,1\n", "row 5, column pedal_pos_m"),
+    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0,1,1\n", "row 5, column t_s"),
     (GOOD_HEAD + "pedal_pos_m,rudder_deg\n0,0\n1,1\n", "column t_s"),
     (GOOD_HEAD + "t_s,pedal_pos_m,rudder_furlong\n0,0,0\n1,1,1\n", "column rudder_furlong"),
     ("", "empty file"),
-    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,0.1\n", "row 4"),
-    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,zero,1\n", "row 4, column pedal_pos_m"),
+    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,0.1\n", "row 5"),
+    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,zero,1\n", "row 5, column pedal_pos_m"),
     (GOOD_HEAD + "t_s,rudder_deg,pcu_xa_m\n0,0,0\n0.01,1,1\n", "no input channel"),
     ("# maneuver: barrel_roll\nt_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,1,1\n",
      "row 1: unknown maneuver"),

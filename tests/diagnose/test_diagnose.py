@@ -94,25 +94,32 @@ def test_decoy_is_unexplained_not_forced_onto_a_name(tmp_path, client):
 
 
 def test_random_draws_hit_rate(tmp_path, client):
-    """12 draws from a seed: a detectable candidate, its size log-uniform in 3-6x threshold."""
+    """12 draws from a seed: a detectable candidate of pedal_release, its size log-uniform in
+    3-6x its threshold; each record diagnosed in a worker (the suite's record task)."""
     from diagnose_helpers import threshold_size
-    from yaw_drake.diagnose import decide
+    from yaw_drake.diagnose import decide, suite
     entry = decide.load_calibration()["maneuvers"]["pedal_release"]
     keys = sorted(k for k, v in entry["detection_thresholds"].items()
                   if v["detectable"] and k != "pcu_support_compliance")
     rng = np.random.default_rng(2024)
     base = load_scenario("pedal_release_one_third")
-    right, rows = 0, []
+    specs = []
     for i in range(12):
         key = keys[int(rng.integers(len(keys)))]
         mult = math.exp(rng.uniform(math.log(3.0), math.log(6.0)))
         eff, loc = E.split_key(key)
         placed = E.at_size(base, eff, loc, mult * threshold_size("pedal_release", None, key))
-        hide = eff + ":" + ",".join(f"{k}={v}" for k, v in placed.parameters().items())
-        rep, _ = run_diagnosis(tmp_path, client, "pedal_release", [hide], seed=100 + i,
-                               name=f"draw{i}")
-        named, est = estimate_at(rep, key)
-        ok = rep["verdict"] == "named" and named is not None and key in named["ambiguity_set"]
-        right += ok
-        rows.append((key, round(mult, 2), rep["verdict"], [e["key"] for e in rep["missing_effects"]]))
-    assert right >= 11, rows
+        specs.append({"id": i, "seed": 100 + i, "maneuver": "pedal_release", "duration_s": None,
+                      "decoy": None, "sets": [],
+                      "hidden": [{"key": key, "effect": eff, "location": loc, "multiple": mult,
+                                  "size": placed.size(base), "parameters": placed.parameters()}]})
+    rows = client.gather(client.map(suite.run_record, [(s, str(tmp_path)) for s in specs],
+                                    pure=False))
+    right = []
+    for r in rows:
+        h = r["spec"]["hidden"][0]
+        named = [n for n in r.get("named", []) if n["name"] == h["effect"]]
+        right.append(r.get("verdict") == "named" and bool(named)
+                     and h["key"] in named[0]["ambiguity_set"])
+    assert sum(right) >= 11, [(r["spec"]["hidden"][0]["key"], r.get("verdict"),
+                               [n["key"] for n in r.get("named", [])]) for r in rows]

@@ -98,7 +98,8 @@ def _load(path: Path, job: Job):
         with np.load(path, allow_pickle=False) as z:
             y = {k[2:]: z[k] for k in z.files if k.startswith("y:")}
             meta = z["meta"]
-        return {"y": y, "steps": int(meta[0]), "evals": int(meta[1]), "wall_s": 0.0,
+        return {"y": y, "steps": int(meta[0]), "evals": 0, "evals_when_run": int(meta[1]),
+                "wall_s": 0.0,
                 "tag": job.tag, "cached": True}
     except (OSError, ValueError, KeyError):
         return None

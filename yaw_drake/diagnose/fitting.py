@@ -33,9 +33,11 @@ class Case:
     problem: object               # residuals.Problem
     channels: tuple               # channels asked of every run (outputs, then the rest)
     extra: tuple = ()
+    ref: object = None            # the Drive whose baseline the sizes of a model refer to
+                                  # (the first record's; None: this one)
 
     def job(self, model: tuple, tag: str = "", extra: bool = False) -> Job:
-        return Job.make(self.drive.scenario_name, overrides_for(self.drive, model),
+        return Job.make(self.drive.scenario_name, overrides_for(self.drive, model, self.ref),
                         self.drive.duration_s, self.problem.t, self.channels,
                         self.extra if extra else (), tag)
 
@@ -50,11 +52,24 @@ def baseline_scenario(drive):
     return _baseline(drive.scenario_name, tuple(drive.overrides))
 
 
-def overrides_for(drive, model: tuple) -> list:
-    """The drive's --set strings and those of each (effect, location, size) of ``model``."""
+def overrides_for(drive, model: tuple, ref=None) -> list:
+    """The drive's --set strings and those of each (effect, location, size) of ``model``.
+
+    Sizes are departures from the baseline of ``ref`` (the first record's drive; default this
+    one). Records of one unit share the effect's absolute parameter: another maneuver's
+    scenario may hold another nominal value there (the static sweep has no friction), so the
+    size is converted through the absolute value; where that baseline already holds as much,
+    the effect adds nothing."""
     sc = baseline_scenario(drive)
+    rsc = baseline_scenario(ref) if ref is not None and ref is not drive else sc
     out = list(drive.overrides)
     for effect, location, size in model:
+        if rsc is not sc:
+            e = E.EFFECTS[effect]
+            absolute = e.values_at(size, e.base(rsc, location))
+            size = e.size_of(absolute, e.base(sc, location))
+            if size <= 0:
+                continue
         out += E.at_size(sc, effect, location, size).overrides(sc)
     return out
 
@@ -146,6 +161,7 @@ def fit_candidate(task: FitTask) -> dict:
     e = E.EFFECTS[task.effect]
     lo, hi = (math.log(b) for b in e.size_bounds)
     pts = {}          # u -> (J, excess, outputs)
+    evals = [0]
 
     def f(u):
         u = min(max(u, lo), hi)
@@ -154,6 +170,7 @@ def fit_candidate(task: FitTask) -> dict:
                 return pts[v][0]
         model = tuple(task.fixed) + ((task.effect, task.location, math.exp(u)),)
         outs = [run_job(c.job(model)) for c in task.cases]
+        evals[0] += sum(o.get("evals", 0) for o in outs)
         J, exc, _ = score(task.cases, outs)
         pts[u] = (J, exc, outs)
         return J
@@ -168,7 +185,7 @@ def fit_candidate(task: FitTask) -> dict:
     step = math.log(2.0)
     for direction in (-1.0, 1.0):
         u = u0
-        while len(pts) - n0 < task.budget // 2 + 2:
+        while len(pts) - n0 < task.budget:
             un = min(max(u + direction * step, lo), hi)
             if abs(un - u) < 1e-6:
                 break
@@ -176,7 +193,7 @@ def fit_candidate(task: FitTask) -> dict:
                 break
             u = un
     # parabolic refinement through the best three points
-    while len(pts) - n0 < task.budget + 2:
+    while len(pts) - n0 < task.budget:
         us = sorted(pts)
         js = [pts[v][0] for v in us]
         i = int(np.argmin(js))
@@ -203,7 +220,7 @@ def fit_candidate(task: FitTask) -> dict:
             "size": math.exp(best), "J": pts[best][0], "excess": pts[best][1],
             "outputs": pts[best][2],
             "neighbour": (math.exp(nb), pts[nb][2]) if nb is not None else None,
-            "runs": len(pts) - n0,
+            "runs": len(pts) - n0, "evals": evals[0],
             "n_eff_fit": float(sum(c.problem.total_n_eff() for c in task.cases))}
 
 

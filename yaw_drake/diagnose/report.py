@@ -227,7 +227,8 @@ def build(d, final) -> dict:
         "files": files,
         "rounds": [{"screened": r["screened"], "fitted": r["candidates"], "best": r["best"]}
                    for r in d.rounds],
-        "cost": {"model_runs": d.runs, "wall_s": None},
+        "cost": {"model_runs": d.runs, "derivative_evals": d.model_evals, "wall_s": None,
+                 "note": "derivative evaluations of runs made now (memoized runs count 0)"},
     }
     import time
     rep["cost"]["wall_s"] = time.perf_counter() - d.wall0
@@ -295,7 +296,7 @@ def write(d, rep, out) -> Path:
         plots = _plots(d, rep, tmp)
         added = ", ".join(e["key"] for e in rep["missing_effects"] + rep["partial_effects"])
         for ci, drv in enumerate(d.drives):
-            text = scenario_text(drv.scenario_name, overrides_for(drv, d.model),
+            text = scenario_text(drv.scenario_name, overrides_for(drv, d.model, d.drives[0]),
                                  f"augmented by yaw-drake diagnose of {d.recs[ci].path}: "
                                  f"{added or 'nothing added'} (verdict {rep['verdict']})")
             name = "augmented_scenario.yaml" if ci == 0 else \

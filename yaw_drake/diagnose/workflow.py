@@ -43,7 +43,7 @@ class Options:
     input_mode: str = "auto"      # auto | commanded | measured (driving)
     max_effects: int = 2
     finalists: int = 3            # candidates fitted fully per round (distinct groups)
-    fit_budget: int = 7           # model runs per fit beyond the known ones
+    fit_budget: int = 5           # model runs per fit beyond the known ones
     workers: int = 2              # LocalCluster workers (0: in this process)
     scheduler: str = None         # address of an existing Dask scheduler
     nuisance_draws: int = U.DRAWS  # perturbed runs of the augmented model for the intervals
@@ -74,7 +74,7 @@ class Diagnosis:
         self.problems = [Problem.make(r, d, f) for r, d in zip(self.recs, self.drives)]
         self.cases = [Case(d, p, tuple(p.channels) + tuple(c for c in VOCAB_COLUMNS
                                                              if c not in p.channels),
-                           REGIME_SIGNALS)
+                           REGIME_SIGNALS, ref=self.drives[0])
                       for d, p in zip(self.drives, self.problems)]
         self.tau = [t.excess for t in self.thr]
         self.runs = 0
@@ -83,6 +83,7 @@ class Diagnosis:
     # ------------------------------------------------------------------
     def _map(self, fn, items, label):
         out = self.runner.map(fn, items, label)
+        self.model_evals += sum(o.get("evals", 0) for o in out if isinstance(o, dict))
         return out
 
     def _run_models(self, models: list, label: str, extra=False) -> list:
@@ -90,7 +91,6 @@ class Diagnosis:
         jobs = [c.job(m, extra=extra) for m in models for c in self.cases]
         outs = self._map(run_job, jobs, label)
         self.runs += len(jobs)
-        self.model_evals += sum(o.get("evals", 0) for o in outs)
         n = len(self.cases)
         return [outs[i * n:(i + 1) * n] for i in range(len(models))]
 
@@ -155,7 +155,8 @@ class Diagnosis:
                 more = [k for k in ranked if E.key_of(*k) in group and k not in fin]
                 if more:
                     results += self._fit(model, more, ranked, sig,
-                                         f"round {rnd + 1}: its ambiguity group")
+                                         f"round {rnd + 1}: its ambiguity group",
+                                         budget=max(3, opts.fit_budget - 1))
                     rnd_info = self._rank(cur, cur_E, results, ranked)
             self.rounds.append(rnd_info)
             best = rnd_info["best"]
@@ -192,7 +193,7 @@ class Diagnosis:
         jobs = [c.job(m) for m in sens for c in self.cases]
         for j in range(self.opts.nuisance_draws):
             for c in self.cases:
-                ovs = overrides_for(c.drive, model)
+                ovs = overrides_for(c.drive, model, c.ref)
                 sc = load_scenario(c.drive.scenario_name, overrides=ovs)
                 pert, _ = perturbation(sc, f, U.SEED0 + j)
                 jobs.append(Job.make(c.drive.scenario_name, ovs + pert, c.drive.duration_s,
@@ -237,11 +238,11 @@ class Diagnosis:
             out[k] = q
         return dict(sorted(out.items(), key=lambda kv: -kv[1]["explained"]))
 
-    def _fit(self, model, keys, ranked, sig, label):
+    def _fit(self, model, keys, ranked, sig, label, budget=None):
         results = self._map(fit_candidate, [FitTask(self.cases, model, k[0], k[1],
                                                     ranked[k]["start"],
                                                     known=[(ranked[k]["ref"], sig[k])],
-                                                    budget=self.opts.fit_budget)
+                                                    budget=budget or self.opts.fit_budget)
                                             for k in keys], label)
         self.runs += sum(r["runs"] * len(self.cases) for r in results)
         log(self.opts, f"  {label}: {sum(r['runs'] for r in results)} runs")

@@ -1,0 +1,29 @@
+"""The ``make run`` demonstration: one effect hidden in a pedal-release record, found, added,
+the gap before and after, and the plots, in ``OUT/diagnosis_demo/``."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+HIDDEN = "rod_end_backlash:clearance_m=1.0e-3,location=front"   # 0.04 in, about 4x threshold
+
+
+def run_demo(out, hidden: str = HIDDEN, seed: int = 7, progress: bool = True) -> dict:
+    """Synth the record (nuisance 2 %, noise 0.2 % of span), diagnose it into
+    ``out/diagnosis_demo``; the figures a reader wants, with the paths of the plots."""
+    from .report import summary
+    from .synth import synth
+    from .workflow import Options, diagnose
+    out = Path(out)
+    rec, truth = synth("pedal_release", out / "diagnosis_demo_record.csv", hides=[hidden],
+                       seed=seed)
+    d = out / "diagnosis_demo"
+    rep = diagnose([rec], out=d, options=Options(progress=progress))
+    if progress:
+        print(f"diagnosis demo: hidden {hidden}\n{summary(rep)}", file=sys.stderr)
+    return {"record": str(rec), "hidden": truth.to_json()["hidden"], "verdict": rep["verdict"],
+            "named": [{"name": e["name"], "parameters": e["parameters"],
+                       "interval_95": e["interval_95"], "confidence": e["confidence"]}
+                      for e in rep["missing_effects"]],
+            "gap_before": rep["gap_before"], "gap_after": rep["gap_after"],
+            "report": str(d / "report.json"), "plots": rep.get("outputs", {}).get("plots", [])}
