@@ -15,7 +15,7 @@ positive number on a log scale:
 | ``rod_end_backlash`` | ``rods.<location>`` (``!RodEndClearance``; Fig. 4.24 rod ends) | diametric clearance added, m |
 | ``cable_stretch`` | ``cables.stiffness_factor`` | compliance added: nominal / factor - 1 |
 | ``valve_deadband`` | ``actuator.hydraulics.overlap_m`` | spool overlap added (each side), m |
-| ``valve_friction`` | ``friction.pcu_valve`` (``!AdamsFriction`` on the valve error: a stick state) | static friction added, N at the valve input |
+| ``valve_friction`` | ``actuator.friction`` (``!ValveStiction``: a stick state, breakaway at ``static_N``) | static friction added on the control valve, N |
 | ``pcu_support_compliance`` | ``rods.pcu_attachment.stiffness_N_per_m`` | compliance added: nominal / stiffness - 1 |
 
 Parameters are reported with the interface keys (``static_N``, ``clearance_m``...): absolute
@@ -32,6 +32,8 @@ from ..errors import InputError
 from ..systems.clearance import RigidConnection, RodEndClearance
 from ..systems.friction import AdamsFriction
 from ..systems.pcu import HydraulicPcu, ThreeHydraulicPcus
+from ..systems.pcu_valve import NoValveFriction, ValveStiction
+from ..systems.pcu_valve import ValveFriction as PcuValveFriction
 
 FRICTION_LOCATIONS = ("forward_cable", "aft_cable", "pedal", "summing", "input_link")
 BACKLASH_LOCATIONS = ("front", "summing", "input")
@@ -139,7 +141,9 @@ class _Friction(Effect):
         if static <= 0:
             return [f"{self.path(location)}=!NullFriction {{}}"]
         # critical stiction damping scales as sqrt(k_b) = sqrt(static / d_max)
-        damping = tpl.stiction_damping * math.sqrt(static / tpl.static_force)
+        damping = tpl.stiction_damping
+        if getattr(tpl, "stiction_damping_ratio", 0.0) <= 0:   # else resolved from the ratio
+            damping = tpl.stiction_damping * math.sqrt(static / tpl.static_force)
         return [f"{self.path(location)}=" + tagged(tpl, mu_static=ratio, mu_dynamic=1.0,
                                                    preload=static / ratio,
                                                    stiction_damping=damping)]
@@ -171,30 +175,51 @@ class JointFriction(_Friction):
         return getattr(load_scenario("nominal_friction").friction, location)
 
 
-class ValveFriction(_Friction):
+class ValveFriction(Effect):
+    """Static friction on the control valve: THE valve-friction switch ``actuator.friction``
+    set to ``!ValveStiction`` (its stick state, breakaway at ``static_N``), keeping the
+    scenario's dynamic (Coulomb) and viscous terms and where they act (``location``, the spool
+    by default). The baseline's ``!ValveFriction`` (Coulomb, no stick state) has its static
+    peak ``static_N`` (= its Coulomb force, sec. 4.2.5.6); ``!NoValveFriction`` has 0."""
     name = "valve_friction"
-    doc = "static friction of the PCU control valve, with a stick state, on the valve error"
-    params = (Param("static_N", "N", "static friction on the control valve (at the valve input)"),)
+    doc = "static friction of the PCU control valve with a stick state (actuator.friction)"
+    params = (Param("static_N", "N", "static friction on the control valve"),)
     defaults = {"static_N": 20.0}
-    size_doc = "static friction added on the valve (N at the valve input)"
+    size_doc = "static friction added on the control valve (N, per valve)"
     size_unit = "N"
-    size_bounds = (0.05, 100.0)
+    size_bounds = (0.05, 200.0)
     reference_size = 10.0
-    # assumed stick law for the spool: transition 0.1 mm/s of valve error, 1 um pre-sliding,
-    # bristle damping 100 N*s/m at 20 N (scaled with sqrt(force)): measured to stick and slip
-    # cleanly in the pedal release and the doublet at a cost of 2-3x the steps
-    _TEMPLATE = AdamsFriction(mu_static=1.2, mu_dynamic=1.0, preload=20.0 / 1.2,
-                              transition_velocity=1.0e-4, max_stiction_deformation=1.0e-6,
-                              stiction_damping=100.0)
 
     def path(self, location):
-        return "friction.pcu_valve"
+        return "actuator.friction"
 
     def unavailable(self, sc):
         return _hydraulic(sc)
 
-    def template(self, sc, location):
-        return self._TEMPLATE
+    def base(self, sc, location):
+        f = sc.actuator.friction
+        return {"static_N": 0.0 if isinstance(f, NoValveFriction) else float(f.static_N)}
+
+    def values_at(self, size, base):
+        return {"static_N": base["static_N"] + size}
+
+    def size_of(self, values, base):
+        return values["static_N"] - base["static_N"]
+
+    def overrides(self, sc, location, values):
+        cur = sc.actuator.friction
+        static = float(values["static_N"])
+        if static <= 0:
+            return [f"{self.path(location)}=!NoValveFriction {{}}"]
+        if isinstance(cur, ValveStiction):
+            tpl = cur
+        elif isinstance(cur, PcuValveFriction):
+            tpl = ValveStiction(location=cur.location, coulomb_N=cur.coulomb_N,
+                                static_N=cur.coulomb_N, viscous_N_s_per_m=cur.viscous_N_s_per_m)
+        else:
+            tpl = ValveStiction()
+        coulomb = min(tpl.coulomb_N, static)
+        return [f"{self.path(location)}=" + tagged(tpl, static_N=static, coulomb_N=coulomb)]
 
 
 class RodEndBacklash(Effect):

@@ -2,8 +2,9 @@
 
 Stages, each announced on stderr with its progress: the thesis validation (figures, checks
 against the targets within ``validate.TOLERANCES``, plots), the friction and clearance rigs,
-the yaw-damper on/off study, the benchmark, a Meshcat replay of ``kick_and_rest`` and a small
-design of experiments (the ``demo`` study on a two-worker LocalCluster).
+the yaw-damper on/off study, the benchmark, a Meshcat replay of ``kick_and_rest``, a small
+design of experiments (the ``demo`` study on a two-worker LocalCluster) and the diagnosis
+demonstration (one effect hidden in a pedal-release record, found, added: ``diagnose.demo``).
 ``summary.json`` holds every figure; ``table`` is what a person reads on stdout.
 """
 import json
@@ -15,7 +16,7 @@ from pathlib import Path
 from ..jsonable import jsonable
 
 REPLAY_CASE = "kick_and_rest"
-STAGES = 6
+STAGES = 7
 BENCH_KEYS = ("realtime_factor_closed_loop", "steps", "derivative_evals", "wall_s",
               "rudder_error_vs_reference_deg", "speedup_vs_default", "speedup_vs_lsoda", "simulated_s", "plot")
 
@@ -84,9 +85,16 @@ def run_all(out_dir, overrides=()) -> dict:
     files["doe"] = [doe["results_path"]] + list(doe["plots"])
     done()
 
+    from ..diagnose.demo import run_demo
+    stage("diagnosis demonstration: one effect hidden in a pedal-release record, found, added", 7)
+    demo = run_demo(out, progress=True)
+    files["diagnosis_demo"] = [demo["report"]] + list(demo["plots"])
+    done()
+
     summary = dict(figures)
     summary.update(rig_plots=files["rigs"], yaw_damper_study=dict(study, out=str(study_dir)),
                    bench={k: b.get(k) for k in BENCH_KEYS}, replay=replay, doe_demo=doe,
+                   diagnosis_demo=demo,
                    stages=stages, wall_s=time.perf_counter() - t_start,
                    summary_json=str(out / "summary.json"), files=files)
     files["summary"] = [summary["summary_json"]]
@@ -169,6 +177,7 @@ def table(summary: dict) -> str:
                        if d.get("kick_deg_max") is not None else
                        f"design of experiments {d['study']}: {d['runs_done']} of "
                        f"{d['runs_total']} runs done")
+    lines += _demo_lines(summary.get("diagnosis_demo"))
     out = Path(summary["summary_json"]).parent
     f = summary["files"]
     names = lambda paths: ", ".join(Path(p).name for p in paths)   # noqa: E731
@@ -178,8 +187,25 @@ def table(summary: dict) -> str:
                  f"rig plots: {names(f['rigs'])}",
                  "yaw_damper_study/ (on/off time histories, root loci, turbulence PSD, "
                  "summary.json)",
-                 f"bench: {names(f['bench'])}; replay: {names(f['replay'])}",
+                 f"bench: {names(f['bench'])}; replay: {names(f['replay'])}"
+                 + (f"; diagnosis demo: {names(f['diagnosis_demo'])}"
+                    if f.get("diagnosis_demo") else ""),
                  f"doe_demo/: {names(f.get('doe', []))}"):
         lines += _wrap(text, indent="  ")
     lines += ["", f"done in {summary['wall_s'] / 60:.1f} min"]
     return "\n".join(lines)
+
+
+def _demo_lines(demo) -> list:
+    """The diagnosis demonstration in one line: hidden vs named, the gap before and after."""
+    if not demo:
+        return []
+    hidden = ", ".join(f"{h['name']} {_params(h['parameters'])}" for h in demo["hidden"])
+    named = ", ".join(f"{e['name']} {_params(e['parameters'])}" for e in demo["named"]) or "nothing"
+    return _wrap(f"diagnosis demo (pedal release): hidden {hidden}; named {named} "
+                 f"({demo['verdict']}); gap {demo['gap_before']:.3g} -> {demo['gap_after']:.3g}")
+
+
+def _params(p: dict) -> str:
+    return "(" + ", ".join(f"{k} {_num(v) if isinstance(v, (int, float)) else v}"
+                           for k, v in p.items()) + ")"
