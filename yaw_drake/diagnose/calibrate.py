@@ -9,7 +9,8 @@ For each maneuver (and record length):
   largest clean value seen. A clean record above it is a false alarm;
 * each candidate's *detection threshold*: the size at which the effect, hidden in the nominal
   model without noise or nuisance, makes an excess equal to the threshold (bisection in log
-  size); the suite draws its magnitudes from 0.5x to 5x of these;
+  size), never below the effect's ``detection_floor``; the suite draws its magnitudes from
+  0.5x to 5x of these;
 * the isolability table of the maneuver at its nominal inputs (``isolability``), so that a
   diagnosis can say which maneuver would separate an ambiguity set.
 
@@ -114,8 +115,9 @@ def detection_size(args) -> dict:
             a = mid
         if abs(b - a) < 0.05:
             break
-    size = math.exp(b)
+    size = max(math.exp(b), e.detection_floor)
     return {"key": E.key_of(effect, location), "size": size,
+            "floored": math.exp(b) < e.detection_floor,
             "parameters": E.at_size(baseline_scenario(d), effect, location, size).parameters(),
             "detectable": b < hi - 1e-6, "runs": evals + 1}
 

@@ -21,7 +21,8 @@ positive number on a log scale:
 Parameters are reported with the interface keys (``static_N``, ``clearance_m``...): absolute
 values of the augmented model, not the departures. ``reference_size`` is a typical size
 (signatures of the isolability table, first screening point); ``size_bounds`` the admissible
-range of a fit.
+range of a fit; ``detection_floor`` the smallest detection threshold (``valve_friction``: its
+stick state alone is visible, see the class).
 """
 from __future__ import annotations
 
@@ -77,6 +78,7 @@ class Effect:
     size_unit = ""
     size_bounds = (0.0, 1.0)
     reference_size = 1.0
+    detection_floor = 0.0    # smallest size called a detection threshold (``calibrate``)
 
     def path(self, location: str) -> str:
         raise NotImplementedError
@@ -189,6 +191,10 @@ class ValveFriction(Effect):
     size_unit = "N"
     size_bounds = (0.05, 200.0)
     reference_size = 10.0
+    # the stick state alone (static = Coulomb) is already visible, so the measured detection
+    # size sits at the lower bound; the threshold is floored at a static/dynamic ratio of 1.1
+    # (ch. 5's 1.1-1.5 range, Table 5.4: 1.05 and 1.4) on the 0.9 lbf Coulomb force: 0.4 N
+    detection_floor = 0.4
 
     def path(self, location):
         return "actuator.friction"
