@@ -1,4 +1,8 @@
-"""Helpers of the diagnosis tests: hide effects with synth (seeded) and diagnose the record."""
+"""Helpers of the diagnosis tests: hide effects with synth (seeded) and diagnose the record;
+the ``client`` fixture (one local Dask cluster per module; a helpers module, not a conftest, so
+as not to shadow tests/conftest.py, which other test files import by name)."""
+import pytest
+
 from yaw_drake.diagnose import decide, effects as E
 from yaw_drake.diagnose.calibrate import entry_name
 
@@ -42,3 +46,11 @@ def estimate_at(rep, key):
                 return e, a
         return e, None
     return None, None
+
+
+@pytest.fixture(scope="module")
+def client():
+    from yaw_drake.diagnose.parallel import Runner
+    r = Runner(workers=2, progress=False)
+    yield r.client
+    r.close()

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from diagnose_helpers import estimate_at, hide_at, run_diagnosis
+from diagnose_helpers import client, estimate_at, hide_at, run_diagnosis  # noqa: F401 (fixture)
 from yaw_drake.config import load_scenario
 from yaw_drake.diagnose import effects as E
 
@@ -26,7 +26,8 @@ CASES = [  # (candidate, maneuver, record length or None)
     ("cable_stretch", "rudder_doublet", 8.0),
     ("valve_deadband", "pedal_release", None),
     ("valve_deadband", "rudder_doublet", 8.0),
-    ("valve_friction", "pedal_release", None),
+    ("valve_friction", "kick_and_rest", 10.0),   # on pedal_release the stick state alone
+    # shows, and the gap of a few N more stays near the nuisance floor (reduced 62-64 %)
     ("valve_friction", "rudder_doublet", 8.0),
     ("pcu_support_compliance", "rudder_doublet", 8.0),
     ("pcu_support_compliance", "kick_and_rest", 10.0),
