@@ -5,10 +5,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-HIDDEN = "rod_end_backlash:clearance_m=1.0e-3,location=front"   # 0.04 in, about 4x threshold
+HIDDEN = "rod_end_backlash:clearance_m=6.0e-4,location=input"   # 0.024 in: about 5x its
+# detection threshold on pedal_release (117 um, data/diagnosis_thresholds.json)
 
 
-def run_demo(out, hidden: str = HIDDEN, seed: int = 7, progress: bool = True) -> dict:
+def run_demo(out, hidden: str = HIDDEN, seed: int = 11, progress: bool = True) -> dict:
     """Synth the record (nuisance 2 %, noise 0.2 % of span), diagnose it into
     ``out/diagnosis_demo``; the figures a reader wants, with the paths of the plots."""
     from .report import summary
