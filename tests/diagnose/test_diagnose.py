@@ -40,6 +40,7 @@ def test_cases_cover_the_vocabulary_twice():
         assert len({m for k, m, _ in CASES if E.split_key(k)[0] == name}) >= 2, name
 
 
+@pytest.mark.slow      # a diagnosis: a minute or more each
 @pytest.mark.parametrize("key,maneuver,duration", CASES,
                          ids=[f"{k}-{m}" for k, m, _ in CASES])
 def test_each_effect_named_sized_and_added(tmp_path, client, key, maneuver, duration):
@@ -56,6 +57,7 @@ def test_each_effect_named_sized_and_added(tmp_path, client, key, maneuver, dura
     assert rep["gap_reduction"] >= 0.7, (rep["gap_before"], rep["gap_after"])
 
 
+@pytest.mark.slow
 def test_clean_perturbed_noisy_record_names_nothing(tmp_path, client):
     rep, truth = run_diagnosis(tmp_path, client, "pedal_release", seed=21, noise=0.003,
                                perturb=0.02)
@@ -63,6 +65,7 @@ def test_clean_perturbed_noisy_record_names_nothing(tmp_path, client):
     assert rep["gap_after"] == rep["gap_before"]
 
 
+@pytest.mark.slow
 def test_two_effects_both_named_and_the_report_written(tmp_path, client):
     a, pa = hide_at("pedal_release", "joint_friction@pedal", 5.0)
     b, pb = hide_at("pedal_release", "valve_deadband", 5.0)
@@ -87,6 +90,7 @@ def test_two_effects_both_named_and_the_report_written(tmp_path, client):
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]
 
 
+@pytest.mark.slow
 def test_decoy_is_unexplained_not_forced_onto_a_name(tmp_path, client):
     base = load_scenario("pedal_release_one_third")
     rep, _ = run_diagnosis(tmp_path, client, "pedal_release", seed=41,
@@ -95,6 +99,7 @@ def test_decoy_is_unexplained_not_forced_onto_a_name(tmp_path, client):
     assert rep["unexplained_where"]
 
 
+@pytest.mark.slow
 def test_random_draws_hit_rate(tmp_path, client):
     """12 draws from a seed: a detectable candidate of pedal_release, its size log-uniform in
     3-6x its threshold; each record diagnosed in a worker (the suite's record task)."""
