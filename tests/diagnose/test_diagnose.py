@@ -21,8 +21,8 @@ CASES = [  # (candidate, maneuver, record length or None)
     ("joint_friction@summing", "pedal_release", None),
     ("joint_friction@pedal", "static_sweep", None),
     ("rod_end_backlash@input", "pedal_release", None),
-    ("rod_end_backlash@summing", "static_sweep", None),   # @front there: named, gap left
-    # (verdict unexplained) on the ch5 model; open, see README
+    ("rod_end_backlash@summing", "static_sweep", None),   # @front there on the ch5 model:
+    # named, but 2.20 mm for 1.74 mm (26 % off); open, see README
     ("cable_stretch", "pedal_release", None),
     ("cable_stretch", "rudder_doublet", 8.0),
     ("valve_deadband", "pedal_release", None),
