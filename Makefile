@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: sysdeps install run test bench diagrams clean
+.PHONY: sysdeps install run test test-quick bench diagrams clean
 
 # Debian packages, checked on every run (cheap when present): graphviz renders the Drake
 # diagrams, chromium is the headless browser of the replay's test. Each is skipped if present.
@@ -33,6 +33,9 @@ run: sysdeps $(STAMP)
 
 test: sysdeps $(STAMP)
 	$(BIN)/python -m pytest
+
+test-quick: sysdeps $(STAMP)
+	$(BIN)/python -m pytest -m "not slow"
 
 bench: $(STAMP)
 	$(BIN)/yaw-drake bench
