@@ -135,3 +135,18 @@ def test_table_has_the_lsoda_speedup_and_the_doe_line():
     assert "7.2x faster than scipy's LSODA" in text
     assert "design of experiments demo: 4 of 4 runs done (0 computed now)" in text
     assert "0.012..0.034 deg" in text and "pareto.png" in text
+
+
+def test_table_groups_the_simplified_plants_kick_figures():
+    s = fake_summary()
+    s["bench"]["speedup_vs_lsoda"] = 10.9
+    bad = ["dutch_roll.yd_on.zeta"] + [f"ch5_kick.{k}" for k in ("a", "b", "c")] + \
+        [f"ch5_kick_closed_loop.{k}" for k in ("a", "b")]
+    s["simplified_model"] = {"plant": "!TwoMassLinkage {}", "outside_limits": bad,
+                             "comparison": {"a": {"within": True}}}
+    lines = table(s).splitlines()
+    text = "\n".join(lines)
+    assert max(map(len, lines)) <= 100
+    assert "dutch_roll.yd_on.zeta, ch5_kick (3 figures), ch5_kick_closed_loop (2 figures)" in \
+        " ".join(ln.strip() for ln in lines)
+    assert "ch5_kick.a" not in text

@@ -150,22 +150,28 @@ def table(summary: dict) -> str:
         if not r["inside"]:
             lines += _wrap(f"OUTSIDE {r['figure']}: tolerance from {r['source']}.")
     b = summary["bench"]
-    lines += ["", f"bench kick_and_rest ({b['simulated_s']:g} s, closed loop, force kick then rest): "
-              f"{b['realtime_factor_closed_loop']:.1f}x real time,",
-              f"  {b['steps']:,} steps, {b['derivative_evals']:,} evaluations, "
-              f"{b['rudder_error_vs_reference_deg']:.2g} deg from the 10x tighter reference, "
-              f"{b['speedup_vs_default']:.1f}x faster",
-              "  than Drake's default integrator" + (
-                  f", {b['speedup_vs_lsoda']:.1f}x faster than scipy's LSODA at equal accuracy"
-                  if b.get("speedup_vs_lsoda") else "") + " (wall-clock figures vary with "
-              "the machine's load)"]
+    text = (f"bench kick_and_rest ({b['simulated_s']:g} s, closed loop, force kick then rest): "
+            f"{b['realtime_factor_closed_loop']:.1f}x real time, {b['steps']:,} steps, "
+            f"{b['derivative_evals']:,} evaluations, {b['rudder_error_vs_reference_deg']:.2g} deg "
+            f"from the 10x tighter reference, {b['speedup_vs_default']:.1f}x faster than Drake's "
+            f"default integrator" + (
+                f", {b['speedup_vs_lsoda']:.1f}x faster than scipy's LSODA at equal accuracy"
+                if b.get("speedup_vs_lsoda") else "") +
+            " (wall-clock figures vary with the machine's load)")
+    lines += [""] + _wrap(text)
     sm = summary.get("simplified_model")
     if sm:
         n = _count(sm["comparison"])
         bad = sm["outside_limits"]
+        groups = {}                  # outside figures by what they belong to (ch5_kick: 13)
+        for k in bad:
+            head, _, rest = k.partition(".")
+            groups.setdefault(head if rest and head.startswith("ch5") else k, []).append(k)
+        named = [g if len(v) == 1 else f"{g} ({len(v)} figures)" for g, v in groups.items()]
         lines += [""] + _wrap(f"simplified plant (App. E, {sm['plant']}) beside the full one: "
                               f"{n - len(bad)} of {n} figures within 3 % (kinematics) / 10 % "
-                              f"(the rest)" + (f"; outside: {', '.join(bad)}" if bad else ""))
+                              f"(the rest)" + (f"; outside: {', '.join(named)} (README says why)"
+                                               if bad else ""))
     rp = summary["replay"]
     lines += _wrap(f"replay {rp['scenario']}: {rp['path']} ({rp['bytes'] / 1e6:.1f} MB, "
                    f"{rp['frames']} frames; opens offline in a browser)")
