@@ -122,12 +122,11 @@ def run_cvode(model: Model, ctx, ode, progress: bool = False, build_s: float = 0
     """Integrate the model from the state in ``ctx`` with CVODE (``simulation.cvode``) to the
     scenario's duration; the same Result as Drake's Simulator gives (every step logged, or
     every ``log_period_s``), failures as ``RunError`` with the time and the linkage state."""
-    from .engine.cvode import CvodeIntegrator, IntegrationFailed
+    from .engine.cvode import IntegrationFailed, make_integrator
     sim = model.scenario.simulation
     ig = sim.integrator
     rtol, atol = sim.cvode.tolerances(ig.accuracy)
-    integ = CvodeIntegrator(ode, rtol, atol, sim.cvode.max_step_s, sim.cvode.jacobian,
-                            sim.cvode.max_order, sim.cvode.min_step_s)
+    integ = make_integrator(ode, sim.cvode, ig.accuracy)
     t0 = ctx.get_time()
     x0 = ctx.get_continuous_state_vector().CopyToVector()
     wall0, cpu0 = time.perf_counter(), time.process_time()
@@ -144,7 +143,8 @@ def run_cvode(model: Model, ctx, ode, progress: bool = False, build_s: float = 0
     names = {lg.get_name(): k for k, lg in model.loggers.items()}
     res = collect_arrays(model, out.t, {names[n]: d for n, d in data.items() if n in names},
                          out.steps, out.evaluations, wall)
-    res.statistics = {"backend": "cvode", "rtol": rtol, "atol": atol,
+    res.statistics = {"backend": "cvode", "driver": type(integ).__name__, "rtol": rtol,
+                      "atol": atol,
                       "jacobian": sim.cvode.jacobian,
                       "jacobian_evaluations": out.jacobian_evaluations,
                       "segments": out.segments, "cpu_s": cpu}

@@ -84,7 +84,8 @@ def test_failure_names_time_and_state(monkeypatch):
                 out[:] = np.nan
         return rhs
     monkeypatch.setattr(ode_mod.CompiledOde, "rhs_callback", poisoned)
-    sc = load_scenario("pedal_release_one_third")
+    sc = load_scenario("pedal_release_one_third",
+                       overrides=["simulation.cvode.driver=scikit-sundae"])   # its callbacks
     with pytest.raises(RunError, match=r"integrator gave up at t = 0\.2.*CVODE.*rudder_hinge="):
         run(_on(sc, "cvode"))
 

@@ -28,8 +28,10 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..errors import require, require_positive
+from .sundials import CvodeRun, IntegrationFailed  # noqa: F401 - the results of both drivers
 
 JACOBIANS = ("exact", "finite_difference")
+DRIVERS = ("native", "scikit-sundae")
 BACKENDS = ("cvode", "drake")
 
 
@@ -57,6 +59,10 @@ class CvodeConfig:
                                      # kick_and_rest takes at rtol 1e-8 is 4e-8 s)
     jacobian: str = "exact"          # exact (compiled) | finite_difference (CVODE's quotients)
     max_order: int = 5               # BDF order cap, 1-5 (3 measured: no better)
+    driver: str = "native"           # native: CVODE calls the compiled model itself
+                                     # (engine.cvode_native, no Python per evaluation);
+                                     # scikit-sundae: its Cython loop with Python callbacks.
+                                     # The same CVODE library and options: the same steps
 
     def check(self, path):
         require_positive(self, path, "tolerance_factor")
@@ -65,6 +71,8 @@ class CvodeConfig:
                 f"must be one of {', '.join(JACOBIANS)}, got {self.jacobian!r}")
         require(1 <= self.max_order <= 5, f"{path}.max_order",
                 f"must be 1-5, got {self.max_order}")
+        require(self.driver in DRIVERS, f"{path}.driver",
+                f"must be one of {', '.join(DRIVERS)}, got {self.driver!r}")
 
     def tolerances(self, accuracy: float) -> tuple:
         """(rtol, atol) for the integrator accuracy."""
@@ -99,22 +107,18 @@ def _flush_c_stdio():
         pass
 
 
-class IntegrationFailed(RuntimeError):
-    """CVODE gave up: ``t`` and ``x`` where, ``message`` CVODE's reason."""
-
-    def __init__(self, t: float, x, message: str):
-        self.t, self.x, self.message = float(t), np.asarray(x), message
-        super().__init__(f"CVODE: {message}")
-
-
-@dc.dataclass
-class CvodeRun:
-    t: np.ndarray                     # s, step ends (or the output grid), strictly increasing
-    x: np.ndarray                     # states at t, (len(t), n)
-    steps: int                        # CVODE steps (counted on step output; 0 on a grid)
-    evaluations: int                  # derivative evaluations (CVODE's count)
-    jacobian_evaluations: int
-    segments: int                     # restarts at input jumps + 1
+def make_integrator(ode, config: CvodeConfig, accuracy: float):
+    """CVODE on ``ode`` with ``config`` (``CvodeConfig``) at the integrator accuracy: the native
+    driver (``engine.cvode_native``) when chosen and able to take the model, else
+    scikit-sundae's. Both have ``integrate(t0, t1, x0, progress, output_period)``."""
+    rtol, atol = config.tolerances(accuracy)
+    args = (ode, rtol, atol, config.max_step_s, config.jacobian, config.max_order,
+            config.min_step_s)
+    if config.driver == "native":
+        from .cvode_native import NativeCvode, supported
+        if not supported(ode):
+            return NativeCvode(*args)
+    return CvodeIntegrator(*args)
 
 
 class CvodeIntegrator:
