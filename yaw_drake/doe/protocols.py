@@ -71,17 +71,33 @@ def kick_reference(task: dict) -> dict:
                                                    for f in dc.fields(rec)}}
 
 
+# The shared reference as a Result, per worker process: every run of a study gets the same
+# payload object, and loading its scenario from YAML again costs ~0.1 s a run. Keyed by the
+# payload's identity (the payload is kept, so the identity is not reused).
+_REFERENCE_RESULTS: dict = {}
+
+
+def _reference_result(payload: dict):
+    from .payload import result_of
+    hit = _REFERENCE_RESULTS.get(id(payload))
+    if hit is None or hit[0] is not payload:
+        if len(_REFERENCE_RESULTS) >= 4:
+            _REFERENCE_RESULTS.pop(next(iter(_REFERENCE_RESULTS)))
+        hit = (payload, result_of(payload))
+        _REFERENCE_RESULTS[id(payload)] = hit
+    return hit[1]
+
+
 def kick_run(sc, reference: dict):
     from ..build import Recording
     from ..simulate import run
-    from .payload import result_of
     kc = _kick_config(sc)
     if kc.loop == "closed" or reference.get("recording") is None:
         res = run(sc)
     else:
         res = run(sc, replay=Recording(**reference["recording"]),
                   prescribe_yaw_damper=kc.prescribe_yaw_damper)
-    return res, result_of(reference["run"])
+    return res, _reference_result(reference["run"])
 
 
 def reference_function(name: str):
