@@ -139,16 +139,28 @@ def nominal_isolability(args) -> dict:
 
 
 def clean_quantile(values, q) -> float:
-    """Quantile q of a normal fitted to the clean excesses (a difference of two variance
-    estimates, so about normal, and zero or below where the noise estimate is high)."""
-    from scipy.stats import norm
+    """Quantile q of the clean excesses, the larger of two fits: a normal (a difference of two
+    variance estimates, about normal where the nuisance dominates) and a zero-inflated gamma
+    (the excess is clipped at zero and skewed: a sum of squared residuals; the gamma is fitted
+    to the non-zero values, the zeros' share taken out of the tail probability). With a dozen
+    records the normal fit alone put the 1 % quantile where 2 of 19 clean suite records of the
+    pedal release lay above it."""
+    from scipy.stats import gamma, norm
     v = np.asarray(values, float)
     if len(v) < 2:
         return float(3.0 * v.max()) if len(v) else 0.0
-    return float(v.mean() + norm.ppf(q) * v.std(ddof=1))
+    out = float(v.mean() + norm.ppf(q) * v.std(ddof=1))
+    pos = v[v > 0]
+    if len(pos) >= 4 and np.ptp(pos) > 0:
+        share = len(pos) / len(v)                 # P(excess > 0)
+        tail = (1.0 - q) / share                  # P(excess > x | excess > 0)
+        if tail < 1.0:
+            a, _, scale = gamma.fit(pos, floc=0.0)
+            out = max(out, float(gamma.ppf(1.0 - tail, a, loc=0.0, scale=scale)))
+    return out
 
 
-def calibrate(maneuvers=None, records=20, perturb=0.02, noise=0.002, false_alarm=0.01,
+def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm=0.01,
               path: Path = decide.DATA, runner: Runner = None, redo=False, progress=True) -> dict:
     maneuvers = maneuvers or MANEUVERS
     data = decide.load_calibration(path) if not redo else {}
@@ -200,7 +212,7 @@ def _write(path, data):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--records", type=int, default=20)
+    ap.add_argument("--records", type=int, default=40)
     ap.add_argument("--perturb", type=float, default=0.02)
     ap.add_argument("--noise", type=float, default=0.002)
     ap.add_argument("--false-alarm", type=float, default=0.01)

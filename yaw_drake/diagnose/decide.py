@@ -10,14 +10,21 @@ calibration's) scales them by (F / F_cal)^2: nuisance residuals grow linearly wi
 Decision rules (``verdict``):
 
 * a candidate is *supported* when its excess drop, in threshold units summed over the records,
-  is at least 1 (it removes more than clean nuisance ever leaves), no record gets worse by a
-  threshold, and its information criterion beats the model without it by ``STRONG_SUPPORT``
-  (Delta BIC_eff >= 10: "strong" in Kass & Raftery's bands);
+  is at least 1 (it removes more than clean nuisance ever leaves) or it brings every record
+  that stood above its threshold back inside it (it explains the detection: an effect whose
+  excess is just above the threshold cannot drop it by a whole threshold), no record gets
+  worse by a threshold, and its information criterion beats the model without it by
+  ``STRONG_SUPPORT`` (Delta BIC_eff >= 10: "strong" in Kass & Raftery's bands);
 * the best supported candidate is named, the next round looks for another on top (at most
   ``max_effects``), then one backward pass drops any named effect whose removal costs less
   than a threshold;
-* ``named`` when what remains is within max(threshold, ``EXPLAINED`` x the baseline's excess)
-  on every record; ``unexplained`` when a residual above the threshold remains that the named
+* ``named`` when what remains is within max(threshold, ``explained_fraction(F)`` x the
+  baseline's excess) on every record: a right effect fitted to a unit whose other parameters
+  differ by +-F from nominal still misses part of its own signature, about (k F)^2 of its
+  excess for a signature that moves k per cent per per cent of nuisance; ``MISFIT_K`` = 5
+  allows k up to 5 (measured on the suite's right diagnoses of large gaps: 0.002-0.006 of the
+  baseline's excess left, k = 2-4 at F = 0.02; the out-of-library feel-damping decoys left
+  0.05-0.09, k = 11-15); ``unexplained`` when a residual above the threshold remains that the named
   effects do not explain (the supported effects are then reported as ``partial_effects``) or
   when nothing is supported but the baseline's excess is above threshold; ``none`` otherwise.
 """
@@ -30,7 +37,7 @@ from pathlib import Path
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "diagnosis_thresholds.json"
 STRONG_SUPPORT = 10.0     # Delta BIC_eff
-EXPLAINED = 0.1           # what may remain of the baseline's excess when effects are named
+MISFIT_K = 5.0            # explained_fraction(F) = (MISFIT_K F)^2 (module doc)
 # used when the calibration has no entry for a maneuver: the largest calibrated threshold
 FALLBACK = "largest calibrated"
 
@@ -86,16 +93,24 @@ def excess_units(excess: list, thr: list) -> list:
     return [e / t for e, t in zip(excess, thr)]
 
 
+def explained_fraction(nuisance: float) -> float:
+    """What may remain of the baseline's excess when the named effects are right (module doc)."""
+    return min((MISFIT_K * float(nuisance)) ** 2, 1.0)
+
+
 def supported(before: list, after: list, thr: list, delta_bic: float) -> tuple:
     """(supported?, drop in threshold units, worst increase in threshold units)."""
     drops = [(b - a) / t for b, a, t in zip(before, after, thr)]
     worst = -min(drops)
-    ok = sum(drops) >= 1.0 and worst < 1.0 and delta_bic >= STRONG_SUPPORT
+    above = [i for i, (b, t) in enumerate(zip(before, thr)) if b > t]
+    inside = bool(above) and all(after[i] <= thr[i] for i in above)
+    ok = (sum(drops) >= 1.0 or inside) and worst < 1.0 and delta_bic >= STRONG_SUPPORT
     return ok, float(sum(drops)), float(max(worst, 0.0))
 
 
-def explained(final: list, base: list, thr: list) -> bool:
-    return all(f <= max(t, EXPLAINED * b) for f, b, t in zip(final, base, thr))
+def explained(final: list, base: list, thr: list, nuisance: float = 0.02) -> bool:
+    frac = explained_fraction(nuisance)
+    return all(f <= max(t, frac * b) for f, b, t in zip(final, base, thr))
 
 
 def confidence(delta_bics: dict) -> dict:

@@ -153,6 +153,7 @@ class FitTask:
     known: list = dc.field(default_factory=list)   # [(size, outputs per case)] already run
     budget: int = 8
     refit_fixed: bool = False     # not used by the search itself (the workflow refits)
+    step: float = math.log(2.0)   # first bracketing step in log(size)
 
 
 def fit_candidate(task: FitTask) -> dict:
@@ -181,8 +182,8 @@ def fit_candidate(task: FitTask) -> dict:
     u0 = min(max(math.log(max(task.start_size, 1e-300)), lo), hi)
     n0 = len(pts)
     f(u0)
-    # coarse bracket: step outwards by a factor of 2 until the cost rises on both sides
-    step = math.log(2.0)
+    # coarse bracket: step outwards (a factor of 2 by default) until the cost rises on both sides
+    step = task.step
     for direction in (-1.0, 1.0):
         u = u0
         while len(pts) - n0 < task.budget:

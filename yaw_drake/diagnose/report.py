@@ -97,17 +97,24 @@ def _with_nuisance(d, key, size, iv, bounds):
     if not math.isfinite(var_n):
         return iv
     sd = math.sqrt(iv["sd_log"] ** 2 + var_n)
+    # the nuisance variance is estimated from u['draws'] draws: Student's t at the
+    # Welch-Satterthwaite degrees of freedom of the sum (the statistical part's are many)
+    from scipy.stats import t as student_t
+    dof = sd ** 4 / (var_n ** 2 / max(u["draws"], 1)) if var_n > 0 else math.inf
+    mult = float(student_t.ppf(0.975, dof)) if math.isfinite(dof) else 1.96
     ub = math.log(size)
     lo_b, hi_b = (math.log(b) for b in bounds)
     out = dict(iv)
-    out.update({"low": math.exp(max(ub - 1.96 * sd, lo_b)), "high": math.exp(min(ub + 1.96 * sd,
+    out.update({"low": math.exp(max(ub - mult * sd, lo_b)), "high": math.exp(min(ub + mult * sd,
                                                                                 hi_b)),
                 "sd_log": sd, "sd_log_statistical": iv["sd_log"], "sd_log_nuisance": math.sqrt(var_n),
-                "flat": bool(1.96 * sd > math.log(10.0)),
+                "multiplier": mult, "dof": dof,
+                "flat": bool(mult * sd > math.log(10.0)),
                 "method": (f"95 % in log(size): statistical part from the profile of -2 log L_eff "
                            f"(parabola through the fit's evaluations: Hessian), nuisance part from "
                            f"{u['draws']} runs with the nuisances drawn at +-{u['nuisance']:g} "
-                           f"(first-order shift of the estimate), in quadrature")})
+                           f"(first-order shift of the estimate), in quadrature; Student's t "
+                           f"{mult:.2f} at {dof:.1f} degrees of freedom")})
     return out
 
 
@@ -174,7 +181,8 @@ def build(d, final) -> dict:
     gaps1 = [p.gap(r) for p, r in zip(d.problems, res1)]
     named = [_named_entry(d, m, d.rounds) for m in d.model]
     if d.model:
-        verdict = "named" if decide.explained(E1, d.E0, d.tau) else "unexplained"
+        verdict = ("named" if decide.explained(E1, d.E0, d.tau, d.thr[0].nuisance)
+                   else "unexplained")
     else:
         verdict = "unexplained" if any(e > t for e, t in zip(d.E0, d.tau)) else "none"
     files, windows = [], []
@@ -219,7 +227,7 @@ def build(d, final) -> dict:
                                               "detectable", "inseparable_pairs", "groups",
                                               "separating_channels")},
         "thresholds": {"excess": d.tau, "strong_support_delta_bic": decide.STRONG_SUPPORT,
-                       "explained_fraction_left": decide.EXPLAINED,
+                       "explained_fraction_left": decide.explained_fraction(d.thr[0].nuisance),
                        "calibration": d.thr[0].to_json(),
                        "rules": decide.__doc__.split("Decision rules")[1].strip()},
         "unexplained_where": ([w for w in windows if w["gap_after"] > math.sqrt(d.tau[0])]

@@ -21,7 +21,8 @@ import numpy as np
 from .fitting import calibrated_part
 
 DU = 0.15           # step in log(size) of the sensitivity runs
-DRAWS = 6
+DRAWS = 10         # nuisance draws; the interval's multiplier is Student's t at their
+                   # effective degrees of freedom (report._with_nuisance)
 SEED0 = 1000
 
 

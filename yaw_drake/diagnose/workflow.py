@@ -44,6 +44,8 @@ class Options:
     max_effects: int = 2
     finalists: int = 3            # candidates fitted fully per round (distinct groups)
     fit_budget: int = 5           # model runs per fit beyond the known ones
+    polish_budget: int = 6        # more runs for a named effect that leaves more than a right
+                                  # one would (``_polish``)
     workers: int = 2              # LocalCluster workers (0: in this process)
     scheduler: str = None         # address of an existing Dask scheduler
     nuisance_draws: int = U.DRAWS  # perturbed runs of the augmented model for the intervals
@@ -163,13 +165,15 @@ class Diagnosis:
             if best is None or not rnd_info["candidates"][best]["supported"]:
                 break
             r = rnd_info["results"][best]
+            if not decide.explained(list(r["excess"]), self.E0, self.tau, self.thr[0].nuisance):
+                r = self._polish(model, r, f"round {rnd + 1}: polish")
             k = (r["effect"], r["location"])
             model = model + ((r["effect"], r["location"], r["size"]),)
             named_fits[k] = r
             cur, cur_E = r["outputs"], list(r["excess"])
             log(opts, f"  named {E.key_of(*k)} (size {r['size']:.4g}); excess now "
                       f"{self._units(cur_E)} thresholds")
-            if decide.explained(cur_E, self.E0, self.tau):
+            if decide.explained(cur_E, self.E0, self.tau, self.thr[0].nuisance):
                 break
         if len(model) >= 2:
             model, cur, cur_E, named_fits = self._backward(model, named_fits)
@@ -248,6 +252,27 @@ class Diagnosis:
         log(self.opts, f"  {label}: {sum(r['runs'] for r in results)} runs")
         return results
 
+    def _polish(self, model, r, label, reuse=True):
+        """The named candidate's size searched again around its optimum with finer steps (a
+        factor 1.25): the cost of a clearance or a breakaway is not smooth, and the round's
+        budget can stop short of the optimum, which leaves a residual a right effect would not.
+        The better of the two fits is kept, with every evaluation for its interval."""
+        known = ([(r["size"], r["outputs"])] + ([r["neighbour"]] if r.get("neighbour") else [])
+                 if reuse else [])          # reuse only runs made with the same fixed effects
+        task = FitTask(self.cases, model, r["effect"], r["location"], r["size"], known=known,
+                       budget=self.opts.polish_budget, step=math.log(1.25))
+        new = self._map(fit_candidate, [task], label)[0]
+        self.runs += new["runs"] * len(self.cases)
+        log(self.opts, f"  {label}: {new['runs']} runs, size {r['size']:.4g} -> {new['size']:.4g}")
+        if not new["J"] < r["J"]:
+            return r
+        old = list(r["points"]) if reuse else []
+        pts = {round(math.log(s), 9): (s, J, e) for s, J, e in old + list(new["points"])}
+        out = dict(new)
+        out["points"] = [pts[u] for u in sorted(pts)]
+        out["runs"] = r.get("runs", 0) + new["runs"]
+        return out
+
     def _finalists(self, ranked) -> list:
         """The best-screened candidates of distinct ambiguity groups, while their score is at
         least half the best's (at most ``finalists``)."""
@@ -325,7 +350,24 @@ class Diagnosis:
             fits[m[:2]] = r
         model = tuple(new)
         outs = self._run_models([model], "backward: refitted model")[0]
-        return model, outs, self._excess(outs), fits
+        exc = self._excess(outs)
+        if len(model) > 1 and not decide.explained(exc, self.E0, self.tau, self.thr[0].nuisance):
+            # the effects were fitted one at a time: one more pass, each searched again with
+            # finer steps and the others at their refitted sizes (a coordinate descent step)
+            for i, m in enumerate(model):
+                others = tuple(x for j, x in enumerate(model) if j != i)
+                r = dict(fits[m[:2]], size=m[2], J=math.inf, runs=0)
+                r = self._polish(others, r, f"backward: polish {E.key_of(*m[:2])}", reuse=False)
+                if math.isfinite(r["J"]):
+                    model = others[:i] + ((m[0], m[1], r["size"]),) + others[i:]
+                    fits[m[:2]] = r
+            outs2 = self._run_models([model], "backward: polished model")[0]
+            exc2 = self._excess(outs2)
+            if sum(exc2) < sum(exc):
+                outs, exc = outs2, exc2
+            else:
+                model = tuple(new)
+        return model, outs, exc, fits
 
     # ------------------------------------------------------------------
     def _windows(self, ci):
