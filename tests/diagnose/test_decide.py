@@ -64,3 +64,17 @@ def test_interval_multiplier_is_students_t_for_few_draws():
     assert math.log(out["high"]) == pytest.approx(out["multiplier"] * 0.1, rel=1e-6)
     d.uncertainty["draws"] = 1000
     assert _with_nuisance(d, "x", 1.0, iv, (1e-3, 1e3))["multiplier"] == pytest.approx(1.96, abs=3e-3)
+
+
+def test_interval_widened_by_the_search_resolution():
+    """An estimate whose nearest evaluated neighbour is 20 % away in size: the interval holds
+    at least the uniform spread of an optimum anywhere within half that distance."""
+    from yaw_drake.diagnose.report import _with_grid
+    iv = {"low": 0.99, "high": 1.01, "sd_log": 0.005, "method": "profile", "flat": False}
+    fit = {"points": [(1.0, -10.0, None), (1.2, -8.0, None), (0.7, -5.0, None)]}
+    out = _with_grid(fit, 1.0, iv, (1e-3, 1e3))
+    sd_grid = 0.5 * math.log(1.2) / math.sqrt(3.0)
+    assert out["sd_log_grid"] == pytest.approx(sd_grid)
+    assert out["sd_log"] == pytest.approx(math.hypot(0.005, sd_grid))
+    assert math.log(out["high"]) == pytest.approx(1.96 * out["sd_log"])
+    assert _with_grid({"points": [(1.0, -10.0, None)]}, 1.0, iv, (1e-3, 1e3)) == iv

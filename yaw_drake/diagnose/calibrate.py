@@ -12,7 +12,9 @@ For each maneuver (and record length):
   size), never below the effect's ``detection_floor``; the suite draws its magnitudes from
   0.5x to 5x of these;
 * the isolability table of the maneuver at its nominal inputs (``isolability``), so that a
-  diagnosis can say which maneuver would separate an ambiguity set.
+  diagnosis can say which maneuver would separate an ambiguity set;
+* each out-of-library decoy's visibility (``decoys``): its noise-free excess against the
+  threshold; the suite draws only visible ones.
 
 ``python -m yaw_drake.diagnose.calibrate --records 20`` (or ``yaw-drake diagnose-calibrate``)
 rewrites the file; it resumes from a partial file (maneuvers already done are kept unless
@@ -122,6 +124,37 @@ def detection_size(args) -> dict:
             "detectable": b < hi - 1e-6, "runs": evals + 1}
 
 
+def decoy_visibility(args) -> dict:
+    """Noise-free excess of one decoy over the nominal baseline of a maneuver, and whether it
+    reaches the threshold (a Dask task). The decoy's record is written by ``synth`` as in the
+    suite (its ``--set`` may hold what only synth applies, a sensor lag), without noise or
+    nuisance."""
+    maneuver, duration, name, threshold = args
+    from ..config import load_scenario
+    from .decoys import DECOYS
+    from .synth import synth
+    rec, d, p = _nominal_case(maneuver, duration)
+    chans = tuple(p.channels)
+    base = run_job(Case(d, p, chans).job(()))
+    sets = DECOYS[name][1](load_scenario(d.scenario_name, overrides=list(d.overrides)))
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            path, _ = synth(maneuver, Path(tmp) / "decoy.csv", noise=0.0, perturb=0.0, seed=0,
+                            duration_s=duration, bits=0, sets=list(sets))
+            drec = measured.read(path, warn=False)
+    except Exception as e:          # noqa: BLE001 - a decoy the maneuver cannot carry
+        return {"name": name, "visible": False, "error": f"{type(e).__name__}: {e}"}
+    if "error" in base:
+        return {"name": name, "visible": False, "error": base["error"]}
+    y = {c: np.interp(p.t, drec.t, drec.channels[c]) for c in chans}
+    q = Problem(p.t, p.channels, y, p.masks, {c: 1e-12 for c in chans},
+                {c: max(driving.span(y[c][p.masks[c]]), 1e-12) for c in chans},
+                p.scale_tol, p.bias_tol)
+    exc = float(q.excess(q.residuals(base["y"])))
+    return {"name": name, "sets": list(sets), "excess": exc, "threshold": float(threshold),
+            "visible": bool(exc >= threshold)}
+
+
 def nominal_isolability(args) -> dict:
     maneuver, duration, threshold = args
     rec, d, p = _nominal_case(maneuver, duration)
@@ -136,6 +169,14 @@ def nominal_isolability(args) -> dict:
     tab = isolability.table([case], [base["y"]], sigs, threshold)
     return {k: tab[k] for k in ("candidates", "detectable", "inseparable_pairs", "groups",
                                 "separating_channels")}
+
+
+def _decoys(runner, man, dur, thr, name) -> dict:
+    from .decoys import applicable
+    _, d, _ = _nominal_case(man, dur)
+    names = applicable(baseline_scenario(d))
+    out = runner.map(decoy_visibility, [(man, dur, k, thr) for k in names], f"{name}: decoys")
+    return {x["name"]: x for x in out}
 
 
 def clean_quantile(values, q) -> float:
@@ -176,6 +217,11 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
             for dur in durations:
                 name = entry_name(man, dur)
                 if name in data["maneuvers"] and not redo:
+                    entry = data["maneuvers"][name]
+                    if "decoys" not in entry:        # measured since: added to old entries
+                        entry["decoys"] = _decoys(runner, man, dur, entry["excess_threshold"],
+                                                  name)
+                        _write(path, data)
                     continue
                 stats = runner.map(clean_stat, [(man, dur, SEED0 + i, perturb, noise)
                                                 for i in range(records)], f"{name}: clean")
@@ -192,6 +238,7 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
                     "clean_excess": {"median": float(np.median(exc)), "max": float(max(exc)),
                                      "values": exc},
                     "detection_thresholds": {x["key"]: x for x in det},
+                    "decoys": _decoys(runner, man, dur, thr, name),
                     "isolability": iso}
                 _write(path, data)
                 if progress:

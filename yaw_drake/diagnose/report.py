@@ -47,6 +47,7 @@ def _named_entry(d, m, rnd_infos):
     def param_at(size):
         return None if size is None else float(e.values_at(size, base)[prim])
 
+    iv = _with_grid(fit, m[2], iv, e.size_bounds) if fit else iv
     iv = _with_nuisance(d, key, m[2], iv, e.size_bounds)
     lo, hi = param_at(iv.get("low")), param_at(iv.get("high"))
     if lo is not None and hi is not None and lo > hi:
@@ -87,6 +88,30 @@ def _named_entry(d, m, rnd_infos):
     return entry
 
 
+def _with_grid(fit, size, iv, bounds):
+    """The statistical interval widened by the search's resolution: the estimate is the best
+    *evaluated* size, so the optimum lies anywhere between it and its evaluated neighbours'
+    midpoints; that uniform spread (sd = half the distance to the nearer neighbour over
+    sqrt(3), in log size) is added in quadrature."""
+    if iv.get("sd_log") is None:
+        return iv
+    ub = math.log(size)
+    us = sorted(math.log(p[0]) for p in fit.get("points", []) if math.isfinite(p[1]))
+    gaps = [abs(u - ub) for u in us if abs(u - ub) > 1e-9]
+    if not gaps:
+        return iv
+    sd_grid = 0.5 * min(gaps) / math.sqrt(3.0)
+    sd = math.sqrt(iv["sd_log"] ** 2 + sd_grid ** 2)
+    lo_b, hi_b = (math.log(b) for b in bounds)
+    out = dict(iv)
+    out.update({"low": math.exp(max(ub - 1.96 * sd, lo_b)), "high": math.exp(min(ub + 1.96 * sd,
+                                                                                hi_b)),
+                "sd_log": sd, "sd_log_profile": iv["sd_log"], "sd_log_grid": sd_grid,
+                "method": iv.get("method", "") + "; the search's resolution (half the distance "
+                          "to the nearest evaluation, uniform) in quadrature"})
+    return out
+
+
 def _with_nuisance(d, key, size, iv, bounds):
     """The statistical interval widened by the nuisance spread (quadrature in log size)."""
     u = d.uncertainty
@@ -96,7 +121,7 @@ def _with_nuisance(d, key, size, iv, bounds):
     var_n = float(u["cov_log"][i, i])
     if not math.isfinite(var_n):
         return iv
-    sd = math.sqrt(iv["sd_log"] ** 2 + var_n)
+    sd = math.sqrt(iv["sd_log"] ** 2 + var_n)       # sd_log: profile and search resolution
     # the nuisance variance is estimated from u['draws'] draws: Student's t at the
     # Welch-Satterthwaite degrees of freedom of the sum (the statistical part's are many)
     from scipy.stats import t as student_t
@@ -111,7 +136,8 @@ def _with_nuisance(d, key, size, iv, bounds):
                 "multiplier": mult, "dof": dof,
                 "flat": bool(mult * sd > math.log(10.0)),
                 "method": (f"95 % in log(size): statistical part from the profile of -2 log L_eff "
-                           f"(parabola through the fit's evaluations: Hessian), nuisance part from "
+                           f"(parabola through the fit's evaluations: Hessian) and the search's "
+                           f"resolution, nuisance part from "
                            f"{u['draws']} runs with the nuisances drawn at +-{u['nuisance']:g} "
                            f"(first-order shift of the estimate), in quadrature; Student's t "
                            f"{mult:.2f} at {dof:.1f} degrees of freedom")})

@@ -6,8 +6,10 @@ Each record (``draw``): a maneuver of ``maneuvers``; 0, 1 or 2 hidden effects (p
 its size log-uniform between 0.5x and 5x the effect's detection threshold on that maneuver
 (measured by ``calibrate``: the size whose noise-free excess equals the false-alarm threshold);
 about ``P_DECOY`` of the records carry instead an out-of-library difference through ``--set``
-(``DECOYS``: a sensor lag, a feel-unit or inertia error, an aircraft-derivative or
-hinge-moment error); every record has its own nuisance draw (``--perturb``) and noise.
+(``decoys.DECOYS``: a sensor lag, a feel-unit or inertia error, an aircraft-derivative or
+hinge-moment error), each drawn only on a maneuver that can show it (its noise-free excess
+above the maneuver's threshold, measured by ``calibrate`` like the effects' detection
+thresholds: a 40 ms rudder-sensor lag on a 60 s static sweep leaves no gap to flag); every record has its own nuisance draw (``--perturb``) and noise.
 
 Each record is one Dask task (synth, then a diagnosis inside the worker); results are appended
 to ``results.jsonl`` as they land, so a crashed or stopped suite resumes where it was
@@ -38,23 +40,7 @@ P_DECOY = 0.10
 MANEUVERS = ("pedal_release", "static_sweep", "rudder_doublet@8")
 MAGNITUDE = (0.5, 5.0)
 
-# out-of-library differences: name -> (flight only?, function(base scenario) -> --set strings)
-DECOYS = {
-    "rudder_sensor_lag": (False, lambda sc: ["sensors.rudder_deg.lag_s=0.04"]),
-    "feel_breakout_high": (False, lambda sc: [f"feel.breakout_N={sc.feel.breakout_N * 1.5!r}"]),
-    "feel_damping_high": (False, lambda sc: [
-        f"feel.damping_N_s_per_m={sc.feel.damping_N_s_per_m * 2.5!r}"]),
-    "pedal_inertia_high": (False, lambda sc: [
-        f"linkage.inertia_overrides_kg_m2.pedal={_inertia('pedal') * 1.8!r}"]),
-    "yaw_stiffness_low": (True, lambda sc: ["aircraft_derivative_factors.C_n_beta=0.7"]),
-    "rudder_power_low": (True, lambda sc: ["aircraft_derivative_factors.C_n_dr=0.75",
-                                          "aircraft_derivative_factors.C_y_dr=0.75"]),
-}
-
-
-def _inertia(body):
-    from .nuisance import joint_inertias
-    return joint_inertias()[body]
+from .decoys import DECOYS, visible_decoys
 
 
 def split_maneuver(text):
@@ -78,7 +64,7 @@ def draw(seed: int, index: int, maneuvers, cal) -> dict:
     spec = {"id": index, "seed": int(rng.integers(1 << 30)), "maneuver": man, "duration_s": dur,
             "hidden": [], "decoy": None, "sets": []}
     if u < P_DECOY:
-        names = [k for k, (flight, _) in DECOYS.items() if not flight or base.flight_case != "ground"]
+        names = visible_decoys(entry, base)
         name = names[int(rng.integers(len(names)))]
         spec["decoy"] = name
         spec["sets"] = DECOYS[name][1](base)

@@ -173,7 +173,9 @@ class Diagnosis:
             cur, cur_E = r["outputs"], list(r["excess"])
             log(opts, f"  named {E.key_of(*k)} (size {r['size']:.4g}); excess now "
                       f"{self._units(cur_E)} thresholds")
-            if decide.explained(cur_E, self.E0, self.tau, self.thr[0].nuisance):
+            # look for another while a residual above the clean threshold remains (the misfit
+            # allowance of the verdict would hide a second, smaller effect behind a large one)
+            if all(e <= t for e, t in zip(cur_E, self.tau)):
                 break
         if len(model) >= 2:
             model, cur, cur_E, named_fits = self._backward(model, named_fits)
