@@ -77,24 +77,20 @@ class SundialsUnavailable(RuntimeError):
     """The SUNDIALS libraries cannot be found, or their layout is not the one expected."""
 
 
-@intrinsic
-def f64_at(typingctx, addr):
-    """The int64 address as a float64 pointer (for numba.carray)."""
-    sig = types.CPointer(types.float64)(types.int64)
+def _pointer_at(nbtype):
+    """An intrinsic turning an int64 address into a pointer to ``nbtype`` (for numba.carray)."""
+    ptr = types.CPointer(nbtype)
 
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
-    return sig, codegen
+    @intrinsic
+    def at(typingctx, addr):
+        def codegen(context, builder, signature, args):
+            return builder.inttoptr(args[0], context.get_value_type(ptr))
+        return ptr(types.int64), codegen
+    return at
 
 
-@intrinsic
-def i64_at(typingctx, addr):
-    """The int64 address as an int64 pointer."""
-    sig = types.CPointer(types.int64)(types.int64)
-
-    def codegen(context, builder, signature, args):
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.int64)))
-    return sig, codegen
+f64_at = _pointer_at(types.float64)     # the int64 address as a float64 pointer
+i64_at = _pointer_at(types.int64)       # the int64 address as an int64 pointer
 
 
 @intrinsic
