@@ -77,6 +77,16 @@ def _nominal_case(maneuver, duration):
     return rec, d, p
 
 
+def noise_free_excess(p, truth_y: dict, base_y: dict) -> float:
+    """The excess of the baseline's outputs ``base_y`` against a noise-free truth ``truth_y``
+    on the channels and masks of problem ``p`` (no noise floor, each channel's own span)."""
+    chans = tuple(p.channels)
+    q = Problem(p.t, p.channels, truth_y, p.masks, {c: 1e-12 for c in chans},
+                {c: max(driving.span(truth_y[c][p.masks[c]]), 1e-12) for c in chans},
+                p.scale_tol, p.bias_tol)
+    return q.excess(q.residuals(base_y))
+
+
 def detection_size(args) -> dict:
     """Size of one candidate whose noise-free excess over the nominal baseline is the
     threshold (a Dask task; bisection in log size)."""
@@ -91,11 +101,7 @@ def detection_size(args) -> dict:
         o = run_job(Case(d, p, chans).job(((effect, location, math.exp(u)),)))
         if "error" in o:
             return math.inf
-        q = Problem(p.t, p.channels, {c: o["y"][c] for c in chans}, p.masks,
-                    {c: 1e-12 for c in chans},
-                    {c: max(driving.span(o["y"][c][p.masks[c]]), 1e-12) for c in chans},
-                    p.scale_tol, p.bias_tol)
-        return q.excess(q.residuals(base["y"]))
+        return noise_free_excess(p, {c: o["y"][c] for c in chans}, base["y"])
 
     u = math.log(e.reference_size)
     x = excess(u)
@@ -147,10 +153,7 @@ def decoy_visibility(args) -> dict:
     if "error" in base:
         return {"name": name, "visible": False, "error": base["error"]}
     y = {c: np.interp(p.t, drec.t, drec.channels[c]) for c in chans}
-    q = Problem(p.t, p.channels, y, p.masks, {c: 1e-12 for c in chans},
-                {c: max(driving.span(y[c][p.masks[c]]), 1e-12) for c in chans},
-                p.scale_tol, p.bias_tol)
-    exc = float(q.excess(q.residuals(base["y"])))
+    exc = float(noise_free_excess(p, y, base["y"]))
     return {"name": name, "sets": list(sets), "excess": exc, "threshold": float(threshold),
             "visible": bool(exc >= threshold)}
 
