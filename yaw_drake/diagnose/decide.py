@@ -62,6 +62,19 @@ def load_calibration(path: Path = DATA) -> dict:
     return json.loads(Path(path).read_text())
 
 
+def _entry(maneuver: str, duration_s: float, cal: dict):
+    """(name, entry) of the calibration's entry of ``maneuver`` nearest in length to
+    ``duration_s``, or None."""
+    same = {k: v for k, v in cal.get("maneuvers", {}).items()
+            if v.get("maneuver", k) == maneuver}
+    if not same:
+        return None
+    dur = duration_s if duration_s is not None else 0.0
+    name = min(same, key=lambda k: abs(math.log(max(same[k]["duration_s"], 1e-3) /
+                                                max(dur, 1e-3))) if dur else 0.0)
+    return name, same[name]
+
+
 def thresholds(maneuver: str, duration_s: float = None, nuisance: float = None,
                calibration: dict = None) -> Thresholds:
     """The calibrated threshold of a maneuver's record of ``duration_s`` (the entry of the same
@@ -70,12 +83,10 @@ def thresholds(maneuver: str, duration_s: float = None, nuisance: float = None,
     f_cal = float(cal.get("nuisance", 0.02))
     f = f_cal if nuisance is None else float(nuisance)
     entries = cal.get("maneuvers", {})
-    same = {k: v for k, v in entries.items() if v.get("maneuver", k) == maneuver}
-    if same:
+    found = _entry(maneuver, duration_s, cal)
+    if found:
+        name, e = found
         dur = duration_s if duration_s is not None else 0.0
-        name = min(same, key=lambda k: abs(math.log(max(same[k]["duration_s"], 1e-3) /
-                                                    max(dur, 1e-3))) if dur else 0.0)
-        e = same[name]
         exc, records = float(e["excess_threshold"]), int(e.get("records", 0))
         src = f"calibrated ({name}, {e['duration_s']:g} s)"
         if dur and abs(e["duration_s"] - dur) > 0.1 * e["duration_s"]:
@@ -87,6 +98,17 @@ def thresholds(maneuver: str, duration_s: float = None, nuisance: float = None,
         exc, records, src = 3.0e-5, 0, "uncalibrated default"
     return Thresholds(exc * (f / f_cal) ** 2, f, f_cal, float(cal.get("noise", 0.002)),
                       float(cal.get("false_alarm_target", 0.01)), records, src)
+
+
+def detection_sizes(maneuver: str, duration_s: float = None, calibration: dict = None) -> dict:
+    """Candidate key -> the size whose noise-free excess equals the threshold on this
+    maneuver (the calibration's ``detection_thresholds``; {} where not calibrated)."""
+    cal = load_calibration() if calibration is None else calibration
+    found = _entry(maneuver, duration_s, cal)
+    if not found:
+        return {}
+    return {k: float(v["size"]) for k, v in found[1].get("detection_thresholds", {}).items()
+            if v.get("detectable", True)}
 
 
 def excess_units(excess: list, thr: list) -> list:

@@ -12,6 +12,12 @@ to every record at once.
   points (the cost of a clearance or a breakaway is not smooth, so the steps never leave the
   bracket of evaluated points without a new evaluation); returns every evaluation, the best
   outputs and a neighbour's (a finite-difference sensitivity);
+* ``fit_joint`` (a Dask task): the sizes of several named effects searched together (a bounded
+  search in their log sizes): effects fitted one at a time share what each
+  explains of the other (a friction fitted first takes up part of a clearance's lost motion),
+  and where their sizes are correlated the minimum lies along a diagonal that one-at-a-time
+  steps approach slowly or, on this rough cost, not at all: a space-filling (Sobol) design
+  around the start, then a simplex (Nelder-Mead) from its best point;
 * ``interval``: the 95 % interval of the size from the profile of -2 log L_eff in u, a parabola
   through the evaluations near the optimum (its curvature is the Hessian), chi^2_1 = 3.84.
 """
@@ -223,6 +229,60 @@ def fit_candidate(task: FitTask) -> dict:
             "neighbour": (math.exp(nb), pts[nb][2]) if nb is not None else None,
             "runs": len(pts) - n0, "evals": evals[0],
             "n_eff_fit": float(sum(c.problem.total_n_eff() for c in task.cases))}
+
+
+@dc.dataclass
+class JointTask:
+    cases: list
+    model: tuple                  # ((effect, location, size), ...): every size searched
+    budget: int = 16              # model runs (each one run per case)
+    span: float = math.log(1.6)   # the design's half-width around the start, in log(size)
+    step: float = math.log(1.15)  # the simplex's first edge in log(size)
+    seed: int = 0
+
+
+def fit_joint(task: JointTask) -> dict:
+    """The sizes of ``task.model`` searched together (module doc). Returns {'sizes', 'J',
+    'excess', 'outputs', 'runs', 'evals'} of the best evaluation (the start's when no step
+    improved on it)."""
+    from scipy.optimize import minimize
+    bounds = [tuple(math.log(b) for b in E.EFFECTS[e].size_bounds) for e, _, _ in task.model]
+    clip = lambda u: [min(max(x, lo), hi) for x, (lo, hi) in zip(u, bounds)]  # noqa: E731
+    pts, evals = {}, [0]
+
+    def f(u):
+        u = clip(u)
+        key = tuple(round(x, 4) for x in u)
+        if key not in pts:
+            model = tuple((e, l, math.exp(x)) for (e, l, _), x in zip(task.model, u))
+            outs = [run_job(c.job(model)) for c in task.cases]
+            evals[0] += sum(o.get("evals", 0) for o in outs)
+            J, exc, _ = score(task.cases, outs)
+            pts[key] = (J, exc, outs, u)
+        J = pts[key][0]
+        return J if math.isfinite(J) else 1e300
+
+    u0 = clip([math.log(s) for _, _, s in task.model])
+    f(u0)
+    # the cost of a friction or a clearance is rough at the scale of a few per cent (each size
+    # moves the instants of stick and of contact): a space-filling design around the start
+    # first (scrambled Sobol, seeded), then a simplex from the best point
+    n = len(u0)
+    m = max(2, 2 ** int(math.log2(max(task.budget // 2, 2))))
+    from scipy.stats import qmc
+    for z in qmc.Sobol(n, scramble=True, seed=task.seed).random(m):
+        f([x + task.span * (2.0 * zi - 1.0) for x, zi in zip(u0, z)])
+    ub = min(pts.values(), key=lambda p: p[0])[3]
+    left = task.budget - len(pts)
+    if left > n:
+        simplex = [ub] + [clip([x + (task.step if i == j else 0.0) for j, x in enumerate(ub)])
+                          for i in range(n)]
+        minimize(f, ub, method="Nelder-Mead", bounds=bounds,
+                 options={"initial_simplex": np.array(simplex), "maxfev": left,
+                          "xatol": 0.02, "fatol": 1e-9})
+    J, exc, outs, u = min(pts.values(), key=lambda p: p[0])
+    return {"sizes": [math.exp(x) for x in u], "J": J, "excess": exc, "outputs": outs,
+            "runs": len(pts), "evals": evals[0]}
 
 
 def interval(points, best_size, J_scale: float = 1.0, bounds=None) -> dict:

@@ -1,7 +1,8 @@
 """Which candidates the channels present can separate on a record's maneuver, from the library
 alone (before any fit, no measured output used).
 
-Each candidate's signature is its model run at the reference size minus the baseline, on the
+Each candidate's signature is its model run at its signature size (the workflow's:
+the reference size or twice the detection threshold) minus the baseline, on the
 record's inputs, per channel; what a sensor's scale and bias could take up is removed, and each
 channel is normalized by its span (the gap metric's units). For a pair (k, j) the *remaining
 fraction* is the share of k's signature that j, scaled by the best factor, cannot reproduce:
@@ -11,7 +12,7 @@ fraction* is the share of k's signature that j, scaled by the best factor, canno
 At a magnitude m times the detection threshold the part of k that j leaves is m * rem(k | j)
 thresholds, so k and j are called separable at m = 3 (the middle of the suite's 0.5-5x) when
 rem > 1/3 both ways; a candidate is detectable on the maneuver when its signature stands out
-at all (its excess at the reference size is above the threshold). Inseparable pairs join
+at all (its excess at the signature size is above the threshold). Inseparable pairs join
 ambiguity groups (connected components). For an inseparable pair the channels the model has
 but the record lacks are tried one by one: the first that would separate the pair is named.
 """
@@ -47,7 +48,7 @@ def remaining(a, b) -> float:
 
 def table(cases, base_outs, sig_outs: dict, threshold: float) -> dict:
     """The isolability table (module doc). ``base_outs``: per case the baseline outputs;
-    ``sig_outs``: candidate key -> per case the outputs at the reference size."""
+    ``sig_outs``: candidate key -> per case the outputs at the signature size."""
     keys = [k for k in sig_outs if all(o is not None for o in sig_outs[k])]
     present = {}
     extra_channels = []

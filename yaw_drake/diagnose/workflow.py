@@ -4,12 +4,14 @@
    conditions (``driving``), run them.
 2. Localize: residual per channel after each sensor's calibration, the windows where it stands
    above noise and nuisance, their regime and the residual's features (``residuals``).
-3. Run every candidate of the library (``effects``) at its reference size on each record's
-   inputs: the isolability table (``isolability``), before any fit.
+3. Run every candidate of the library (``effects``) at its signature size (its reference size,
+   or twice its detection threshold where that is larger) on each record's inputs: the
+   isolability table (``isolability``), before any fit.
 4. Rounds: screen the candidates from those runs (``fitting.predict``), fit the best of
    distinct ambiguity groups in parallel (``fitting.fit_candidate`` on Dask), rank them by
    Delta BIC_eff, name the best if it is supported (``decide``), look for another on top; then
-   one backward pass (drop each named effect and re-test; refit each with the others fixed).
+   one backward pass (drop each named effect and re-test; refit each with the others fixed;
+   when two leave more than right ones would, their sizes searched together).
 5. Run the augmented model: the gap before and after per record, channel and window, the
    whiteness of what remains, 95 % intervals, identifiability, ambiguity sets, the verdict.
 
@@ -29,11 +31,13 @@ from .. import measured
 from ..errors import RunError
 from . import decide, driving, effects as E, isolability
 from .evaluate import REGIME_SIGNALS, run_job
-from .fitting import Case, FitTask, available, combine, fit_candidate, predict
+from .fitting import (Case, FitTask, JointTask, available, combine, fit_candidate, fit_joint,
+                      predict)
 from . import uncertainty as U
 from .parallel import Runner
 from .residuals import Problem, regimes, windows
 
+SIGNATURE_MULTIPLE = 2.0    # signatures at >= this x the detection threshold (_signature_size)
 VOCAB_COLUMNS = tuple(f"{k}_{u}" for k, u in measured.CHANNELS.items())
 
 
@@ -42,10 +46,12 @@ class Options:
     nuisance: float = None        # assumed nuisance F (None: the calibration's)
     input_mode: str = "auto"      # auto | commanded | measured (driving)
     max_effects: int = 2
-    finalists: int = 3            # candidates fitted fully per round (distinct groups)
+    finalists: int = 6            # candidates fitted fully per round (distinct groups)
+    finalist_ratio: float = 0.2   # ... while their screened score is at least this x the best's
     fit_budget: int = 5           # model runs per fit beyond the known ones
     polish_budget: int = 6        # more runs for a named effect that leaves more than a right
                                   # one would (``_polish``)
+    joint_budget: int = 16        # runs of the joint search of two named effects (``_joint``)
     workers: int = 2              # LocalCluster workers (0: in this process)
     scheduler: str = None         # address of an existing Dask scheduler
     nuisance_draws: int = U.DRAWS  # perturbed runs of the augmented model for the intervals
@@ -79,6 +85,8 @@ class Diagnosis:
                            REGIME_SIGNALS, ref=self.drives[0])
                       for d, p in zip(self.drives, self.problems)]
         self.tau = [t.excess for t in self.thr]
+        self.detection = [decide.detection_sizes(r.metadata["maneuver"],
+                                                 float(r.t[-1] - r.t[0])) for r in self.recs]
         self.runs = 0
         self.model_evals = 0
 
@@ -130,7 +138,7 @@ class Diagnosis:
         self.keys = keys
         log(opts, f"  gap {self._gaps(base)}; excess {self._units(self.E0)} thresholds; "
                   f"{sum(len(w) for w in self.windows)} windows; {len(keys)} candidates")
-        sig = self._signatures((), keys, "candidates at reference size")
+        sig = self._signatures((), keys, "candidates at signature size")
         self.iso = isolability.table(self.cases, [o["y"] for o in base],
                                      {E.key_of(*k): [o["y"] if "error" not in o else None
                                                      for o in sig[k]] for k in keys},
@@ -224,9 +232,19 @@ class Diagnosis:
         return baseline_scenario(self.drives[ci])
 
     def _signatures(self, model, keys, label):
-        models = [model + ((k[0], k[1], E.EFFECTS[k[0]].reference_size),) for k in keys]
+        models = [model + ((k[0], k[1], self._signature_size(k)),) for k in keys]
         outs = self._run_models(models, label)
         return dict(zip(keys, outs))
+
+    def _signature_size(self, key) -> float:
+        """The size a candidate's signature is run at: its reference size, or twice its
+        calibrated detection threshold on the most sensitive record where that is larger (a
+        PCU support compliance 5x nominal leaves no trace on a pedal release, whose threshold
+        is 150x: a signature below the threshold screens as noise)."""
+        e = E.EFFECTS[key[0]]
+        det = [d[E.key_of(*key)] for d in self.detection if E.key_of(*key) in d]
+        size = max(e.reference_size, SIGNATURE_MULTIPLE * min(det)) if det else e.reference_size
+        return min(size, e.size_bounds[1])
 
     def _screen(self, cur, sig, cur_E) -> dict:
         out = {}
@@ -236,7 +254,7 @@ class Diagnosis:
             preds = [predict(c, co["y"], o["y"]) for c, co, o in zip(self.cases, cur, outs)]
             q = combine(preds, cur_E, self.tau)
             e = E.EFFECTS[k[0]]
-            ref = e.reference_size
+            ref = self._signature_size(k)
             lo, hi = e.size_bounds
             alpha = min(max(q["alpha"], 0.1), 10.0) if q["alpha"] > 0 else 1.0
             start = min(max(ref * alpha, lo), hi)
@@ -277,11 +295,11 @@ class Diagnosis:
 
     def _finalists(self, ranked) -> list:
         """The best-screened candidates of distinct ambiguity groups, while their score is at
-        least half the best's (at most ``finalists``)."""
+        least ``finalist_ratio`` of the best's (at most ``finalists``)."""
         fin, groups = [], []
         top = max((q["explained"] for q in ranked.values()), default=0.0)
         for k in ranked:
-            if fin and ranked[k]["explained"] < 0.5 * top:
+            if fin and ranked[k]["explained"] < self.opts.finalist_ratio * top:
                 break
             g = isolability.group_of(self.iso, E.key_of(*k))
             if any(E.key_of(*f) in g for f in fin) and len(g) > 1:
@@ -354,22 +372,35 @@ class Diagnosis:
         outs = self._run_models([model], "backward: refitted model")[0]
         exc = self._excess(outs)
         if len(model) > 1 and not decide.explained(exc, self.E0, self.tau, self.thr[0].nuisance):
-            # the effects were fitted one at a time: one more pass, each searched again with
-            # finer steps and the others at their refitted sizes (a coordinate descent step)
-            for i, m in enumerate(model):
-                others = tuple(x for j, x in enumerate(model) if j != i)
-                r = dict(fits[m[:2]], size=m[2], J=math.inf, runs=0)
-                r = self._polish(others, r, f"backward: polish {E.key_of(*m[:2])}", reuse=False)
-                if math.isfinite(r["J"]):
-                    model = others[:i] + ((m[0], m[1], r["size"]),) + others[i:]
-                    fits[m[:2]] = r
-            outs2 = self._run_models([model], "backward: polished model")[0]
-            exc2 = self._excess(outs2)
-            if sum(exc2) < sum(exc):
-                outs, exc = outs2, exc2
-            else:
-                model = tuple(new)
+            model, outs, exc, fits = self._joint(model, outs, exc, fits, tuple(new))
         return model, outs, exc, fits
+
+    def _joint(self, model, outs, exc, fits, fallback):
+        """The named effects were fitted one at a time: their sizes searched together
+        (``fitting.fit_joint``), then each searched again with finer steps and the others at
+        the joint sizes (``_polish``: the evaluations its interval is read from). Kept when
+        the excess left is smaller."""
+        fits0, fits = fits, dict(fits)
+        J0 = self._m2ll(outs)
+        jt = JointTask(self.cases, model, budget=self.opts.joint_budget)
+        j = self._map(fit_joint, [jt], "backward: joint fit")[0]
+        self.runs += j["runs"] * len(self.cases)
+        if j["J"] < J0:
+            log(self.opts, "  backward: joint fit " + ", ".join(
+                f"{E.key_of(*m[:2])} {m[2]:.4g} -> {s:.4g}" for m, s in zip(model, j["sizes"])))
+            model = tuple((m[0], m[1], s) for m, s in zip(model, j["sizes"]))
+        for i, m in enumerate(model):
+            others = tuple(x for k, x in enumerate(model) if k != i)
+            r = dict(fits[m[:2]], size=m[2], J=math.inf, runs=0)
+            r = self._polish(others, r, f"backward: polish {E.key_of(*m[:2])}", reuse=False)
+            if math.isfinite(r["J"]):
+                model = others[:i] + ((m[0], m[1], r["size"]),) + others[i:]
+                fits[m[:2]] = r
+        outs2 = self._run_models([model], "backward: jointly fitted model")[0]
+        exc2 = self._excess(outs2)
+        if sum(exc2) < sum(exc):
+            return model, outs2, exc2, fits
+        return fallback, outs, exc, fits0
 
     # ------------------------------------------------------------------
     def _windows(self, ci):
