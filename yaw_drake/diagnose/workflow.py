@@ -377,30 +377,57 @@ class Diagnosis:
 
     def _joint(self, model, outs, exc, fits, fallback):
         """The named effects were fitted one at a time: their sizes searched together
-        (``fitting.fit_joint``), then each searched again with finer steps and the others at
+        (``fitting.fit_joint``); when that still leaves more than right effects would, the
+        same search with each named effect moved to each other location of its kind (a
+        friction fitted at the pedal in place of the summing lever takes up a clearance's
+        lost motion differently). Then each searched again with finer steps and the others at
         the joint sizes (``_polish``: the evaluations its interval is read from). Kept when
         the excess left is smaller."""
-        fits0, fits = fits, dict(fits)
         J0 = self._m2ll(outs)
-        jt = JointTask(self.cases, model, budget=self.opts.joint_budget)
-        j = self._map(fit_joint, [jt], "backward: joint fit")[0]
-        self.runs += j["runs"] * len(self.cases)
-        if j["J"] < J0:
-            log(self.opts, "  backward: joint fit " + ", ".join(
-                f"{E.key_of(*m[:2])} {m[2]:.4g} -> {s:.4g}" for m, s in zip(model, j["sizes"])))
-            model = tuple((m[0], m[1], s) for m, s in zip(model, j["sizes"]))
+        best = self._joint_search([model], "backward: joint fit")
+        if not decide.explained(best["excess"], self.E0, self.tau, self.thr[0].nuisance):
+            named = [m[:2] for m in model]
+            seen = {k: r["size"] for rd in self.rounds for k, r in rd["results"].items()}
+            moved = [model[:i] + ((e, l, seen.get(E.key_of(e, l), m[2])),) + model[i + 1:]
+                     for i, m in enumerate(model) for e, l in self.keys
+                     if e == m[0] and l != m[1] and (e, l) not in named]
+            if moved:       # a size referred elsewhere may differ more: a wider design
+                other = self._joint_search(moved, "backward: joint fit, other locations",
+                                           span=math.log(2.5))
+                if other["J"] < best["J"]:
+                    best = other
+        if not best["J"] < J0:
+            log(self.opts, f"  backward: joint fit found no better sizes (-2 log L {J0:.6g})")
+            return fallback, outs, exc, fits
+        log(self.opts, "  backward: joint fit -> " + ", ".join(
+            f"{E.key_of(*m[:2])} {m[2]:.4g}" for m in best["model"]))
+        model = best["model"]
+        new = {}
         for i, m in enumerate(model):
             others = tuple(x for k, x in enumerate(model) if k != i)
-            r = dict(fits[m[:2]], size=m[2], J=math.inf, runs=0)
+            r = dict(fits.get(m[:2], {"effect": m[0], "location": m[1], "points": []}),
+                     size=m[2], J=math.inf, runs=0)
             r = self._polish(others, r, f"backward: polish {E.key_of(*m[:2])}", reuse=False)
             if math.isfinite(r["J"]):
                 model = others[:i] + ((m[0], m[1], r["size"]),) + others[i:]
-                fits[m[:2]] = r
+                new[m[:2]] = r
+        if len(new) < len(model):
+            return fallback, outs, exc, fits
         outs2 = self._run_models([model], "backward: jointly fitted model")[0]
         exc2 = self._excess(outs2)
         if sum(exc2) < sum(exc):
-            return model, outs2, exc2, fits
-        return fallback, outs, exc, fits0
+            return model, outs2, exc2, new
+        return fallback, outs, exc, fits
+
+    def _joint_search(self, starts, label, span=math.log(1.6)) -> dict:
+        """``fit_joint`` from each start model in parallel; the best, with its model."""
+        res = self._map(fit_joint, [JointTask(self.cases, m, budget=self.opts.joint_budget,
+                                              span=span) for m in starts], label)
+        self.runs += sum(r["runs"] for r in res) * len(self.cases)
+        i = min(range(len(res)), key=lambda k: res[k]["J"])
+        r = dict(res[i])
+        r["model"] = tuple((m[0], m[1], s) for m, s in zip(starts[i], r["sizes"]))
+        return r
 
     # ------------------------------------------------------------------
     def _windows(self, ci):
