@@ -150,7 +150,12 @@ class Diagnosis:
         detected = any(e > t for e, t in zip(self.E0, self.tau))
         for rnd in range(opts.max_effects if detected else 0):
             if rnd > 0:
-                remaining = [k for k in keys if k[:2] not in [m[:2] for m in model]]
+                # a candidate the channels cannot tell from a named effect is that effect's
+                # size again, split over two places (a summing-lever clearance fitted at the
+                # input rod end, then the rest at the summing lever): not a second effect
+                taken = {g for m in model for g in isolability.group_of(self.iso,
+                                                                        E.key_of(*m[:2]))}
+                remaining = [k for k in keys if E.key_of(*k) not in taken]
                 sig = self._signatures(model, remaining, f"round {rnd + 1}: candidates")
             ranked = self._screen(cur, sig, cur_E)
             fin = self._finalists(ranked)
@@ -164,9 +169,19 @@ class Diagnosis:
                 group = isolability.group_of(self.iso, best)
                 more = [k for k in ranked if E.key_of(*k) in group and k not in fin]
                 if more:
-                    results += self._fit(model, more, ranked, sig,
-                                         f"round {rnd + 1}: its ambiguity group",
-                                         budget=max(3, opts.fit_budget - 1))
+                    # started where the best's fit says: an inseparable alternative carries
+                    # the same signature, at the size that scales with its detection
+                    # threshold (a nonlinear effect's screening scale is far off at large
+                    # sizes: a 2 mm clearance at the summing lever screened at 1.45 mm)
+                    size = rnd_info["candidates"][best]["size"]
+                    starts = dict(ranked)
+                    for k in more:
+                        r = self._threshold_ratio(k, E.split_key(best))
+                        if r is not None:
+                            lo, hi = E.EFFECTS[k[0]].size_bounds
+                            starts[k] = dict(ranked[k], start=min(max(size * r, lo), hi))
+                    results += self._fit(model, more, starts, sig,
+                                         f"round {rnd + 1}: its ambiguity group")
                     rnd_info = self._rank(cur, cur_E, results, ranked)
             self.rounds.append(rnd_info)
             best = rnd_info["best"]
@@ -245,6 +260,17 @@ class Diagnosis:
         det = [d[E.key_of(*key)] for d in self.detection if E.key_of(*key) in d]
         size = max(e.reference_size, SIGNATURE_MULTIPLE * min(det)) if det else e.reference_size
         return min(size, e.size_bounds[1])
+
+    def _threshold_ratio(self, key, other):
+        """Detection threshold of ``key`` over that of ``other`` on the first record where both
+        are calibrated (None if none), for effects of one kind."""
+        if key[0] != other[0]:
+            return None
+        for d in self.detection:
+            a, b = d.get(E.key_of(*key)), d.get(E.key_of(*other))
+            if a and b:
+                return a / b
+        return None
 
     def _screen(self, cur, sig, cur_E) -> dict:
         out = {}
