@@ -231,12 +231,15 @@ def fit_candidate(task: FitTask) -> dict:
             "n_eff_fit": float(sum(c.problem.total_n_eff() for c in task.cases))}
 
 
+JOINT_SPAN = math.log(1.6)        # fit_joint's design half-width around the start, log(size)
+
+
 @dc.dataclass
 class JointTask:
     cases: list
     model: tuple                  # ((effect, location, size), ...): every size searched
     budget: int = 16              # model runs (each one run per case)
-    span: float = math.log(1.6)   # the design's half-width around the start, in log(size)
+    span: float = JOINT_SPAN      # the design's half-width around the start, in log(size)
     step: float = math.log(1.15)  # the simplex's first edge in log(size)
     seed: int = 0
 
@@ -246,6 +249,7 @@ def fit_joint(task: JointTask) -> dict:
     'excess', 'outputs', 'runs', 'evals'} of the best evaluation (the start's when no step
     improved on it)."""
     from scipy.optimize import minimize
+    from scipy.stats import qmc
     bounds = [tuple(math.log(b) for b in E.EFFECTS[e].size_bounds) for e, _, _ in task.model]
     clip = lambda u: [min(max(x, lo), hi) for x, (lo, hi) in zip(u, bounds)]  # noqa: E731
     pts, evals = {}, [0]
@@ -268,8 +272,7 @@ def fit_joint(task: JointTask) -> dict:
     # moves the instants of stick and of contact): a space-filling design around the start
     # first (scrambled Sobol, seeded), then a simplex from the best point
     n = len(u0)
-    m = max(2, 2 ** int(math.log2(max(task.budget // 2, 2))))
-    from scipy.stats import qmc
+    m = max(2, 2 ** int(math.log2(max(task.budget // 2, 2))))   # a power of 2 (Sobol)
     for z in qmc.Sobol(n, scramble=True, seed=task.seed).random(m):
         f([x + task.span * (2.0 * zi - 1.0) for x, zi in zip(u0, z)])
     ub = min(pts.values(), key=lambda p: p[0])[3]

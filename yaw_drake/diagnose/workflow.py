@@ -31,7 +31,7 @@ from .. import measured
 from ..errors import RunError
 from . import decide, driving, effects as E, isolability
 from .evaluate import REGIME_SIGNALS, run_job
-from .fitting import (Case, FitTask, JointTask, available, combine, fit_candidate, fit_joint,
+from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine, fit_candidate, fit_joint,
                       predict)
 from . import uncertainty as U
 from .parallel import Runner
@@ -445,7 +445,7 @@ class Diagnosis:
             return model, outs2, exc2, new
         return fallback, outs, exc, fits
 
-    def _joint_search(self, starts, label, span=math.log(1.6)) -> dict:
+    def _joint_search(self, starts, label, span=JOINT_SPAN) -> dict:
         """``fit_joint`` from each start model in parallel; the best, with its model."""
         res = self._map(fit_joint, [JointTask(self.cases, m, budget=self.opts.joint_budget,
                                               span=span) for m in starts], label)
