@@ -31,8 +31,8 @@ from .. import measured
 from ..errors import RunError
 from . import decide, driving, effects as E, isolability
 from .evaluate import REGIME_SIGNALS, run_job
-from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine, fit_candidate, fit_joint,
-                      predict)
+from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine,
+                      fit_candidate, fit_joint, predict)
 from . import uncertainty as U
 from .parallel import Runner
 from .residuals import Problem, regimes, windows
