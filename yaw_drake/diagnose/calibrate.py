@@ -11,8 +11,9 @@ For each maneuver (and record length):
   model without noise or nuisance, makes an excess equal to the threshold (bisection in log
   size), never below the effect's ``detection_floor``; the suite draws its magnitudes from
   0.5x to 5x of these;
-* the isolability table of the maneuver at its nominal inputs (``isolability``), so that a
-  diagnosis can say which maneuver would separate an ambiguity set;
+* the isolability table of the maneuver at its nominal inputs (``isolability``), each signature
+  at the size the diagnosis runs it at (``fitting.signature_size``), so that a diagnosis can
+  say which maneuver would separate an ambiguity set;
 * each out-of-library decoy's visibility (``decoys``): its noise-free excess against the
   threshold; the suite draws only visible ones.
 
@@ -35,11 +36,12 @@ import numpy as np
 from .. import measured
 from . import decide, driving, effects as E, isolability
 from .evaluate import run_job
-from .fitting import Case, baseline_scenario
+from .fitting import Case, baseline_scenario, signature_size
 from .parallel import Runner
 from .residuals import Problem
 
 SEED0 = 5000
+SIGNATURES_AT = "signature_size"   # entries whose isolability used reference sizes are redone
 # maneuver -> record length (s) of the calibrated entries; None: the maneuver's own duration
 MANEUVERS = {"pedal_release": [None], "static_sweep": [None], "rudder_doublet": [None, 8.0],
              "kick_and_rest": [None, 10.0]}
@@ -159,7 +161,9 @@ def decoy_visibility(args) -> dict:
 
 
 def nominal_isolability(args) -> dict:
-    maneuver, duration, threshold = args
+    """The isolability table at the maneuver's nominal inputs, each signature at the size the
+    diagnosis runs it at (``fitting.signature_size`` with this maneuver's detection sizes)."""
+    maneuver, duration, threshold, detection = args
     rec, d, p = _nominal_case(maneuver, duration)
     case = Case(d, p, tuple(p.channels) + tuple(c for c in
                                                 (f"{k}_{u}" for k, u in measured.CHANNELS.items())
@@ -167,11 +171,14 @@ def nominal_isolability(args) -> dict:
     base = run_job(case.job(()))
     sigs = {}
     for eff, loc in E.candidate_keys(baseline_scenario(d)):
-        o = run_job(case.job(((eff, loc, E.EFFECTS[eff].reference_size),)))
-        sigs[E.key_of(eff, loc)] = [o["y"] if "error" not in o else None]
+        key = E.key_of(eff, loc)
+        o = run_job(case.job(((eff, loc, signature_size(eff, key, [detection])),)))
+        sigs[key] = [o["y"] if "error" not in o else None]
     tab = isolability.table([case], [base["y"]], sigs, threshold)
-    return {k: tab[k] for k in ("candidates", "detectable", "inseparable_pairs", "groups",
-                                "separating_channels")}
+    out = {k: tab[k] for k in ("candidates", "detectable", "inseparable_pairs", "groups",
+                               "separating_channels")}
+    out["signatures_at"] = SIGNATURES_AT
+    return out
 
 
 def _decoys(runner, man, dur, thr, name) -> dict:
@@ -225,6 +232,13 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
                         entry["decoys"] = _decoys(runner, man, dur, entry["excess_threshold"],
                                                   name)
                         _write(path, data)
+                    if entry.get("isolability", {}).get("signatures_at") != SIGNATURES_AT:
+                        entry["isolability"] = runner.map(
+                            nominal_isolability,
+                            [(man, dur, entry["excess_threshold"],
+                              decide.detectable_sizes(entry["detection_thresholds"]))],
+                            f"{name}: isolability")[0]
+                        _write(path, data)
                     continue
                 stats = runner.map(clean_stat, [(man, dur, SEED0 + i, perturb, noise)
                                                 for i in range(records)], f"{name}: clean")
@@ -234,7 +248,9 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
                 keys = E.candidate_keys(baseline_scenario(d))
                 det = runner.map(detection_size, [(man, dur, e, l, thr) for e, l in keys],
                                  f"{name}: detection")
-                iso = runner.map(nominal_isolability, [(man, dur, thr)], f"{name}: isolability")[0]
+                sizes = decide.detectable_sizes({x["key"]: x for x in det})
+                iso = runner.map(nominal_isolability, [(man, dur, thr, sizes)],
+                                 f"{name}: isolability")[0]
                 data["maneuvers"][name] = {
                     "maneuver": man, "duration_s": dur if dur is not None else float(d.duration_s),
                     "records": len(exc), "excess_threshold": thr,

@@ -107,7 +107,12 @@ def detection_sizes(maneuver: str, duration_s: float = None, calibration: dict =
     found = _entry(maneuver, duration_s, cal)
     if not found:
         return {}
-    return {k: float(v["size"]) for k, v in found[1].get("detection_thresholds", {}).items()
+    return detectable_sizes(found[1].get("detection_thresholds", {}))
+
+
+def detectable_sizes(detection_thresholds: dict) -> dict:
+    """key -> size of the detectable entries of a calibration's ``detection_thresholds``."""
+    return {k: float(v["size"]) for k, v in detection_thresholds.items()
             if v.get("detectable", True)}
 
 

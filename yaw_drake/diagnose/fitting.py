@@ -122,6 +122,21 @@ def predict(case, base_y: dict, sig_y: dict) -> dict:
             "excess_ref": p.excess(p.residuals(sig_y))}
 
 
+SIGNATURE_MULTIPLE = 2.0    # signatures at >= this x the detection threshold (signature_size)
+
+
+def signature_size(effect: str, key: str, detection: list) -> float:
+    """The size a candidate's signature (screening, isolability) is run at: its reference
+    size, or ``SIGNATURE_MULTIPLE`` x its calibrated detection threshold on the most sensitive
+    record (``detection``: per record, key -> threshold size) where that is larger: a PCU
+    support compliance 5x nominal leaves no trace on a pedal release, whose threshold is
+    ~150x, and a signature below the threshold screens as noise."""
+    e = E.EFFECTS[effect]
+    det = [d[key] for d in detection if key in d]
+    size = max(e.reference_size, SIGNATURE_MULTIPLE * min(det)) if det else e.reference_size
+    return min(size, e.size_bounds[1])
+
+
 def calibrated_part(s, m):
     """The part of a signature s that a sensor's scale and bias on the model values m cannot
     take up (its residual after least squares on [m, 1])."""

@@ -32,12 +32,11 @@ from ..errors import RunError
 from . import decide, driving, effects as E, isolability
 from .evaluate import REGIME_SIGNALS, run_job
 from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine,
-                      fit_candidate, fit_joint, predict)
+                      fit_candidate, fit_joint, predict, signature_size)
 from . import uncertainty as U
 from .parallel import Runner
 from .residuals import Problem, regimes, windows
 
-SIGNATURE_MULTIPLE = 2.0    # signatures at >= this x the detection threshold (_signature_size)
 VOCAB_COLUMNS = tuple(f"{k}_{u}" for k, u in measured.CHANNELS.items())
 
 
@@ -252,14 +251,7 @@ class Diagnosis:
         return dict(zip(keys, outs))
 
     def _signature_size(self, key) -> float:
-        """The size a candidate's signature is run at: its reference size, or twice its
-        calibrated detection threshold on the most sensitive record where that is larger (a
-        PCU support compliance 5x nominal leaves no trace on a pedal release, whose threshold
-        is 150x: a signature below the threshold screens as noise)."""
-        e = E.EFFECTS[key[0]]
-        det = [d[E.key_of(*key)] for d in self.detection if E.key_of(*key) in d]
-        size = max(e.reference_size, SIGNATURE_MULTIPLE * min(det)) if det else e.reference_size
-        return min(size, e.size_bounds[1])
+        return signature_size(key[0], E.key_of(*key), self.detection)
 
     def _threshold_ratio(self, key, other):
         """Detection threshold of ``key`` over that of ``other`` on the first record where both
