@@ -390,10 +390,10 @@ class Diagnosis:
         outs = self._run_models([model], "backward: refitted model")[0]
         exc = self._excess(outs)
         if len(model) > 1 and not decide.explained(exc, self.E0, self.tau, self.thr[0].nuisance):
-            model, outs, exc, fits = self._joint(model, outs, exc, fits, tuple(new))
+            model, outs, exc, fits = self._joint(model, outs, exc, fits)
         return model, outs, exc, fits
 
-    def _joint(self, model, outs, exc, fits, fallback):
+    def _joint(self, model, outs, exc, fits):
         """The named effects were fitted one at a time: their sizes searched together
         (``fitting.fit_joint``); when that still leaves more than right effects would, the
         same search with each named effect moved to each other location of its kind (a
@@ -401,6 +401,7 @@ class Diagnosis:
         lost motion differently). Then each searched again with finer steps and the others at
         the joint sizes (``_polish``: the evaluations its interval is read from). Kept when
         the excess left is smaller."""
+        fallback = model
         J0 = self._m2ll(outs)
         best = self._joint_search([model], "backward: joint fit")
         if not decide.explained(best["excess"], self.E0, self.tau, self.thr[0].nuisance):
