@@ -181,6 +181,11 @@ def nominal_isolability(args) -> dict:
     return out
 
 
+def _isolability(runner, man, dur, thr, detection_thresholds, name) -> dict:
+    sizes = decide.detectable_sizes(detection_thresholds)
+    return runner.map(nominal_isolability, [(man, dur, thr, sizes)], f"{name}: isolability")[0]
+
+
 def _decoys(runner, man, dur, thr, name) -> dict:
     from .decoys import applicable
     _, d, _ = _nominal_case(man, dur)
@@ -233,11 +238,9 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
                                                   name)
                         _write(path, data)
                     if entry.get("isolability", {}).get("signatures_at") != SIGNATURES_AT:
-                        entry["isolability"] = runner.map(
-                            nominal_isolability,
-                            [(man, dur, entry["excess_threshold"],
-                              decide.detectable_sizes(entry["detection_thresholds"]))],
-                            f"{name}: isolability")[0]
+                        entry["isolability"] = _isolability(runner, man, dur,
+                                                            entry["excess_threshold"],
+                                                            entry["detection_thresholds"], name)
                         _write(path, data)
                     continue
                 stats = runner.map(clean_stat, [(man, dur, SEED0 + i, perturb, noise)
@@ -248,17 +251,15 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
                 keys = E.candidate_keys(baseline_scenario(d))
                 det = runner.map(detection_size, [(man, dur, e, l, thr) for e, l in keys],
                                  f"{name}: detection")
-                sizes = decide.detectable_sizes({x["key"]: x for x in det})
-                iso = runner.map(nominal_isolability, [(man, dur, thr, sizes)],
-                                 f"{name}: isolability")[0]
+                det = {x["key"]: x for x in det}
                 data["maneuvers"][name] = {
                     "maneuver": man, "duration_s": dur if dur is not None else float(d.duration_s),
                     "records": len(exc), "excess_threshold": thr,
                     "clean_excess": {"median": float(np.median(exc)), "max": float(max(exc)),
                                      "values": exc},
-                    "detection_thresholds": {x["key"]: x for x in det},
+                    "detection_thresholds": det,
                     "decoys": _decoys(runner, man, dur, thr, name),
-                    "isolability": iso}
+                    "isolability": _isolability(runner, man, dur, thr, det, name)}
                 _write(path, data)
                 if progress:
                     print(f"{name}: threshold {thr:.3g} (clean median {np.median(exc):.3g}, max "
