@@ -29,6 +29,7 @@ def main():
         os.environ["YAW_DRAKE_RUN_CACHE"] = "off"
     from yaw_drake.diagnose.synth import synth
     from yaw_drake.diagnose.workflow import Options, diagnose
+    from yaw_drake.runtime import outputs
     out = Path(a.out)
     t0 = time.perf_counter()
     rec, truth = synth("kick_and_rest", out / "kick_and_rest.csv", hides=[a.hide], seed=a.seed,
@@ -43,7 +44,7 @@ def main():
            "diagnose_wall_s": wall, "budget_s": 180.0, "within_budget": wall <= 180.0,
            "model_runs": rep["cost"]["model_runs"], "synth_wall_s": t_synth,
            "load_average_1_5_15": load, "run_cache": "warm" if a.warm else "off"}
-    (out / "bench_diagnose.json").write_text(json.dumps(res, indent=1))
+    outputs.write_text(out, "bench_diagnose.json", json.dumps(res, indent=1))
     print(json.dumps(res, indent=1))
 
 

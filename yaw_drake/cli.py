@@ -12,6 +12,7 @@ from pathlib import Path
 
 from .jsonable import jsonable
 from .errors import InputError, RunError
+from .runtime import outputs
 
 
 _jsonable = jsonable
@@ -340,7 +341,8 @@ def main(argv=None):
     ap = parser()
     args = ap.parse_args(argv)
     try:
-        result = args.func(args)
+        with outputs.session():      # bad input: no new output folder left behind
+            result = args.func(args)
     except InputError as e:
         return _fail(args, 2, f"error: {e}")
     except RunError as e:

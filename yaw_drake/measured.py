@@ -26,13 +26,13 @@ from __future__ import annotations
 
 import dataclasses as dc
 import math
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError
+from .runtime import outputs
 from .units import DEG, FOOT, G0, INCH, LBF, PSI
 
 # unit suffix -> (dimension, factor to the dimension's SI unit)
@@ -233,7 +233,8 @@ def _fmt(v) -> str:
 
 def write(path, t, columns: dict, metadata: dict = None) -> Path:
     """Write the CSV format: ``columns`` maps column name (with unit suffix) -> values at ``t``
-    (s). Metadata keys must be test conditions (``METADATA_KEYS``). Atomic (tmp + rename)."""
+    (s). Metadata keys must be test conditions (``METADATA_KEYS``). Atomic, and never over a
+    file yaw-drake did not write (``runtime.outputs``)."""
     path = Path(path)
     meta = dict(metadata or {})
     for k in meta:
@@ -245,15 +246,12 @@ def write(path, t, columns: dict, metadata: dict = None) -> Path:
         if split_column(c)[1] not in UNITS:
             raise InputError(str(path), f"column {c} does not end in a known unit")
     arr = np.column_stack([np.asarray(t, float)] + [np.asarray(columns[c], float) for c in names[1:]])
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w") as f:
+    with outputs.target(path) as tmp, open(tmp, "w") as f:
         for k, v in meta.items():
             f.write(f"# {k}: {v}\n")
         f.write(",".join(names) + "\n")
         for row in arr:
             f.write(",".join(_fmt(v) for v in row) + "\n")
-    os.replace(tmp, path)
     return path
 
 
@@ -266,10 +264,8 @@ def write_parquet(path, t, columns: dict, metadata: dict = None) -> Path:
     table = pa.table({"t_s": np.asarray(t, float), **{c: np.asarray(columns[c], float)
                                                        for c in names[1:]}})
     table = table.replace_schema_metadata({k: str(v) for k, v in (metadata or {}).items()})
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    pq.write_table(table, tmp)
-    os.replace(tmp, path)
+    with outputs.target(path) as tmp:
+        pq.write_table(table, tmp)
     return path
 
 

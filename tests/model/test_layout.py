@@ -1,7 +1,8 @@
 """The package layout by role (README "Where things are"): no import circle between modules,
 and no module imports a package above its own layer, function-level imports included.
 
-Layers, lowest first: the shared basics (``errors``, ``units``, ``jsonable``), ``engine``
+Layers, lowest first: the shared basics (``errors``, ``units``, ``jsonable``, and ``runtime``:
+how any layer writes its outputs safely), ``engine``
 (how any model is evaluated fast), ``systems`` (the physics), the model factory at the top
 (``config``, ``linkage``, ``build``, ``simulate``, ``measured``), ``plots`` (writers of
 pictures and files from results), ``studies`` and the workflows beside them, then ``cli``.
@@ -12,7 +13,7 @@ from pathlib import Path
 import pytest
 
 PKG = Path(__file__).resolve().parents[2] / "yaw_drake"
-BASICS = {"errors", "units", "jsonable"}
+BASICS = {"errors", "units", "jsonable", "runtime"}
 MODEL = {"config", "linkage", "build", "build_simplified", "simulate", "measured"}
 
 

@@ -5,14 +5,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from ..jsonable import jsonable
+from ..runtime import outputs
 from . import decide, effects as E, isolability
 from .fitting import baseline_scenario, calibrated_part, interval
 from .residuals import full_residual, whiteness, window_gaps
@@ -316,40 +315,42 @@ def summary(rep) -> str:
     return "\n".join(lines)
 
 
+def file_names(files) -> list:
+    """The names ``write`` gives its files in ``out``, for the records ``files``."""
+    stems = [Path(f).stem for f in files]
+    return (["report.json", "augmented_scenario.yaml", "candidates.png"]
+            + [f"augmented_{s}.yaml" for s in stems[1:]]
+            + [f"{kind}_{s}.png" for s in stems for kind in ("traces", "residuals")])
+
+
+def check_out(out, files):
+    """Exit 2 before any work when a file ``write`` would replace in ``out`` is not ours (a
+    user's, or ours changed since): ``runtime.outputs``."""
+    for name in file_names(files):
+        outputs.check(Path(out) / name)
+
+
 def write(d, rep, out) -> Path:
-    """Write the report, the augmented scenario(s) and the plots to ``out`` atomically."""
+    """Write the plots, the augmented scenario(s) and, last, the report into ``out``: each file
+    atomic, none over a file diagnose did not write, nothing else in ``out`` touched (the record
+    itself may sit there): ``runtime.outputs``."""
     from ..config import scenario_text
     from .fitting import overrides_for
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.parent / f".{out.name}.tmp-{os.getpid()}"
-    if tmp.exists():
-        shutil.rmtree(tmp)
-    tmp.mkdir()
-    try:
-        plots = _plots(d, rep, tmp)
-        added = ", ".join(e["key"] for e in rep["missing_effects"] + rep["partial_effects"])
-        for ci, drv in enumerate(d.drives):
-            text = scenario_text(drv.scenario_name, overrides_for(drv, d.model, d.drives[0]),
-                                 f"augmented by yaw-drake diagnose of {d.recs[ci].path}: "
-                                 f"{added or 'nothing added'} (verdict {rep['verdict']})")
-            name = "augmented_scenario.yaml" if ci == 0 else \
-                f"augmented_{Path(d.recs[ci].path).stem}.yaml"
-            (tmp / name).write_text(text)
-        rep["outputs"] = {"report": str(out / "report.json"),
-                          "augmented_scenario": str(out / "augmented_scenario.yaml"),
-                          "plots": [str(out / Path(p).name) for p in plots]}
-        (tmp / "report.json").write_text(json.dumps(jsonable(rep), indent=2))
-        old = None
-        if out.exists():
-            old = out.parent / f".{out.name}.old-{os.getpid()}"
-            os.replace(out, old)
-        os.replace(tmp, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
+    check_out(out, [r.path for r in d.recs])
+    plots = _plots(d, rep, out)
+    added = ", ".join(e["key"] for e in rep["missing_effects"] + rep["partial_effects"])
+    for ci, drv in enumerate(d.drives):
+        text = scenario_text(drv.scenario_name, overrides_for(drv, d.model, d.drives[0]),
+                             f"augmented by yaw-drake diagnose of {d.recs[ci].path}: "
+                             f"{added or 'nothing added'} (verdict {rep['verdict']})")
+        name = "augmented_scenario.yaml" if ci == 0 else \
+            f"augmented_{Path(d.recs[ci].path).stem}.yaml"
+        outputs.write_text(out, name, text)
+    rep["outputs"] = {"report": str(out / "report.json"),
+                      "augmented_scenario": str(out / "augmented_scenario.yaml"),
+                      "plots": [str(out / Path(p).name) for p in plots]}
+    outputs.write_text(out, "report.json", json.dumps(jsonable(rep), indent=2))
     return out
 
 

@@ -24,7 +24,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -33,6 +32,7 @@ import numpy as np
 
 from .. import measured
 from ..config import load_scenario
+from ..runtime import outputs
 from . import decide, effects as E
 
 P_EFFECTS = {0: 0.22, 1: 0.5, 2: 0.18}    # the rest (0.1): a decoy
@@ -103,6 +103,8 @@ def run_record(args) -> dict:
         path, _ = synth(spec["maneuver"], rec_path, hides=[hide_text(h) for h in spec["hidden"]],
                         seed=spec["seed"], sets=spec["sets"], duration_s=spec["duration_s"])
         rep = diagnose([path], options=Options(workers=0, progress=False))
+    except outputs.Refused:         # the output folder refuses: the command's bad input
+        raise
     except Exception as e:          # a failed record is a result too (and not retried forever)
         return {"spec": spec, "error": f"{type(e).__name__}: {e}",
                 "wall_s": time.perf_counter() - t0}
@@ -120,10 +122,11 @@ def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, work
     from .calibrate import calibrate
     from .parallel import Runner
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    outputs.makedirs(out / "records")  # here, not in a worker: a session knows it
     results = out / "results.jsonl"
     done = {}
     if results.is_file():
+        outputs.check(results)   # resume from our own results only (a user's: exit 2)
         for line in results.read_text().splitlines():
             if line.strip():
                 row = json.loads(line)
@@ -159,16 +162,13 @@ def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, work
     rows = [r for r in rows if r["spec"]["id"] < records]
     summary = score(rows, cal)
     summary.update({"seed": seed, "maneuvers": list(maneuvers), "records_requested": records})
-    (out / "summary.json").write_text(json.dumps(summary, indent=1))
-    (out / "summary.md").write_text(markdown(summary))
+    outputs.write_text(out, "summary.json", json.dumps(summary, indent=1))
+    outputs.write_text(out, "summary.md", markdown(summary))
     return summary
 
 
 def _append(path, row):
-    with open(path, "a") as f:
-        f.write(json.dumps(row) + "\n")
-        f.flush()
-        os.fsync(f.fileno())
+    outputs.append_text(path.parent, path.name, json.dumps(row) + "\n")
 
 
 # ---------------------------------------------------------------------------

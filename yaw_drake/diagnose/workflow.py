@@ -470,6 +470,9 @@ class Diagnosis:
 def diagnose(files, out=None, options: Options = None) -> dict:
     """Diagnose ``files`` (CSV records of one unit); write ``out`` when given (report module)."""
     opts = options or Options()
+    if out is not None:                   # a user's file in the way: exit 2 before the work
+        from .report import check_out
+        check_out(out, files)
     d = Diagnosis(list(files), opts)
     rep = d.run()
     if out is not None:

@@ -14,6 +14,7 @@ import pyarrow.parquet as pq
 
 from ..errors import InputError
 from ..jsonable import jsonable
+from ..runtime import outputs
 from . import analysis as an
 
 # the other responses set side by side when both studies have them: the objective max |d(t)|
@@ -88,7 +89,6 @@ def compare(dir_a, dir_b, out_dir, labels=None) -> dict:
            "timing": timing,
            "ranking": {labels[0]: [t for t in ranks_a][:6], labels[1]: [t for t in ranks_b][:6]},
            "rank_correlation_of_runs": an.spearman(ya, yb)}
-    out.mkdir(parents=True, exist_ok=True)
     unit = "deg" if col.endswith("_deg") else ""
     plots = [pd.runs_bars([r["run_id"] for r in ra], [(labels[0], list(ya)), (labels[1], list(yb))],
                           out / "loops.png", f"{col} ({unit})",
@@ -105,8 +105,8 @@ def compare(dir_a, dir_b, out_dir, labels=None) -> dict:
                                   f"{labels[0]} vs {labels[1]}: the kick proper (change after "
                                   f"the pedal motion) per run"))
     res["plots"] = [str(p) for p in plots]
-    (out / "compare.json").write_text(json.dumps(jsonable(res), indent=1))
-    (out / "compare.md").write_text(markdown(res))
+    outputs.write_text(out, "compare.json", json.dumps(jsonable(res), indent=1))
+    outputs.write_text(out, "compare.md", markdown(res))
     return res
 
 

@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from ..jsonable import jsonable
+from ..runtime import outputs
 from ..units import INCH, LBF_IN
 from . import analysis as an
 from .study import TWO_LEVEL
@@ -98,8 +99,8 @@ def write_report(plan, store, rows, clients, progress=True) -> dict:
                             f"{study.name}: worst run {worst['run_id']} ({obj} "
                             f"{worst['value']:.4g} {unit})", _after_s(plan, obj))
     s["plots"] = [str(p) for p in plots if p]
-    (out / "summary.json").write_text(json.dumps(jsonable(s), indent=1))
-    (out / "report.md").write_text(markdown(plan, s))
+    outputs.write_text(out, "summary.json", json.dumps(jsonable(s), indent=1))
+    outputs.write_text(out, "report.md", markdown(plan, s))
     return s
 
 

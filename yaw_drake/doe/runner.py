@@ -49,8 +49,7 @@ def run_study(study, out_dir, workers=2, scheduler=None, overrides=(), progress=
         clients = _Clients(workers, None)
     if client is not None:
         clients.client, clients.given = client, True
-    store = Store(out_dir)
-    store.dir.mkdir(parents=True, exist_ok=True)
+    store = Store(out_dir)               # the folder is made by its first file (plan.json)
     store.clean_partial()
     store.save_plan(plan)
     try:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..runtime import outputs
 from ..studies.simplified import LIKE_FOR_LIKE as SIMPLIFIED_SET
 
 
@@ -57,5 +58,6 @@ def screen(study, out_dir, overrides=(), **common) -> dict:
     res = compare(out / "full", out / "simplified", out / "screening",
                   labels=("full", "simplified"))
     err = screening_error(res)
-    (out / "screening" / "screening_error.json").write_text(json.dumps(jsonable(err), indent=1))
+    outputs.write_text(out / "screening", "screening_error.json",
+                       json.dumps(jsonable(err), indent=1))
     return {"studies": [sf, ss], "compare": res, "screening_error": err}

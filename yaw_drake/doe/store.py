@@ -12,9 +12,12 @@
 
 A run is finished when a file with its id and hash exists and its status is ``done`` or
 ``failed`` (an integrator failure is a result); ``lost`` (its workers kept dying) is retried.
+
+Every file goes through ``runtime.outputs``: a store shares its folder with a user's files
+safely (never over a file it did not write), and a store written before manifests resumes
+(its ``plan.json`` marks it ours).
 """
 import json
-import os
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +25,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..jsonable import jsonable
+from ..runtime import outputs
 
 FINISHED = ("done", "failed")
 
@@ -32,10 +36,8 @@ def _savez(path, arrays):
 
 
 def _atomic(path: Path, write):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    write(tmp)
-    os.replace(tmp, path)
+    with outputs.target(path) as tmp:
+        write(tmp)
     return path
 
 
@@ -78,11 +80,10 @@ class Store:
         self.results_path = self.dir / "results.parquet"
 
     def clean_partial(self):
-        """Remove temporary files a killed driver left half written (never a finished run)."""
+        """Remove the temporary files a killed driver left half written (ours only: never a
+        finished run, nor any other file)."""
         for d in (self.dir, self.runs_dir):
-            if d.is_dir():
-                for p in d.glob(".*.tmp"):
-                    p.unlink(missing_ok=True)
+            outputs.clean_temps(d)
 
     def run_path(self, run_id: int, h: str) -> Path:
         return self.runs_dir / f"run_{run_id:05d}_{h[:12]}.parquet"

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..systems.aircraft import flight_case
 from ..systems.turbulence import VonKarmanLateral, filter_psd, von_karman_lateral_psd
-from .common import plt
+from .common import plt, savefig
 
 
 def plot_turbulence_psd(out_dir, case="yaw_kick"):
@@ -28,8 +28,7 @@ def plot_turbulence_psd(out_dir, case="yaw_kick"):
     ax.set_title(f"Lateral gust, L = 2500 ft, V = {v:.1f} m/s")
     ax.legend()
     path = os.path.join(out_dir, "turbulence_psd.png")
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    savefig(fig, path, dpi=120, bbox_inches="tight")
     return path
 
 
@@ -50,8 +49,7 @@ def plot_yaw_damper_locus(out_dir, sweeps: dict):
     ax.grid(True)
     ax.legend()
     path = os.path.join(out_dir, "yaw_damper_locus.png")
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    savefig(fig, path, dpi=120, bbox_inches="tight")
     return path
 
 
@@ -74,6 +72,5 @@ def plot_rudder_step(out_dir, case, off, on):
         a.legend()
     axs[0].set_title(f"0.5 deg rudder step, {case}")
     path = os.path.join(out_dir, f"rudder_step_{case}.png")
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    savefig(fig, path, dpi=120, bbox_inches="tight")
     return path

@@ -1,7 +1,10 @@
-"""What every plot writer shares: matplotlib without a display, and one PNG writer."""
+"""What every plot writer shares: matplotlib without a display, and one PNG writer (through
+``runtime.outputs``: atomic, and never over a file yaw-drake did not write)."""
 from pathlib import Path
 
 import matplotlib
+
+from ..runtime import outputs
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402,F401  (re-exported: plt for the plot writers)
@@ -10,8 +13,18 @@ import matplotlib.pyplot as plt  # noqa: E402,F401  (re-exported: plt for the pl
 def save(fig, path) -> Path:
     """Write ``fig`` as a PNG at ``path`` (parent directories made), close it, return the path."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    savefig(fig, path, dpi=110)
+    return path
+
+
+def savefig(fig, path, **kwargs) -> Path:
+    """``fig.savefig(path, **kwargs)`` through ``runtime.outputs`` (temporary, then rename;
+    refused over a file that is not ours), then the figure closed."""
+    path = Path(path)
+    try:
+        with outputs.target(path) as tmp:
+            fig.savefig(tmp, **kwargs)
+    finally:
+        plt.close(fig)
     return path

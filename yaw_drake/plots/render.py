@@ -6,21 +6,21 @@ from pathlib import Path
 
 from ..build import build
 from ..config import Scenario
+from ..runtime import outputs
 
 
 def render_diagram(sc: Scenario, out_dir: Path, stem: str, fused: bool, max_depth: int = 1):
     """Write ``stem.dot`` and, where Graphviz is installed, ``stem.svg`` and ``stem.png``."""
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     model = build(sc, fused=fused)
     dot = model.diagram.GetGraphvizString(max_depth=max_depth)
-    files = [out_dir / f"{stem}.dot"]
-    files[0].write_text(dot)
+    files = [outputs.write_text(out_dir, f"{stem}.dot", dot)]
     if shutil.which("dot"):
         for fmt in ("svg", "png"):
-            target = out_dir / f"{stem}.{fmt}"
-            subprocess.run(["dot", f"-T{fmt}", "-o", str(target)], input=dot.encode(), check=True)
-            files.append(target)
+            with outputs.target(out_dir / f"{stem}.{fmt}") as tmp:
+                subprocess.run(["dot", f"-T{fmt}", "-o", str(tmp)], input=dot.encode(),
+                               check=True)
+            files.append(out_dir / f"{stem}.{fmt}")
     else:
         print("graphviz 'dot' not found: wrote the .dot text only", file=sys.stderr)
     return files

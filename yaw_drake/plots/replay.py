@@ -31,6 +31,7 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
 from ..linkage import JOINTS, LinkageGeometry, add_linkage_plant
+from ..runtime import outputs
 
 FPS = 30.0                             # frames per simulated second in the recording
 CAMERA_M = (8.0, -15.5, 5.5)           # camera position (world, m): left of the linkage, above
@@ -151,11 +152,7 @@ def write_replay(res, html_path, fps: float = FPS) -> dict:
     meshcat.StopRecording()
     meshcat.PublishRecording()
     html = _with_labels(meshcat.StaticHtml(), gain, tick_step_deg(gain), aircraft_labels)
-    html_path = Path(html_path)
-    html_path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = html_path.with_name(html_path.name + ".tmp")
-    tmp.write_text(html)
-    tmp.replace(html_path)
+    html_path = outputs.write_text(Path(html_path).parent, Path(html_path).name, html)
     return {"path": str(html_path), "bytes": html_path.stat().st_size,
             "frames": int(len(t_frames)), "rudder_indicator_gain": gain}
 
@@ -268,14 +265,15 @@ def screenshot(html_path, png_path, size=(1280, 720), at_s: float = 1.5,
         raise FileNotFoundError("chromium not found (Debian package 'chromium'; `make test` "
                                 "and `make run` install it)")
     png_path = Path(png_path)
-    png_path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(prefix="yaw_drake_chromium_") as profile:
+    with tempfile.TemporaryDirectory(prefix="yaw_drake_chromium_") as profile, \
+            outputs.target(png_path) as tmp:
+        tmp.unlink()                  # chromium's own file: its absence says it wrote none
         subprocess.run([exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}",
                         f"--window-size={size[0]},{size[1]}",
                         f"--virtual-time-budget={int(at_s * 1000)}",
-                        f"--screenshot={png_path.resolve()}",
+                        f"--screenshot={tmp.resolve()}",
                         Path(html_path).resolve().as_uri()],
                        capture_output=True, timeout=timeout_s, check=True)
-    if not png_path.is_file():
-        raise RuntimeError(f"chromium wrote no screenshot of {html_path}")
+        if not tmp.is_file():
+            raise RuntimeError(f"chromium wrote no screenshot of {html_path}")
     return png_path

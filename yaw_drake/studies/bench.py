@@ -45,6 +45,7 @@ from ..config import Scenario, load_scenario, scenario_names
 from ..systems.two_mass import FullLinkage
 from ..jsonable import jsonable
 from ..errors import InputError
+from ..runtime import outputs
 
 # The integrator the bench case runs with (see README "Performance"): Radau3 with error
 # control. The friction bristles and the light input link make eigenvalues down to -1.1e4 1/s
@@ -287,9 +288,8 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         from pathlib import Path
         from ..plots.bench import plot_bench
         d = Path(out_dir)
-        d.mkdir(parents=True, exist_ok=True)
         stem = f"bench_{case}"
-        (d / f"{stem}.json").write_text(_json.dumps(_jsonable(out), indent=1))
+        outputs.write_text(d, f"{stem}.json", _json.dumps(_jsonable(out), indent=1))
         shown = [k for k in ("run", "default", "lsoda", "drake_radau3") if k in runs]
         diffs = {k: rudder_difference_deg(runs[k], tight) for k in shown}
         out["plot"] = str(plot_bench({k: runs[k] for k in shown + ["tight_reference"]}, diffs,

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..config import load_scenario
 from ..jsonable import jsonable
+from ..runtime import outputs
 from .kick import KICK_THESIS, feel_energy, run_kick, summary
 
 CASES = {
@@ -48,6 +49,7 @@ def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool 
     overrides = list(overrides) + ([f"simulation.duration_s={duration_s}"] if duration_s else [])
     path = out_dir / f"{name}.json"
     if path.is_file():
+        outputs.check(path)      # resume from our own record only (a user's: exit 2)
         done = json.loads(path.read_text())
         if done.get("scenario") == scenario and done.get("overrides") == overrides:
             return done
@@ -67,15 +69,13 @@ def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool 
                                 0.5 * inertia * (with_run["rudder_rate_degps"] * DEG) ** 2,
                                 rec, out_dir / f"{name}.png", title=name,
                                 secondary_feel_energy=feel_energy(with_run, sc, "secondary")))
-    out_dir.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(rec, indent=1))
+    outputs.write_text(out_dir, path.name, json.dumps(rec, indent=1))
     return rec
 
 
 def run_study(out_dir, cases=None, duration_s: float = None, progress: bool = True) -> dict:
     """Every case (or ``cases``) into ``out_dir``; returns the summary (also summary.json)."""
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     rows = {}
     for name in cases or CASES:
         if progress:
@@ -86,5 +86,5 @@ def run_study(out_dir, cases=None, duration_s: float = None, progress: bool = Tr
             "feel_energy_J", "feel_energy_release_J", "peak_ay_cg_g", "peak_ay_cockpit_g")
     table = {n: {k: r.get(k) for k in keys} for n, r in rows.items()}
     out = {"cases": table, "thesis": KICK_THESIS, "out": str(out_dir)}
-    (out_dir / "summary.json").write_text(json.dumps(jsonable(out), indent=1))
+    outputs.write_text(out_dir, "summary.json", json.dumps(jsonable(out), indent=1))
     return out

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 from ..jsonable import jsonable
+from ..runtime import outputs
 
 REPLAY_CASE = "kick_and_rest"
 STAGES = 7
@@ -24,8 +25,7 @@ BENCH_KEYS = ("realtime_factor_closed_loop", "steps", "derivative_evals", "wall_
 def run_all(out_dir, overrides=()) -> dict:
     """Run every stage into ``out_dir``; return the summary (also written to summary.json).
     The validation figures sit at the top level, as ``validate --json`` prints them."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = Path(out_dir)               # made by its first file (runtime.outputs)
     stages, files = [], {}
     t_start = time.perf_counter()
 
@@ -98,7 +98,7 @@ def run_all(out_dir, overrides=()) -> dict:
                    stages=stages, wall_s=time.perf_counter() - t_start,
                    summary_json=str(out / "summary.json"), files=files)
     files["summary"] = [summary["summary_json"]]
-    (out / "summary.json").write_text(json.dumps(jsonable(summary), indent=2))
+    outputs.write_text(out, "summary.json", json.dumps(jsonable(summary), indent=2))
     return summary
 
 

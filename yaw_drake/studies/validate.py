@@ -6,6 +6,7 @@ defines it; ``validate`` runs the scenarios and assembles the JSON of interfaces
 import numpy as np
 
 from ..config import load_scenario
+from ..runtime import outputs
 from ..simulate import Result, run
 from ..units import INCH
 
@@ -410,6 +411,5 @@ def write_outputs(figures: dict, runs: dict, out_dir) -> list:
              plots.pedal_release({"1/3 deflection": runs["releases"]["one_third"],
                                   "2/3 deflection": runs["releases"]["two_thirds"]}, 1.5,
                                  out / "pedal_release.png")]
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "validation.json").write_text(json.dumps(jsonable(figures), indent=2))
+    outputs.write_text(out, "validation.json", json.dumps(jsonable(figures), indent=2))
     return [Path(f) for f in files] + [out / "validation.json"]

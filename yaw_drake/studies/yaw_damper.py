@@ -19,6 +19,7 @@ import numpy as np
 from ..build import build
 from ..config import load_scenario
 from .dutch_roll import dutch_roll_of, log_decrement
+from ..runtime import outputs
 from ..simulate import make_simulator, run
 from ..units import G0
 
@@ -82,7 +83,6 @@ def gain_sweep(case: str, factors=(0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)):
 def run_study(out_dir: Path, progress=True) -> dict:
     from ..plots import study as plots_study
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     summary = {"cases": {}}
     for case in CASES:
         entry = {}
@@ -110,7 +110,7 @@ def run_study(out_dir: Path, progress=True) -> dict:
                                f"{case}: {maneuver}, yaw damper off vs on")
         plots_study.root_locus(entry["gain_sweep"], out_dir / f"{case}_root_locus.png", case)
     summary["aircraft_plots"] = [str(p) for p in aircraft_plots(out_dir / "aircraft")]
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    outputs.write_text(out_dir, "summary.json", json.dumps(summary, indent=2))
     return summary
 
 
@@ -121,7 +121,6 @@ def aircraft_plots(out_dir) -> list:
     from ..systems.yaw_damper import YawDamper
     from .dutch_roll import gain_sweep, simulate_rudder_step
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     sweeps = {case: gain_sweep(case, YawDamper(), np.linspace(0, 2, 41)) for case in CASES}
     paths = [pa.plot_turbulence_psd(str(out_dir)), pa.plot_yaw_damper_locus(str(out_dir), sweeps)]
     step = np.radians(0.5)
