@@ -14,7 +14,7 @@ to a ``DiagramBuilder`` in two equivalent forms:
   with no Python callback inside the integrator loop.
 
 Both forms expose the same exported input and output ports (by name), so the
-rest of the diagram does not know which one it got; ``tests/test_blocks.py``
+rest of the diagram does not know which one it got; ``tests/engine/test_blocks.py``
 checks that they compute the same derivatives and outputs.
 """
 from __future__ import annotations

@@ -16,7 +16,7 @@ structure compiles (a few seconds), later builds and processes load it.
 Semantics kept from Drake's evaluation: ``if_then_else`` returns the branch its condition
 picks (both are computed; numba's ``error_model="numpy"`` makes an untaken branch's sqrt of a
 negative number or division by zero a NaN that is discarded, never an exception); ``min``,
-``max``, ``abs``, ``pow`` and the elementary functions are C's. ``tests/test_compiled.py``
+``max``, ``abs``, ``pow`` and the elementary functions are C's. ``tests/engine/test_compiled.py``
 checks the compiled and symbolic forms agree at random states and in a closed-loop run.
 """
 from __future__ import annotations

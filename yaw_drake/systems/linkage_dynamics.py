@@ -16,7 +16,7 @@ Python API exposes no weights), so the scale *is* the error weight: a state is r
 
 Ports: input ``generalized_force`` (nv, N or N*m per joint, as the plant's
 applied-generalized-force port); output ``linkage_state`` ([q; v], SI, the plant's state
-output, state only). ``tests/test_linkage_dynamics.py`` checks the derivatives against the
+output, state only). ``tests/systems/test_linkage_dynamics.py`` checks the derivatives against the
 plant's ``EvalTimeDerivatives`` and a fused closed-loop run against the one with the plant.
 """
 import dataclasses as dc

@@ -31,7 +31,8 @@ Two realizations of that same process (``realization``):
   filter in the diagram. Seeding: RandomSource's seed lives in its context; call
   ``seed_turbulence(diagram, context)`` after creating the root context.
 Between the samples the two differ only above the hold's band (~0.3/h rad/s); at the samples
-the smooth form equals the held-noise filter driven by the same w_k (tests/test_turbulence.py).
+the smooth form equals the held-noise filter driven by the same w_k
+(tests/systems/test_turbulence.py).
 """
 
 import dataclasses as dc
