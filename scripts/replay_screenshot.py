@@ -1,5 +1,5 @@
-"""The README's replay picture: run a scenario, write its Meshcat replay, and take a headless
-Chromium screenshot of the page at a given time of the recording.
+"""The replay picture of docs/model.md: run a scenario, write its Meshcat replay, and take a
+headless Chromium screenshot of the page at a given time of the recording.
 
     .venv/bin/python scripts/replay_screenshot.py [--scenario kick_and_rest] [--at 1.5]
         [--html out/kick_and_rest_replay.html] [--png diagrams/replay.png]

@@ -153,7 +153,8 @@ class Simulation:
         integration_scheme="radau3", accuracy=1e-3, max_step_size=0.1, use_error_control=True))
     # Radau3 (L-stable, error-controlled): measured on the 60 s static sweep with friction, 884
     # steps / 14.7k evaluations / 0.6 s against RK3 at 1e-4's 176k / 539k / 32 s, with the same
-    # figures to 4 digits; on the 10 s pedal release 419 steps against RK3's 35.5k (README)
+    # figures to 4 digits; on the 10 s pedal release 419 steps against RK3's 35.5k
+    # (docs/performance.md, Drake's Simulator path)
     fused: bool = True          # run the force Blocks traced into one fused system (same math)
     fuse_plant: bool = True     # with fused: the plant's own equations (LinkageDynamics) join the
                                 # fused system; False keeps the MultibodyPlant as a diagram system
@@ -167,7 +168,7 @@ class Simulation:
                                 # (yaw_drake.engine.stepping)
     backend: str = "cvode"      # cvode: the diagram flattened and compiled, integrated by
                                 # SUNDIALS CVODE with its exact Jacobian (yaw_drake.engine.cvode;
-                                # measured faster at the same accuracy, README Performance);
+                                # measured faster at the same accuracy, docs/performance.md);
                                 # drake: Drake's Simulator with ``integrator``. A diagram that
                                 # cannot be flattened (readable form) runs on Drake's
     cvode: CvodeConfig = dc.field(default_factory=CvodeConfig)
@@ -193,7 +194,7 @@ class KickConfig:
     (``RigidConnection``, the null variant) and every stiction off: ADAMS friction keeps only
     its sliding (Coulomb) part (``effect: sliding``) when ``keep_coulomb``, or no friction at
     all; the same for the control-valve friction. The thesis does not say whether Coulomb
-    friction stayed in its reference (thesis-ch5.md): both are offered."""
+    friction stayed in its reference (docs/thesis-notes.md, sec. 5.2): both are offered."""
     loop: str = "two_step"     # "two_step": the thesis' replay (sec. 5.2.2): step 1 flies the
                                # aircraft with the twin's linkage, step 2 drives each linkage with
                                # the recorded pedal, yaw-damper motion and accelerations;

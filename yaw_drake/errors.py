@@ -1,4 +1,4 @@
-"""Errors the command line turns into exit codes (interfaces.md).
+"""Errors the command line turns into exit codes (docs/interfaces.md).
 
 ``InputError`` (exit 2): bad input, with the file and field named, one line.
 ``RunError`` (exit 1): a run that failed, e.g. an integrator that gave up,

@@ -1,5 +1,5 @@
-"""Time histories as data: the measured-data CSV format (interfaces.md) read strictly and written,
-and the same columns as Parquet.
+"""Time histories as data: the measured-data CSV format (docs/measured-data.md) read strictly
+and written, and the same columns as Parquet.
 
 The format:
 
@@ -49,7 +49,7 @@ UNITS = {
     "Pa": ("pressure", 1.0), "psi": ("pressure", PSI),
     "J": ("energy", 1.0),
 }
-# the measured-data vocabulary (interfaces.md): channel -> the unit of its column
+# the measured-data vocabulary (docs/interfaces.md): channel -> the unit of its column
 CHANNELS = {"pedal_force": "N", "pedal_pos": "m", "rudder": "deg", "pcu_xa": "m",
             "yaw_rate": "radps", "beta": "rad", "ay": "mps2", "yd_cmd": "m"}
 INPUTS = ("pedal_force_N", "pedal_pos_m")          # at least one of them drives the maneuver
@@ -90,7 +90,7 @@ def known_maneuvers() -> list:
     return sorted(set(scenario_names()) | set(MANEUVER_ALIASES))
 
 
-# interfaces.md maneuver names that are not themselves scenario names
+# docs/interfaces.md maneuver names that are not themselves scenario names
 MANEUVER_ALIASES = {"pedal_release": "pedal_release_one_third"}
 
 

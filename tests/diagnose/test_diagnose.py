@@ -22,7 +22,7 @@ CASES = [  # (candidate, maneuver, record length or None)
     ("joint_friction@pedal", "static_sweep", None),
     ("rod_end_backlash@input", "pedal_release", None),
     ("rod_end_backlash@summing", "static_sweep", None),   # @front there on the ch5 model:
-    # named, but 2.20 mm for 1.74 mm (26 % off); open, see README
+    # named, but 2.20 mm for 1.74 mm (26 % off); open, see docs/diagnosis.md
     ("cable_stretch", "pedal_release", None),
     ("cable_stretch", "rudder_doublet", 8.0),
     ("valve_deadband", "pedal_release", None),

@@ -1,4 +1,4 @@
-"""The command line: JSON on stdout, exit codes 0/1/2 (interfaces.md)."""
+"""The command line: JSON on stdout, exit codes 0/1/2 (docs/interfaces.md)."""
 import json
 import subprocess
 import sys
@@ -91,7 +91,7 @@ def test_help_says_what_it_does_inside_the_project(command):
 
 
 def test_simulate_json_prints_the_kick_responses():
-    """A scenario that defines the ch. 5 kick responses: interfaces.md's keys, the thesis' beside."""
+    """A scenario with the ch. 5 kick responses: the docs/interfaces.md keys, the thesis' beside."""
     rc, out, err = cli("simulate", "ch5_kick", "--json", "--set", "simulation.duration_s=2.5",
                        "--set", "kick.after_s=2.0")
     assert rc == 0, err

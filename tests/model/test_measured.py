@@ -1,4 +1,4 @@
-"""The measured-data CSV format (interfaces.md): strict reading, writing, Parquet, and the
+"""The measured-data CSV format (docs/interfaces.md): strict reading, writing, Parquet, and the
 time histories of a run written in it."""
 import json
 import subprocess

@@ -146,7 +146,7 @@ rudder_sweep_takeoff:
     integrator: {integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.1, use_error_control: true}
 
 # ---------------------------------------------------------------------------------------------
-# Thesis chapter 5 (the yaw-kick study, thesis-ch5.md): scenarios that define the kick responses
+# Thesis chapter 5 (the yaw-kick study, docs/chapter5.md): scenarios that define the kick responses
 # (kick: ..., yaw_drake/studies/kick.py). Every amplitude and duration the thesis does not print
 # is assumed and says so.
 ch5_kick:

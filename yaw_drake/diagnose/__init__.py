@@ -1,4 +1,4 @@
-"""The discrepancy workflow (interfaces.md ``synth`` and ``diagnose``).
+"""The discrepancy workflow (docs/interfaces.md ``synth`` and ``diagnose``).
 
 ``synth`` hides effects of the vocabulary in "measured" data from the truth model; ``diagnose``
 simulates the baseline with the measured inputs, localizes where the gap stands above noise

@@ -1,5 +1,5 @@
-"""The effect library: each effect of the vocabulary (interfaces.md) at every location the model
-has for it, inserted by configuration, through the same ``--set key=value`` a user writes.
+"""The effect library: each effect of the vocabulary (docs/interfaces.md) at every location the
+model has for it, inserted by configuration, through the same ``--set key=value`` a user writes.
 
 ``EFFECTS`` is the one table: effect name -> where it lives in a scenario and how its
 parameters map onto that switch. ``synth --hide``, the candidates of ``diagnose``, the
@@ -418,7 +418,7 @@ def split_key(key: str):
 
 
 def parse_hide(text: str, sc, where: str = "--hide") -> Placed:
-    """``EFFECT[:k=v,...]`` (interfaces.md) -> Placed, defaults filled in, checked against ``sc``."""
+    """``EFFECT[:k=v,...]`` (docs/interfaces.md) -> Placed, defaults filled, checked on ``sc``."""
     name, _, rest = text.partition(":")
     name = name.strip()
     where = f"{where} {text}"

@@ -1,4 +1,4 @@
-"""The diagnosis report: ``report.json`` (the keys of interfaces.md and more), the augmented
+"""The diagnosis report: ``report.json`` (the keys of docs/interfaces.md and more), the augmented
 scenario, the plots and the human summary; the output directory written whole or not at all
 (a temporary sibling directory renamed into place)."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The diagnosis: records in, a report out (``diagnose`` of interfaces.md).
+"""The diagnosis: records in, a report out (``diagnose`` of docs/interfaces.md).
 
 1. Read the records strictly (``measured.read``), drive each baseline with its inputs and
    conditions (``driving``), run them.

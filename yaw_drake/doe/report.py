@@ -1,4 +1,4 @@
-"""A study's report: ``summary.json`` (the interfaces.md keys and everything behind them),
+"""A study's report: ``summary.json`` (the docs/interfaces.md keys and everything behind them),
 ``report.md`` (tables an engineer reads: runs beside the thesis' table, effects ranked ours and
 the thesis' way, sensitivity, tolerance band, failures) and the plots, in the study's
 directory. The thesis' figures are targets read from the study file, set beside ours, never

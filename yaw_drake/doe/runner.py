@@ -37,7 +37,7 @@ def run_study(study, out_dir, workers=2, scheduler=None, overrides=(), progress=
               retry_failed=False, report=True, client=None) -> dict:
     """Run (or resume) ``study`` (a name, a YAML path or a loaded ``Study``) into ``out_dir``.
     ``client``: an existing Dask client to use (tests share one); else ``scheduler`` or a
-    LocalCluster of ``workers``. Returns the interfaces.md summary."""
+    LocalCluster of ``workers``. Returns the docs/interfaces.md summary."""
     study = load_study(study) if isinstance(study, (str, Path)) else study
     plan = make_plan(study, overrides)
     gc.collect()     # free the checked scenarios (pydrake objects) here, in the main thread,

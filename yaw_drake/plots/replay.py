@@ -4,7 +4,8 @@ The writer takes a ``Result`` (it never simulates): the linkage plant from ``sdf
 (coloured bodies, its own SceneGraph and ``MeshcatVisualizer``) is posed at the run's logged
 joint positions, one frame every 1/``FPS`` s, into a Meshcat recording, the way Drake replays
 a trajectory. So the replay shows exactly the run that ``simulate`` reports (same steps, same
-evaluations), integrated in the fused closed loop with the project's Stepper.
+evaluations), integrated on the scenario's backend (CVODE on the flattened closed loop by
+default).
 
 Drawn besides the bodies (all under ``/linkage_extras``, named in Meshcat's scene tree):
 

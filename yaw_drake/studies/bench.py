@@ -8,7 +8,7 @@ references and the integrators a Python user would try instead, in one process.
 * ``default``: Drake's Simulator with its default settings (``SimulatorConfig()``, RK3 1e-4):
   ``speedup_vs_default``;
 * ``reference``: the case at ten times tighter accuracy on its own backend
-  (``rudder_error_vs_reference_deg``, interfaces.md);
+  (``rudder_error_vs_reference_deg``, docs/interfaces.md);
 * ``tight_reference``: CVODE at rtol = atol = 1e-8, the bar every run and peer is measured
   against (``*_vs_tight_reference_deg``; on kick_and_rest 0.00006 deg from Drake's Radau3 at
   1e-5, an independent method);
@@ -30,7 +30,7 @@ On a full-linkage case the output also has a ``simplified`` section: the same ca
 the simplified plant with the same integrator, its real-time factor, evaluations and its
 rudder difference from the full model's run and reference (the screening error).
 
-Figures and how they were reached: README, Performance.
+Figures and how they were reached: docs/performance.md.
 """
 from __future__ import annotations
 
@@ -47,7 +47,7 @@ from ..jsonable import jsonable
 from ..errors import InputError
 from ..runtime import outputs
 
-# The integrator the bench case runs with (see README "Performance"): Radau3 with error
+# The integrator the bench case runs with (see docs/performance.md): Radau3 with error
 # control. The friction bristles and the light input link make eigenvalues down to -1.1e4 1/s
 # (real), which hold explicit RK3 to 2.4e-4 s steps at rest (its stability limit); an
 # L-stable implicit scheme steps over them at the accuracy the motion needs.

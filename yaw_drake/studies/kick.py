@@ -70,9 +70,9 @@ from ..systems.clearance import RigidConnection, RodEndClearance
 from ..systems.friction import AdamsFriction, LuGreFriction, NullFriction
 from ..units import DEG, G0
 
-# The thesis' figures the responses are set beside (thesis-ch5.md, S4): a kick of about
-# 0.14 deg (Table 5.4 max 0.14121, trial 12), about 10 s after the start (Fig. 5.16: 10.1 s),
-# rising in about 2 s (trial 16, T:3100-3102).
+# The thesis' figures the responses are set beside (docs/thesis-notes.md, sec. 5.3, S4):
+# a kick of about 0.14 deg (Table 5.4 max 0.14121, trial 12), about 10 s after the start
+# (Fig. 5.16: 10.1 s), rising in about 2 s (trial 16, T:3100-3102).
 KICK_THESIS = {"kick_objective_deg": 0.14, "kick_onset_s": 10.1, "kick_rise_s": 2.0,
                "table_5_4_range_deg": [0.095711, 0.14121]}
 RESPONSE_KEYS = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",

@@ -170,8 +170,8 @@ def table(summary: dict) -> str:
         named = [g if len(v) == 1 else f"{g} ({len(v)} figures)" for g, v in groups.items()]
         lines += [""] + _wrap(f"simplified plant (App. E, {sm['plant']}) beside the full one: "
                               f"{n - len(bad)} of {n} figures within 3 % (kinematics) / 10 % "
-                              f"(the rest)" + (f"; outside: {', '.join(named)} (README says why)"
-                                               if bad else ""))
+                              f"(the rest)" + (f"; outside: {', '.join(named)} "
+                                               "(docs/simplified-plant.md)" if bad else ""))
     rp = summary["replay"]
     lines += _wrap(f"replay {rp['scenario']}: {rp['path']} ({rp['bytes'] / 1e6:.1f} MB, "
                    f"{rp['frames']} frames; opens offline in a browser)")

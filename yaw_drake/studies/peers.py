@@ -100,7 +100,7 @@ def ladder(run_at, tolerances, error_of, target_deg: float, name: str = "", prog
         figs = run_at(tol)
         err = error_of(figs)
         figs["rudder_error_vs_tight_reference_deg"] = err
-        figs["rudder_error_vs_reference_deg"] = err      # interfaces.md: against the tight one
+        figs["rudder_error_vs_reference_deg"] = err      # docs/interfaces.md: vs the tight one
         figs["meets_accuracy"] = bool(err <= target_deg)
         rungs.append({"tolerance": tol, "wall_s": figs["wall_s"], "cpu_s": figs["cpu_s"],
                       "realtime_factor": figs["realtime_factor"],

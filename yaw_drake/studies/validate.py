@@ -1,7 +1,7 @@
 """The thesis' ground validation tests (sec. 4.4) run on the model, with the thesis figures beside.
 
 Each ``*_figures`` function takes a finished ``Result`` and computes the figure the way the test
-defines it; ``validate`` runs the scenarios and assembles the JSON of interfaces.md.
+defines it; ``validate`` runs the scenarios and assembles the JSON of docs/interfaces.md.
 """
 import numpy as np
 
@@ -10,8 +10,8 @@ from ..runtime import outputs
 from ..simulate import Result, run
 from ..units import INCH
 
-# Thesis targets (thesis-figures.md). The static-sweep absolute values are illegible; only the
-# thesis model's errors against the test survive (Table 4.10).
+# Thesis targets (docs/thesis-notes.md, sec. 4.4). The static-sweep absolute values are
+# illegible; only the thesis model's errors against the test survive (Table 4.10).
 TARGETS = {
     "pedal_release": {"one_third": {"settle_time_s": 0.30, "overshoot_deg": 0.0,
                                     "thesis_model_settle_time_s": 0.344},
@@ -101,7 +101,7 @@ TOLERANCES = {
     "rudder_step_0p5deg_peak_ay_g": {
         "kind": "rel", "tag": "'about'", "tol": 0.5,
         "source": "'about 0.01 g' (T:154, from earlier flight-model work) read as +-50 %; "
-                  "the thesis' own A and B matrices give 0.04-0.05 g (README)"},
+                  "the thesis' own A and B matrices give 0.04-0.05 g (docs/validation.md)"},
 }
 
 

@@ -8,8 +8,9 @@ force at the pedal (N) against the pedal-equivalent displacement x (m) of the un
 so F rises steeply (F_breakout / x_b) within +-x_b of neutral, then with the push (x > 0) or pull
 (x < 0) gradient. A unit on a joint whose coordinate moves ``g`` (rad per m of pedal) gives the
 generalized force -F / g on that joint (virtual work).
-The thesis' absolute values are illegible (thesis-figures.md); the defaults are assumed so that
-the pedal force at 3 in lies within the 105-130 N pilot-effort band of Table 3.1.
+The thesis' absolute values are illegible (docs/thesis-notes.md, sec. 4.4.5); the defaults are
+assumed so that the pedal force at 3 in lies within the 105-130 N pilot-effort band of
+Table 3.1.
 """
 
 import dataclasses as dc

@@ -178,8 +178,9 @@ class ValveStiction:
     the field ``valve_friction.static_N`` of the effect vocabulary. ``coulomb_N`` is the dynamic
     (Coulomb) friction, 0.9 lbf, and ``viscous_N_s_per_m`` 25.2 lbf*s/in: the PCU code's values
     (sec. 4.2.5.6). Assumed: they act between spool and sleeve (``location`` "spool", the
-    spool's travel rate; the thesis does not say on which part, thesis-figures.md), reflected
-    through the feedback lever onto the input and the piston like ``ValveFriction``.
+    spool's travel rate; the thesis does not say on which part: docs/thesis-notes.md,
+    sec. 4.2.5.6), reflected through the feedback lever onto the input and the piston like
+    ``ValveFriction``.
     Table 5.4's levels: static_N = 1.05 and 1.4 x coulomb_N (4.203 and 5.605 N).
     """
     location: str = "spool"                        # "spool" or "input" (as ValveFriction)

@@ -1,5 +1,5 @@
-"""End stops written as stiff force elements (a continuous MultibodyPlant does not enforce joint
-limits; drake-notes). The law is BISTOP (thesis App. B, Eqn. B.9, ``clearance.bistop_force``):
+"""End stops written as stiff force elements (a continuous MultibodyPlant parses joint limits
+but does not enforce them). The law is BISTOP (thesis App. B, Eqn. B.9, ``clearance.bistop_force``):
 free inside [lower, upper], beyond it k * g^e with a STEP-ramped damping, never pulling."""
 
 import dataclasses as dc

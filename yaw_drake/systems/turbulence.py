@@ -26,7 +26,7 @@ Two realizations of that same process (``realization``):
   then a smooth function of time with no events: the integrator's steps are its own (no
   step ends at the samples, no input discontinuity in the filter). Measured on kick_and_rest
   (60 s, Radau3 1e-3, max step 10 ms, so that the steps end near the samples anyway): the
-  same cost, 208k evaluations smooth and 212k held (README, Performance).
+  same cost, 208k evaluations smooth and 212k held (docs/performance.md).
 * ``held_noise``: Drake's RandomSource (a discrete event every ``sample_period_s``) into the
   filter in the diagram. Seeding: RandomSource's seed lives in its context; call
   ``seed_turbulence(diagram, context)`` after creating the root context.

@@ -2,7 +2,7 @@ base: combined_open_loop
 description: >
   Thesis sec. 5.3.3.2 (S5, Fig. 5.17): the combined 2^4 design with the yaw damper inactive,
   in the two-step replay (the prescribed yaw-damper actuator motion removed, which the
-  thesis-ch5.md digest finds likelier than regenerated aircraft data).
+  reading of docs/thesis-notes.md (sec. 5.3, S5) finds likelier than regenerated aircraft data).
 scenario: ch5_kick_yd_off
 thesis:
   source: "sec. 5.3.3.2, Fig. 5.17 (T:3166-3180)"
