@@ -2,12 +2,18 @@
 (pedals, cables, PCU hydraulics, friction, rod-end clearance, yaw damper, lateral aircraft)
 in one closed loop, validated against the thesis it comes from.
 
-Every subcommand takes ``--json`` and then prints exactly one JSON object on stdout; progress
-goes to stderr. Exit codes: 0 success, 2 bad input (one line naming file/field), 1 failed run.
+Every subcommand takes ``--json`` and then prints exactly one JSON object on stdout, an
+argument error included (``{"error": ..., "exit_code": 2}``); progress and logs go to stderr
+(``--quiet``: warnings only, ``--verbose``: debug, with tracebacks). Exit codes: 0 success,
+2 bad input, 1 failed run; the last line on stderr is then the error, one line naming the
+file, field or address. No traceback reaches the user (one only under ``--verbose``).
 """
 import argparse
 import json
+import logging
+import os
 import sys
+import traceback
 from pathlib import Path
 
 from .jsonable import jsonable
@@ -74,11 +80,11 @@ def cmd_simulate(args):
 def cmd_study(args):
     if args.name == "ch5":
         from .studies.ch5 import run_study as run_ch5
-        return run_ch5(Path(args.out), duration_s=getattr(args, "duration", None))
+        return run_ch5(Path(args.out), duration_s=getattr(args, "duration", None), sets=args.set)
     if args.name != "yaw-damper":
         raise InputError("study", f"unknown study {args.name!r}; known: yaw-damper, ch5")
     from .studies.yaw_damper import run_study
-    summary = run_study(Path(args.out), progress=True)
+    summary = run_study(Path(args.out), progress=True, sets=args.set)
     summary["out"] = str(args.out)
     return summary
 
@@ -126,7 +132,14 @@ def cmd_diagnose(args):
     return rep
 
 
+def _refuse_set(args, why):
+    if args.set:
+        raise InputError(f"--set {args.set[0]}", f"{args.command} does not take --set: {why}")
+
+
 def cmd_diagnosis_suite(args):
+    _refuse_set(args, "it draws its own differences (decoys) and scores them with thresholds "
+                "calibrated on the nominal baseline")
     from .diagnose.suite import MANEUVERS, markdown, run_suite
     s = run_suite(args.out, args.records, args.seed, tuple(args.maneuver or MANEUVERS),
                   args.scheduler, args.workers, progress=True)
@@ -135,6 +148,8 @@ def cmd_diagnosis_suite(args):
 
 
 def cmd_diagnosis_calibrate(args):
+    _refuse_set(args, "the thresholds are measured on the nominal baseline, which diagnose "
+                "compares every record with")
     from .diagnose.calibrate import calibrate, entry_name
     from .diagnose.parallel import Runner
     from .diagnose.suite import split_maneuver
@@ -164,11 +179,39 @@ turbulence, lateral aircraft) in one closed loop, to find out why the rudder mov
 nobody asked it to (uncommanded yaw kicks). Validated against the thesis it comes from."""
 
 EPILOG = """\
-Every subcommand takes --json (one JSON object on stdout; progress always on stderr) and
+Every subcommand takes --json (one JSON object on stdout, an argument error included;
+progress always on stderr), --quiet / --verbose (log level WARNING / DEBUG, default INFO) and
 --set KEY=VALUE (override any scenario field, YAML tags allowed, e.g.
---set "rods.front=!RodEndClearance {clearance_m: 6.6e-5}"). Exit codes: 0 ok, 2 bad input
-(one line naming the file or field), 1 failed run (time and state named). Scenarios:
-yaw_drake/data/scenarios.yaml. Start with `yaw-drake run` (what `make run` does)."""
+--set "rods.front=!RodEndClearance {clearance_m: 6.6e-5}"; diagnosis-suite and
+diagnosis-calibrate refuse it, see their help). Exit codes: 0 ok, 2 bad input (the last
+stderr line names the file, field or address), 1 failed run (time and state named).
+Scenarios: yaw_drake/data/scenarios.yaml. Start with `yaw-drake run` (what `make run` does)."""
+
+
+class ArgumentError(Exception):
+    """An argument the parser refused (exit 2): raised instead of argparse's exit."""
+
+    def __init__(self, message, usage=""):
+        super().__init__(message)
+        self.usage = usage
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse that raises ``ArgumentError`` (main() reports it, as JSON under --json)
+    instead of printing the usage and exiting."""
+
+    def error(self, message):
+        raise ArgumentError(f"{self.prog}: {message}", self.format_usage().strip())
+
+
+def version() -> str:
+    """The installed distribution's version, else the source tree's."""
+    from importlib import metadata
+    try:
+        return metadata.version("yaw_drake")
+    except metadata.PackageNotFoundError:
+        from . import __version__
+        return __version__
 
 
 def _scenario_names() -> str:
@@ -179,15 +222,21 @@ def _scenario_names() -> str:
 
 
 def parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="yaw-drake", description=DESCRIPTION,
-                                 epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = Parser(prog="yaw-drake", description=DESCRIPTION, epilog=EPILOG,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--version", action="version", version=f"%(prog)s {version()}")
     sub = ap.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    def add(name, func, help_, description):
+    def add(name, func, help_, description,
+            set_help="override a scenario field, e.g. rods.front=!RodEndClearance{}"):
         p = sub.add_parser(name, help=help_, description=description)
         p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-        p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                       help="override a scenario field, e.g. rods.front=!RodEndClearance{}")
+        p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=set_help)
+        level = p.add_mutually_exclusive_group()
+        level.add_argument("-q", "--quiet", action="store_true",
+                           help="log warnings and errors only")
+        level.add_argument("-v", "--verbose", action="store_true",
+                           help="log debug lines too (Dask's included), a traceback on failure")
         p.set_defaults(func=func)
         return p
 
@@ -222,7 +271,11 @@ def parser() -> argparse.ArgumentParser:
             "(two-step replay and closed loop, yaw damper off, gravity only, the other "
             "clearance placement, the Coulomb-free reference, the feel damper at 0/110/440 "
             "N*s/m), each against its twin without clearance and stiction; one JSON and plot "
-            "per case in --out as it completes (a rerun resumes), summary.json.")
+            "per case in --out as it completes (a rerun resumes), summary.json.",
+            set_help="applies to every scenario the study builds. yaw-damper: on top of each "
+                     "(flight_case, yaw_damper, pilot, simulation.duration_s are the study's "
+                     "own: refused); ch5: after each case's scenario, before the case's own "
+                     "overrides (a rerun with other --set recomputes)")
     p.add_argument("name", help="yaw-damper or ch5")
     p.add_argument("--out", required=True, help="directory for plots and summary.json")
     p.add_argument("--duration", type=float, default=None,
@@ -272,7 +325,8 @@ def parser() -> argparse.ArgumentParser:
             "of the diagnosis library, several at once), seeded nuisance differences from "
             "nominal (--perturb) and sensor noise and quantization (--noise, --bits), and write "
             "it in the measured-data CSV format. The file says only the test conditions. "
-            "--set applies to the truth only (a difference no library holds).")
+            "--set applies to the truth only (a difference no library holds).",
+            set_help="override a field of the truth model only (a difference no library holds)")
     p.add_argument("--maneuver", required=True, help="static_sweep, pedal_release, kick_and_rest, "
                    "rudder_doublet or any scenario name")
     p.add_argument("--hide", action="append", default=[], metavar="EFFECT[:k=v,...]",
@@ -295,7 +349,8 @@ def parser() -> argparse.ArgumentParser:
             "residual (windows, regimes), tell which candidates the channels cannot separate, "
             "fit each candidate effect (bounded, multistart, on Dask), decide by an information "
             "criterion with calibrated thresholds (named / none / unexplained), add the named "
-            "effects (augmented_scenario.yaml) and report the gap before and after.")
+            "effects (augmented_scenario.yaml) and report the gap before and after.",
+            set_help="override a field of the baseline model (and of every candidate)")
     p.add_argument("files", nargs="+", metavar="FILE.csv")
     p.add_argument("--out", default=None, help="directory for report.json, "
                    "augmented_scenario.yaml and the plots")
@@ -313,7 +368,9 @@ def parser() -> argparse.ArgumentParser:
             "between 0.5x and 5x each effect's detection threshold, about 10 % out-of-library "
             "decoys through --set), diagnose each (one JSON per record in --out as it "
             "completes; a rerun resumes) and write the confusion matrix, isolation rate, false "
-            "alarms, decoys flagged, parameter errors, interval coverage and time per record.")
+            "alarms, decoys flagged, parameter errors, interval coverage and time per record.",
+            set_help="refused (exit 2): the suite draws its own differences and scores them "
+                     "with thresholds calibrated on the nominal baseline")
     p.add_argument("--out", required=True, help="directory for the records and summary.json")
     p.add_argument("--records", type=int, default=20)
     p.add_argument("--seed", type=int, default=0)
@@ -325,7 +382,9 @@ def parser() -> argparse.ArgumentParser:
             "Synthesize clean perturbed noisy records of each maneuver, diagnose them against "
             "the baseline and set each decision threshold at the chosen false-alarm rate; "
             "written to yaw_drake/data/diagnosis_thresholds.json (finished records are kept; "
-            "--redo starts over).")
+            "--redo starts over).",
+            set_help="refused (exit 2): the thresholds are measured on the nominal baseline, "
+                     "which diagnose compares every record with")
     p.add_argument("--records", type=int, default=20)
     p.add_argument("--perturb", type=float, default=0.02)
     p.add_argument("--noise", type=float, default=0.002)
@@ -338,27 +397,68 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None):
-    ap = parser()
-    args = ap.parse_args(argv)
+    """Exit codes: 0 ok; 2 bad input (``InputError``, an argument error, an unreachable
+    scheduler); 1 a failed run (``RunError``) or any other exception, one line each."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        args = parser().parse_args(argv)
+    except ArgumentError as e:
+        if not _wants_json(argv):
+            print(e.usage, file=sys.stderr)
+        return _fail(argparse.Namespace(json=_wants_json(argv)), 2, f"error: {e}")
+    except SystemExit as e:              # --help, --version: printed, exit 0
+        return e.code if isinstance(e.code, int) else 0
+    _configure_logging(args)
     try:
         with outputs.session():      # bad input: no new output folder left behind
             result = args.func(args)
+        if args.json:
+            text = json.dumps(_jsonable(result))
+        elif args.command == "run":
+            from .studies.main_run import table
+            text = table(result)
+        else:
+            text = json.dumps(_jsonable(result), indent=2)
     except InputError as e:
         return _fail(args, 2, f"error: {e}")
     except RunError as e:
         return _fail(args, 1, f"run failed: {e}")
-    if args.json:
-        print(json.dumps(_jsonable(result)))
-    elif args.command == "run":
-        from .studies.main_run import table
-        print(table(result))
-    else:
-        print(json.dumps(_jsonable(result), indent=2))
+    except KeyboardInterrupt:
+        return _fail(args, 130, "interrupted")
+    except Exception as e:               # noqa: BLE001 - the contract: never a traceback
+        if args.verbose:
+            traceback.print_exc()
+        hint = "" if args.verbose else " (--verbose shows the traceback)"
+        return _fail(args, 1, f"internal error: {type(e).__name__}: {e}{hint}")
+    print(text)
     return 0
 
 
+def _wants_json(argv) -> bool:
+    """--json among the arguments (or an abbreviation argparse would take for it)."""
+    argv = argv[:argv.index("--")] if "--" in argv else argv
+    return any(a.startswith("--j") and "--json".startswith(a) for a in argv)
+
+
+def _configure_logging(args):
+    """Log lines on stderr. The project's: WARNING with --quiet, DEBUG with --verbose, else
+    INFO; other libraries' WARNING and above, their INFO too with --verbose (Dask's included:
+    its config sets its loggers' levels, here and in the workers it spawns, hence the
+    variable)."""
+    level = (logging.WARNING if args.quiet else logging.DEBUG if args.verbose
+             else logging.INFO)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
+                        stream=sys.stderr, format="%(levelname)s %(name)s: %(message)s")
+    logging.getLogger("yaw_drake").setLevel(level)
+    if not args.verbose:
+        os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")
+        logging.getLogger("distributed").setLevel(logging.WARNING)
+
+
 def _fail(args, code, message):
-    print(message, file=sys.stderr)
+    """Report a failure: one line on stderr (and, under --json, one JSON object on stdout)."""
+    message = " / ".join(ln.strip() for ln in str(message).splitlines() if ln.strip())
+    print(message, file=sys.stderr, flush=True)
     if getattr(args, "json", False):
         print(json.dumps({"error": message, "exit_code": code}))
     return code

@@ -1,5 +1,7 @@
 """Where the workflow's model runs go: a Dask cluster (a LocalCluster by default, or an existing
-scheduler by address), or this process (``workers=0``), with a progress bar on stderr.
+scheduler by address), or this process (``workers=0``), with a progress bar on stderr. A
+scheduler that cannot be reached is bad input (``InputError`` naming the address, within
+``doe.execute.CONNECT_TIMEOUT_S``), as for ``doe``.
 
 Task functions are pure and small (``evaluate.run_job``, ``fitting.fit_candidate``): data in,
 data out, the diagram built inside the worker.
@@ -9,6 +11,8 @@ from __future__ import annotations
 import logging
 import sys
 import time
+
+from ..doe.execute import connect_scheduler
 
 
 class Runner:
@@ -21,7 +25,7 @@ class Runner:
         if client is None and (scheduler or workers):
             from dask.distributed import Client, LocalCluster
             if scheduler:
-                self.client = Client(scheduler)
+                self.client = connect_scheduler(scheduler)
             else:
                 self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1,
                                             processes=True, dashboard_address=":0",

@@ -23,19 +23,26 @@ import uuid
 from ..errors import InputError, RunError
 from .task import reference_task, run_task
 
-CONNECT_TIMEOUT_S = 5
+CONNECT_TIMEOUT_S = 10       # s: a scheduler on a loaded machine still answers; a dead address fails
+
+
+def connect_scheduler(address: str):
+    """A client of the Dask scheduler at ``address``; one that does not answer within
+    ``CONNECT_TIMEOUT_S`` (or a malformed address) is bad input, named."""
+    from dask.distributed import Client
+    try:
+        return Client(address, timeout=f"{CONNECT_TIMEOUT_S}s")
+    except (OSError, TimeoutError, ValueError, TypeError) as e:
+        first = (str(e).strip().splitlines() or [type(e).__name__])[0]
+        raise InputError("--scheduler", f"no Dask scheduler reachable at {address!r} "
+                         f"({first})") from None
 
 
 def connect(workers: int = 2, scheduler: str = None):
     """(client, cluster): cluster is None for an existing scheduler."""
     from dask.distributed import Client, LocalCluster
     if scheduler:
-        try:
-            return Client(scheduler, timeout=f"{CONNECT_TIMEOUT_S}s"), None
-        except (OSError, TimeoutError, ValueError, TypeError) as e:
-            first = (str(e).strip().splitlines() or [type(e).__name__])[0]
-            raise InputError("--scheduler", f"no Dask scheduler reachable at {scheduler!r} "
-                             f"({first})") from None
+        return connect_scheduler(scheduler), None
     if workers < 1:
         raise InputError("--workers", f"must be >= 1, got {workers}")
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,

@@ -16,7 +16,9 @@ Cases (scenario, overrides):
 
 Each finished case is written to ``DIR/<case>.json`` (responses, counts, overrides) with its plot
 ``DIR/<case>.png`` as it completes; a rerun skips the cases already there with the same
-scenario and duration. ``DIR/summary.json`` holds them all with the thesis' figures beside.
+scenario and overrides. ``DIR/summary.json`` holds them all with the thesis' figures beside.
+``sets`` (the command's ``--set``) apply to every case, after its scenario and before its own
+overrides (so a feel-damping case keeps its damping), all checked before the first run.
 """
 from __future__ import annotations
 
@@ -44,9 +46,16 @@ CASES = {
 }
 
 
-def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool = True) -> dict:
-    scenario, overrides = CASES[name]
-    overrides = list(overrides) + ([f"simulation.duration_s={duration_s}"] if duration_s else [])
+def case_overrides(name: str, duration_s: float = None, sets=()) -> list:
+    """The --set of case ``name``: the user's, the case's own, its duration."""
+    return (list(sets) + list(CASES[name][1])
+            + ([f"simulation.duration_s={duration_s}"] if duration_s else []))
+
+
+def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool = True,
+             sets=()) -> dict:
+    scenario = CASES[name][0]
+    overrides = case_overrides(name, duration_s, sets)
     path = out_dir / f"{name}.json"
     if path.is_file():
         outputs.check(path)      # resume from our own record only (a user's: exit 2)
@@ -73,14 +82,17 @@ def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool 
     return rec
 
 
-def run_study(out_dir, cases=None, duration_s: float = None, progress: bool = True) -> dict:
+def run_study(out_dir, cases=None, duration_s: float = None, progress: bool = True,
+              sets=()) -> dict:
     """Every case (or ``cases``) into ``out_dir``; returns the summary (also summary.json)."""
+    for name in cases or CASES:                  # bad --set: exit 2 before anything runs
+        load_scenario(CASES[name][0], overrides=case_overrides(name, duration_s, sets))
     out_dir = Path(out_dir)
     rows = {}
     for name in cases or CASES:
         if progress:
             print(f"ch5: {name}", file=sys.stderr, flush=True)
-        rows[name] = run_case(name, out_dir, duration_s, progress)
+        rows[name] = run_case(name, out_dir, duration_s, progress, sets)
     keys = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",
             "kick_2s_step_deg", "kick_2s_step_end_s", "offset_deg",
             "feel_energy_J", "feel_energy_release_J", "peak_ay_cg_g", "peak_ay_cockpit_g")

@@ -9,6 +9,10 @@ For each flight case (cruise, yaw_kick) and the damper off and on:
 * a pedal kick: peak yaw rate and lateral acceleration;
 * a sustained pedal input: the washout must let it through (yaw rate at the end, on vs off);
 * a gain sweep of both channels: the Dutch-roll root locus of the linearized closed loop.
+
+``sets`` (the command's ``--set``) apply on top of every scenario the study builds; the keys it
+varies itself (``OWN_KEYS``) are refused. The aircraft-only pictures (``aircraft/``) use no
+scenario.
 """
 import json
 import sys
@@ -18,6 +22,7 @@ import numpy as np
 
 from ..build import build
 from ..config import load_scenario
+from ..errors import InputError
 from .dutch_roll import dutch_roll_of, log_decrement
 from ..runtime import outputs
 from ..simulate import make_simulator, run
@@ -27,6 +32,21 @@ CASES = ("cruise", "yaw_kick")
 YD = {"off": "yaw_damper=!NoYawDamper {}", "on": "yaw_damper=!YawDamper {}"}
 SMALL_SIGNAL = "actuator=!HydraulicPcu {hydraulics: {overlap_m: 0.0}}"
 KICK = "pilot=!PedalForceProfile {times_s: [0.0, 0.1, 0.6, 0.7], forces_N: [0, 50, 50, 0]}"
+OWN_KEYS = ("flight_case", "yaw_damper", "pilot", "simulation.duration_s")
+
+
+def check_sets(sets) -> list:
+    """``sets`` checked before anything runs: none of ``OWN_KEYS`` (or below one), and each
+    scenario the study builds loads with them."""
+    for ov in sets:
+        key = ov.partition("=")[0].strip()
+        own = [k for k in OWN_KEYS if key == k or key.startswith(k + ".")]
+        if own:
+            raise InputError(f"--set {key}", f"study yaw-damper sets {own[0]} itself "
+                             f"(it varies {', '.join(OWN_KEYS)})")
+    for name in ("rudder_doublet", "sustained_pedal"):
+        load_scenario(name, overrides=[f"flight_case={CASES[0]}", *sets])
+    return list(sets)
 
 
 def linearized_dutch_roll(case: str, yd: str, extra=()) -> dict:
@@ -67,33 +87,34 @@ def free_response_damping(t, r, skip_s: float = 4.0, floor: float = 0.05) -> dic
     return {"zeta": float(z), "wn_radps": float(w)}
 
 
-def gain_sweep(case: str, factors=(0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0)):
+def gain_sweep(case: str, factors=(0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0), sets=()):
     """Both channels' gain times each factor (of the designed YawDamperChannel gain)."""
     from ..systems.yaw_damper import YawDamperChannel
     gain = YawDamperChannel().gain_m_per_rad_s
     rows = []
     for f in factors:
         extra = [f"yaw_damper.channels=[{{gain_m_per_rad_s: {gain * f}}}, "
-                 f"{{gain_m_per_rad_s: {gain * f}}}]"]
+                 f"{{gain_m_per_rad_s: {gain * f}}}]", *sets]
         d = linearized_dutch_roll(case, "on", extra)
         rows.append({"gain_factor": f, **d})
     return rows
 
 
-def run_study(out_dir: Path, progress=True) -> dict:
+def run_study(out_dir: Path, progress=True, sets=()) -> dict:
     from ..plots import study as plots_study
+    sets = check_sets(sets)
     out_dir = Path(out_dir)
-    summary = {"cases": {}}
+    summary = {"cases": {}, "sets": sets}
     for case in CASES:
         entry = {}
         runs = {}
         for yd in ("off", "on"):
             if progress:
                 print(f"  {case}, yaw damper {yd}", file=sys.stderr, flush=True)
-            lin = linearized_dutch_roll(case, yd)
-            doublet = simulated(case, yd, "doublet", 20.0)
-            kick = simulated(case, yd, "kick", 10.0)
-            sustained = simulated(case, yd, "sustained", 30.0)
+            lin = linearized_dutch_roll(case, yd, sets)
+            doublet = simulated(case, yd, "doublet", 20.0, sets)
+            kick = simulated(case, yd, "kick", 10.0, sets)
+            sustained = simulated(case, yd, "sustained", 30.0, sets)
             logdec = free_response_damping(doublet.t, doublet["yaw_rate_radps"])
             entry[yd] = {"linearized": lin, "log_decrement": logdec,
                          "kick_peak_yaw_rate_radps": float(np.abs(kick["yaw_rate_radps"]).max()),
@@ -103,7 +124,7 @@ def run_study(out_dir: Path, progress=True) -> dict:
         off, on = entry["off"]["sustained_yaw_rate_end_radps"], entry["on"][
             "sustained_yaw_rate_end_radps"]
         entry["sustained_on_over_off"] = float(on / off) if off else None
-        entry["gain_sweep"] = gain_sweep(case)
+        entry["gain_sweep"] = gain_sweep(case, sets=sets)
         summary["cases"][case] = entry
         for maneuver in ("doublet", "kick", "sustained"):
             plots_study.on_off(runs, maneuver, out_dir / f"{case}_{maneuver}.png",
