@@ -126,7 +126,8 @@ def cmd_diagnose(args):
     from .diagnose.report import print_summary
     from .diagnose.workflow import Options, diagnose
     opts = Options(nuisance=args.nuisance, input_mode=args.input, max_effects=args.max_effects,
-                   workers=args.workers, scheduler=args.scheduler, baseline_sets=args.set)
+                   workers=args.workers, scheduler=args.scheduler, baseline_sets=args.set,
+                   thresholds=args.thresholds)
     rep = diagnose(args.files, out=args.out, options=opts)
     print_summary(rep)
     return rep
@@ -142,7 +143,7 @@ def cmd_diagnosis_suite(args):
                 "calibrated on the nominal baseline")
     from .diagnose.suite import MANEUVERS, markdown, run_suite
     s = run_suite(args.out, args.records, args.seed, tuple(args.maneuver or MANEUVERS),
-                  args.scheduler, args.workers, progress=True)
+                  args.scheduler, args.workers, progress=True, thresholds=args.thresholds)
     print(markdown(s), file=sys.stderr)
     return s
 
@@ -150,7 +151,7 @@ def cmd_diagnosis_suite(args):
 def cmd_diagnosis_calibrate(args):
     _refuse_set(args, "the thresholds are measured on the nominal baseline, which diagnose "
                 "compares every record with")
-    from .diagnose.calibrate import calibrate, entry_name
+    from .diagnose.calibrate import calibrate, thresholds_out
     from .diagnose.parallel import Runner
     from .diagnose.suite import split_maneuver
     mans = None
@@ -159,11 +160,13 @@ def cmd_diagnosis_calibrate(args):
         for m in args.maneuver:
             name, dur = split_maneuver(m)
             mans.setdefault(name, []).append(dur)
+    out = thresholds_out(args.out)          # refused before any cluster starts
     with Runner(args.scheduler, args.workers) as r:
         data = calibrate(mans, args.records, args.perturb, args.noise, args.false_alarm,
-                         runner=r, redo=args.redo)
-    return {k: {"excess_threshold": v["excess_threshold"], "records": v["records"]}
-            for k, v in data["maneuvers"].items()}
+                         path=out, runner=r, redo=args.redo)
+    return {"thresholds_file": str(out), "use": f"diagnose --thresholds {out}",
+            "maneuvers": {k: {"excess_threshold": v["excess_threshold"], "records": v["records"]}
+                          for k, v in data["maneuvers"].items()}}
 
 
 def cmd_run(args):
@@ -217,7 +220,8 @@ def version() -> str:
 def _scenario_names() -> str:
     """The scenario names, read cheaply (no model import) for the help text."""
     import re
-    text = (Path(__file__).resolve().parent / "data" / "scenarios.yaml").read_text()
+    from importlib import resources
+    text = (resources.files("yaw_drake") / "data" / "scenarios.yaml").read_text()
     return ", ".join(re.findall(r"^([A-Za-z_][\w]*):", text, flags=re.M))
 
 
@@ -362,6 +366,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--input", default="auto", choices=("auto", "commanded", "measured"),
                    help="how the measured input drives the baseline")
     p.add_argument("--max-effects", type=int, default=2)
+    p.add_argument("--thresholds", default=None, metavar="FILE.json", help="a calibration "
+                   "diagnosis-calibrate wrote (default: the packaged thresholds)")
     p = add("diagnosis-suite", cmd_diagnosis_suite, "N records drawn from a seed, diagnosed and "
             "scored (resumable)",
             "Draw N records from a seed (0, 1 or 2 hidden effects, magnitudes log-uniform "
@@ -377,12 +383,17 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--maneuver", action="append", default=None, metavar="M[@SECONDS]")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--scheduler", default=None)
+    p.add_argument("--thresholds", default=None, metavar="FILE.json", help="a calibration "
+                   "diagnosis-calibrate wrote (default: the packaged thresholds; maneuvers it "
+                   "lacks are calibrated into OUT/diagnosis_thresholds.json)")
     p = add("diagnosis-calibrate", cmd_diagnosis_calibrate, "measure the diagnosis thresholds "
-            "on clean perturbed records (data/diagnosis_thresholds.json)",
+            "on clean perturbed records (into a file of yours)",
             "Synthesize clean perturbed noisy records of each maneuver, diagnose them against "
             "the baseline and set each decision threshold at the chosen false-alarm rate; "
-            "written to yaw_drake/data/diagnosis_thresholds.json (finished records are kept; "
-            "--redo starts over).",
+            "written to --out FILE (default: diagnosis_thresholds.json in the user data "
+            "directory; finished maneuvers are kept, --redo starts over), never into the "
+            "package, whose yaw_drake/data/diagnosis_thresholds.json stays the default. "
+            "diagnose --thresholds FILE uses it.",
             set_help="refused (exit 2): the thresholds are measured on the nominal baseline, "
                      "which diagnose compares every record with")
     p.add_argument("--records", type=int, default=20)
@@ -391,6 +402,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--false-alarm", type=float, default=0.01)
     p.add_argument("--maneuver", action="append", default=None, metavar="M[@SECONDS]")
     p.add_argument("--redo", action="store_true")
+    p.add_argument("--out", default=None, metavar="FILE.json", help="the thresholds file to "
+                   "write, resumed if it exists (default: in the user data directory)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--scheduler", default=None)
     return ap

@@ -10,6 +10,7 @@ valid name; then each parameters dataclass checks its values (``check(path)``).
 import dataclasses as dc
 import difflib
 import typing
+from importlib import resources
 from pathlib import Path
 
 import yaml
@@ -35,7 +36,7 @@ from .systems.servo import IdealServo
 from .systems.stops import StopParams
 from .systems.two_mass import FullLinkage, Plant
 
-DATA_DIR = Path(__file__).resolve().parent / "data"
+DATA_DIR = Path(resources.files("yaw_drake") / "data")   # package data (pyproject.toml)
 SCENARIOS_FILE = DATA_DIR / "scenarios.yaml"
 
 

@@ -19,6 +19,7 @@ kinematics of the push-pull rods, cable grooves and rudder horn).
 import dataclasses as dc
 import typing
 import os
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -33,7 +34,9 @@ JOINTS = ("pedal_pivot", "forward_quadrant_pivot", "aft_quadrant_pivot", "torque
           "pcu_input_link_pivot", "pcu_piston_slide", "rudder_hinge")
 BODIES = ("pedal", "forward_quadrant", "aft_quadrant", "torque_tube", "pcu_input_link",
           "pcu_piston", "rudder")
-SDF_DIR = Path(os.environ.get("YAW_DRAKE_SDF_DIR", Path(__file__).resolve().parent.parent / "sdf"))
+# the repository's top-level sdf/, shipped as the subpackage yaw_drake.sdf (pyproject.toml);
+# $YAW_DRAKE_SDF_DIR replaces it (a test points it at an empty folder)
+SDF_DIR = Path(os.environ.get("YAW_DRAKE_SDF_DIR") or resources.files("yaw_drake.sdf"))
 
 
 @dc.dataclass

@@ -120,7 +120,7 @@ def test_random_draws_hit_rate(tmp_path, client):
                       "decoy": None, "sets": [],
                       "hidden": [{"key": key, "effect": eff, "location": loc, "multiple": mult,
                                   "size": placed.size(base), "parameters": placed.parameters()}]})
-    rows = client.gather(client.map(suite.run_record, [(s, str(tmp_path)) for s in specs],
+    rows = client.gather(client.map(suite.run_record, [(s, str(tmp_path), None) for s in specs],
                                     pure=False))
     right = []
     for r in rows:

@@ -1,5 +1,7 @@
-"""Threshold calibration: measured on clean perturbed records, stored in
-``data/diagnosis_thresholds.json`` (read by ``decide``).
+"""Threshold calibration: measured on clean perturbed records, written to a thresholds file
+(``--out FILE``; default ``user_thresholds_file()``, in the user data directory), never into the
+installed package: its ``data/diagnosis_thresholds.json`` is the read-only default that
+``decide`` reads unless a diagnosis is given a file (``diagnose --thresholds FILE``).
 
 For each maneuver (and record length):
 
@@ -17,23 +19,25 @@ For each maneuver (and record length):
 * each out-of-library decoy's visibility (``decoys``): its noise-free excess against the
   threshold; the suite draws only visible ones.
 
-``python -m yaw_drake.diagnose.calibrate --records 20`` (or ``yaw-drake diagnose-calibrate``)
-rewrites the file; it resumes from a partial file (maneuvers already done are kept unless
-``--redo``).
+``python -m yaw_drake.diagnose.calibrate --records 20`` (or ``yaw-drake diagnosis-calibrate``)
+writes the file (through ``runtime.outputs``: it replaces only a file it wrote); it resumes
+from a partial file (maneuvers already done are kept unless ``--redo``). To refresh the packaged defaults in a checkout, calibrate into a file and copy it
+over ``yaw_drake/data/diagnosis_thresholds.json``.
 """
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import os
 import sys
 import tempfile
 from pathlib import Path
 
 import numpy as np
+import platformdirs
 
 from .. import measured
+from ..errors import InputError
+from ..runtime import outputs
 from . import decide, driving, effects as E, isolability
 from .evaluate import run_job
 from .fitting import Case, baseline_scenario, signature_size
@@ -45,6 +49,23 @@ SIGNATURES_AT = "signature_size"   # entries whose isolability used reference si
 # maneuver -> record length (s) of the calibrated entries; None: the maneuver's own duration
 MANEUVERS = {"pedal_release": [None], "static_sweep": [None], "rudder_doublet": [None, 8.0],
              "kick_and_rest": [None, 10.0]}
+
+
+def user_thresholds_file() -> Path:
+    """Where a calibration goes when no ``--out`` is given: the user data directory."""
+    return Path(platformdirs.user_data_dir("yaw-drake")) / "diagnosis_thresholds.json"
+
+
+def thresholds_out(path=None) -> Path:
+    """The file a calibration writes: ``path``, or ``user_thresholds_file()``; never the
+    packaged defaults, nor a file a calibration did not write (InputError, before any work)."""
+    path = Path(path) if path else user_thresholds_file()
+    if path.resolve() == decide.PACKAGED.resolve():
+        raise InputError(str(path), "the packaged thresholds are read-only defaults; calibrate "
+                         "into another file (--out FILE) and pass it to diagnose --thresholds")
+    if path.is_dir():
+        raise InputError(str(path), "--out names a directory; give the thresholds file")
+    return outputs.check(path)
 
 
 def entry_name(maneuver, duration):
@@ -217,9 +238,11 @@ def clean_quantile(values, q) -> float:
 
 
 def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm=0.01,
-              path: Path = decide.DATA, runner: Runner = None, redo=False, progress=True) -> dict:
+              path: Path = None, runner: Runner = None, redo=False, progress=True) -> dict:
+    """Calibrate ``maneuvers`` into ``path`` (``thresholds_out``), resuming from it."""
     maneuvers = maneuvers or MANEUVERS
-    data = decide.load_calibration(path) if not redo else {}
+    path = thresholds_out(path)
+    data = decide.load_calibration(path) if path.is_file() and not redo else {}
     if data and (data.get("nuisance") != perturb or data.get("noise") != noise):
         data = {}
     data.update({"nuisance": perturb, "noise": noise, "false_alarm_target": false_alarm,
@@ -272,9 +295,7 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
 
 def _write(path, data):
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=1))
-    os.replace(tmp, path)
+    outputs.write_json(path.parent, path.name, data)
 
 
 def main(argv=None):
@@ -288,7 +309,8 @@ def main(argv=None):
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--scheduler", default=None)
     ap.add_argument("--redo", action="store_true")
-    ap.add_argument("--out", default=str(decide.DATA))
+    ap.add_argument("--out", default=None, help="the thresholds file to write (default: "
+                    "diagnosis_thresholds.json in the user data directory)")
     a = ap.parse_args(argv)
     mans = None
     if a.maneuver:
@@ -297,7 +319,7 @@ def main(argv=None):
             name, _, dur = m.partition("@")
             mans.setdefault(name, []).append(float(dur.rstrip("s")) if dur else None)
     with Runner(a.scheduler, a.workers) as r:
-        calibrate(mans, a.records, a.perturb, a.noise, a.false_alarm, Path(a.out), r, a.redo)
+        calibrate(mans, a.records, a.perturb, a.noise, a.false_alarm, a.out, r, a.redo)
 
 
 if __name__ == "__main__":

@@ -2,9 +2,11 @@
 
 Thresholds are measured, not chosen: ``calibrate`` runs the diagnosis on clean records
 (``synth`` with nothing hidden, at the nuisance level ``--perturb F_cal`` and the noise
-``--noise``) of each maneuver and stores, in ``data/diagnosis_thresholds.json``, the excess
-gap (gap^2 - noise floor^2, in squared fractions of span) that clean records stay below at
-the stated false-alarm rate. The nuisance a diagnosis assumes (``--nuisance F``, default the
+``--noise``) of each maneuver and stores the excess gap (gap^2 - noise floor^2, in squared
+fractions of span) that clean records stay below at the stated false-alarm rate. The package
+ships one calibration, ``data/diagnosis_thresholds.json`` (``PACKAGED``): read-only defaults,
+used unless a diagnosis is given another file explicitly (``diagnose --thresholds FILE``, the
+file ``diagnosis-calibrate`` wrote). The nuisance a diagnosis assumes (``--nuisance F``, default the
 calibration's) scales them by (F / F_cal)^2: nuisance residuals grow linearly with F.
 
 Decision rules (``verdict``):
@@ -33,9 +35,13 @@ from __future__ import annotations
 import dataclasses as dc
 import json
 import math
+from importlib import resources
 from pathlib import Path
 
-DATA = Path(__file__).resolve().parents[1] / "data" / "diagnosis_thresholds.json"
+from ..errors import InputError
+
+# the packaged calibration: read-only defaults (package data, pyproject.toml)
+PACKAGED = Path(resources.files("yaw_drake") / "data" / "diagnosis_thresholds.json")
 STRONG_SUPPORT = 10.0     # Delta BIC_eff
 MISFIT_K = 5.0            # explained_fraction(F) = (MISFIT_K F)^2 (module doc)
 # used when the calibration has no entry for a maneuver: the largest calibrated threshold
@@ -56,10 +62,21 @@ class Thresholds:
         return dc.asdict(self)
 
 
-def load_calibration(path: Path = DATA) -> dict:
-    if not Path(path).is_file():
-        return {}
-    return json.loads(Path(path).read_text())
+def load_calibration(path=None) -> dict:
+    """The calibration in ``path`` (a file ``diagnosis-calibrate`` wrote), or the packaged
+    defaults when None ({} if the package has none). A named file must exist and hold one."""
+    if path is None:
+        return json.loads(PACKAGED.read_text()) if PACKAGED.is_file() else {}
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(str(path), "thresholds file not found")
+    try:
+        data = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError) as e:
+        raise InputError(str(path), f"not a thresholds file: {e}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("maneuvers"), dict):
+        raise InputError(str(path), "not a thresholds file: no 'maneuvers' mapping")
+    return data
 
 
 def _entry(maneuver: str, duration_s: float, cal: dict):

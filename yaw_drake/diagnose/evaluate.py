@@ -17,6 +17,7 @@ import functools
 import hashlib
 import os
 import time
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -61,13 +62,13 @@ MODEL_PARTS = ("engine", "systems", "data", "config.py", "linkage.py", "build.py
 def code_version() -> str:
     """Hash of every file the model is made of (its source, the scenarios, the SDF)."""
     from ..linkage import SDF_DIR
-    pkg = Path(__file__).resolve().parents[1]
+    pkg = Path(resources.files("yaw_drake"))
     files = []
     for part in MODEL_PARTS:
         q = pkg / part
         files += sorted(f for f in q.rglob("*") if f.suffix in (".py", ".yaml")) if q.is_dir() \
             else [q]
-    files += sorted(f for f in Path(SDF_DIR).rglob("*") if f.is_file())
+    files += sorted(f for f in Path(SDF_DIR).rglob("*") if f.is_file() and f.suffix != ".pyc")
     h = hashlib.sha1()
     for f in files:
         if f.is_file():

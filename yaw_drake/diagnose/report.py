@@ -178,12 +178,12 @@ def _identifiability(d, m, fit, iv, amb):
             a, b = sorted([k, E.key_of(*m[:2])])
             sep[k] = d.iso["separating_channels"].get(f"{a} | {b}", [])
         out["separated_by_channels"] = sep
-        out["separated_by_maneuvers"] = _maneuvers_separating(E.key_of(*m[:2]), others)
+        out["separated_by_maneuvers"] = _maneuvers_separating(E.key_of(*m[:2]), others,
+                                                              d.calibration)
     return out
 
 
-def _maneuvers_separating(key, others) -> dict:
-    cal = decide.load_calibration()
+def _maneuvers_separating(key, others, cal) -> dict:
     out = {}
     for k in others:
         ok = []
@@ -254,6 +254,7 @@ def build(d, final) -> dict:
         "thresholds": {"excess": d.tau, "strong_support_delta_bic": decide.STRONG_SUPPORT,
                        "explained_fraction_left": decide.explained_fraction(d.thr[0].nuisance),
                        "calibration": d.thr[0].to_json(),
+                       "calibration_file": d.calibration_file or "packaged defaults",
                        "rules": decide.__doc__.split("Decision rules")[1].strip()},
         "unexplained_where": ([w for w in windows if w["gap_after"] > math.sqrt(d.tau[0])]
                               if verdict == "unexplained" else []),

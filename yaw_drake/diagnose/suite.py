@@ -93,8 +93,9 @@ def hide_text(h) -> str:
 
 
 def run_record(args) -> dict:
-    """Synth and diagnose one record inside a worker; the scored row."""
-    spec, out_dir = args
+    """Synth and diagnose one record inside a worker; the scored row. ``cal``: the loaded
+    calibration the suite uses (it travels to the worker: none is read there)."""
+    spec, out_dir, cal = args
     from .synth import synth
     from .workflow import Options, diagnose
     rec_path = Path(out_dir) / "records" / f"{spec['id']:04d}.csv"
@@ -102,7 +103,7 @@ def run_record(args) -> dict:
     try:
         path, _ = synth(spec["maneuver"], rec_path, hides=[hide_text(h) for h in spec["hidden"]],
                         seed=spec["seed"], sets=spec["sets"], duration_s=spec["duration_s"])
-        rep = diagnose([path], options=Options(workers=0, progress=False))
+        rep = diagnose([path], options=Options(workers=0, progress=False, thresholds=cal))
     except outputs.Refused:         # the output folder refuses: the command's bad input
         raise
     except Exception as e:          # a failed record is a result too (and not retried forever)
@@ -118,7 +119,10 @@ def run_record(args) -> dict:
 
 
 def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, workers=2,
-              progress=True) -> dict:
+              progress=True, thresholds=None) -> dict:
+    """``thresholds``: a calibration file (None: the packaged defaults). Maneuvers it lacks are
+    calibrated into OUT/diagnosis_thresholds.json (a copy of it plus the new entries), which the
+    suite then uses; a rerun resumes from that copy."""
     from .calibrate import calibrate
     from .parallel import Runner
     out = Path(out)
@@ -132,24 +136,28 @@ def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, work
                 row = json.loads(line)
                 done[row["spec"]["id"]] = row
     with Runner(scheduler, workers, progress) as runner:
-        cal = decide.load_calibration()
+        own_cal = out / "diagnosis_thresholds.json"
+        cal = decide.load_calibration(own_cal if own_cal.is_file() else thresholds)
         missing = {}
         for m in maneuvers:
             man, dur = split_maneuver(m)
             if calibration_entry(cal, man, dur) is None:
                 missing.setdefault(man, []).append(dur)
         if missing:
-            cal = calibrate(missing, runner=runner, progress=progress)
+            if not own_cal.is_file():
+                outputs.write_json(out, own_cal.name, cal)
+            cal = calibrate(missing, path=own_cal, runner=runner, progress=progress)
         specs = [draw(seed, i, list(maneuvers), cal) for i in range(records)]
         todo = [s for s in specs if s["id"] not in done]
         if progress:
             print(f"suite: {records} records, {len(done)} done, {len(todo)} to run", file=sys.stderr)
         if runner.client is None:
             for s in todo:
-                _append(results, run_record((s, str(out))))
+                _append(results, run_record((s, str(out), cal)))
         else:
             from dask.distributed import as_completed
-            futures = runner.client.map(run_record, [(s, str(out)) for s in todo], pure=False)
+            futures = runner.client.map(run_record, [(s, str(out), cal) for s in todo],
+                                        pure=False)
             k = 0
             for f in as_completed(futures):
                 row = f.result()

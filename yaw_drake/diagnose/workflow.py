@@ -43,6 +43,8 @@ VOCAB_COLUMNS = tuple(f"{k}_{u}" for k, u in measured.CHANNELS.items())
 @dc.dataclass
 class Options:
     nuisance: float = None        # assumed nuisance F (None: the calibration's)
+    thresholds: object = None     # a calibration file diagnosis-calibrate wrote, or its loaded
+                                  # dict (None: the packaged defaults, decide.PACKAGED)
     input_mode: str = "auto"      # auto | commanded | measured (driving)
     max_effects: int = 2
     finalists: int = 6            # candidates fitted fully per round (distinct groups)
@@ -75,8 +77,11 @@ class Diagnosis:
         for drv in self.drives:
             drv.overrides = list(opts.baseline_sets) + list(drv.overrides)
             drv.scenario()              # a bad --set is bad input, before any run
+        th = opts.thresholds
+        self.calibration = th if isinstance(th, dict) else decide.load_calibration(th)
+        self.calibration_file = None if th is None or isinstance(th, dict) else str(th)
         self.thr = [decide.thresholds(r.metadata["maneuver"], float(r.t[-1] - r.t[0]),
-                                      opts.nuisance) for r in self.recs]
+                                      opts.nuisance, self.calibration) for r in self.recs]
         f = self.thr[0].nuisance
         self.problems = [Problem.make(r, d, f) for r, d in zip(self.recs, self.drives)]
         self.cases = [Case(d, p, tuple(p.channels) + tuple(c for c in VOCAB_COLUMNS
@@ -84,8 +89,8 @@ class Diagnosis:
                            REGIME_SIGNALS, ref=self.drives[0])
                       for d, p in zip(self.drives, self.problems)]
         self.tau = [t.excess for t in self.thr]
-        self.detection = [decide.detection_sizes(r.metadata["maneuver"],
-                                                 float(r.t[-1] - r.t[0])) for r in self.recs]
+        self.detection = [decide.detection_sizes(r.metadata["maneuver"], float(r.t[-1] - r.t[0]),
+                                                 self.calibration) for r in self.recs]
         self.runs = 0
         self.model_evals = 0
 
