@@ -11,11 +11,14 @@ The format:
 
 ``read(path)`` rejects a file that is not exactly that with an ``InputError`` naming the file,
 the row (line number in the file) and the column: a missing ``t_s``, a time that does not
-increase, NaN or inf, text in a number field, a truncated row, an unknown unit suffix, a
-missing input channel, an unknown metadata key or value. Columns of a known unit but not of
-the measured-data vocabulary (``CHANNELS``) are ignored with one warning listing them; a known
-channel in another unit of the same dimension (``rudder_rad``, ``pedal_pos_in``) is converted
-to the vocabulary's unit at this edge.
+increase, NaN or inf, text in a number field, a truncated row, an unknown unit suffix, two
+columns of one signal, a missing input channel, an unknown metadata key or value. Columns of a
+known unit but not of the measured-data vocabulary (``CHANNELS``) are ignored with one warning
+listing them; a known channel in another unit of the same dimension (``rudder_rad``,
+``pedal_pos_in``) is converted to the vocabulary's unit at this edge. Any time origin is fine
+(a time of day): the record's times start at 0, its ``time_origin_s`` keeps the file's first
+time. A ``.parquet`` file is read the same way (the columns of ``write_parquet``, its
+metadata in the schema's; rows numbered from 1, the first sample).
 
 ``write(path, t, columns, metadata)`` writes the format (atomically: a temporary file renamed
 into place), ``write_parquet`` the same columns with the metadata in the schema.
@@ -25,6 +28,7 @@ into place), ``write_parquet`` the same columns with the metadata in the schema.
 from __future__ import annotations
 
 import dataclasses as dc
+import decimal
 import math
 import sys
 from pathlib import Path
@@ -52,6 +56,7 @@ UNITS = {
 # the measured-data vocabulary (docs/interfaces.md): channel -> the unit of its column
 CHANNELS = {"pedal_force": "N", "pedal_pos": "m", "rudder": "deg", "pcu_xa": "m",
             "yaw_rate": "radps", "beta": "rad", "ay": "mps2", "yd_cmd": "m"}
+CHANNEL_COLUMNS = tuple(f"{k}_{u}" for k, u in CHANNELS.items())    # t_s aside
 INPUTS = ("pedal_force_N", "pedal_pos_m")          # at least one of them drives the maneuver
 METADATA_KEYS = ("maneuver", "flight_case", "yaw_damper", "turbulence", "source")
 ON_OFF = ("on", "off")
@@ -59,13 +64,15 @@ ON_OFF = ("on", "off")
 
 @dc.dataclass
 class MeasuredData:
-    """One measured (or simulated) record: metadata, strictly increasing times (s) and the
-    vocabulary's channels (column name -> values in that column's unit)."""
+    """One measured (or simulated) record: metadata, strictly increasing times (s, from 0: the
+    file's time minus ``time_origin_s``) and the vocabulary's channels (column name -> values
+    in that column's unit)."""
     path: str
     metadata: dict
     t: np.ndarray
     channels: dict
     ignored: list = dc.field(default_factory=list)   # columns of known units outside the vocabulary
+    time_origin_s: float = 0.0   # s, the file's first time (t here is the file's minus this)
 
     @property
     def inputs(self) -> list:
@@ -99,8 +106,7 @@ def maneuver_scenario(maneuver: str) -> str:
     return MANEUVER_ALIASES.get(maneuver, maneuver)
 
 
-def _check_metadata(path, lineno, key, value, meta):
-    where = f"{path}: row {lineno}"
+def _check_metadata(where, key, value, meta):
     if key not in METADATA_KEYS:
         raise InputError(where, f"unknown metadata key '{key}' (allowed: {', '.join(METADATA_KEYS)};"
                                 f" a record states test conditions only)")
@@ -118,15 +124,34 @@ def _check_metadata(path, lineno, key, value, meta):
                                     f"{', '.join(known_cases())})")
 
 
+@dc.dataclass
+class _Table:
+    """A file's contents before the record's checks: metadata, column names, the numbers
+    (finite, one row per sample) and, per sample, where it is in the file (``row N``)."""
+    path: str
+    metadata: dict
+    header: list
+    header_where: str        # "FILE: row N" of the header (CSV) or "FILE: schema" (Parquet)
+    data: np.ndarray         # (samples, columns)
+    rows: list               # per sample: "row N"
+    text: list = None        # CSV: per sample, its fields as written (the time's decimal digits)
+
+
 def read(path, warn=True) -> MeasuredData:
-    """A record in the measured-data CSV format, checked strictly (module doc). ``warn``: print
-    the ignored columns on stderr (one line)."""
+    """A record in the measured-data format, checked strictly (module doc): CSV text, or a
+    Parquet file (``.parquet``: the same columns, the metadata in the schema's metadata, as
+    ``write_parquet`` writes it). The times are returned from the first sample on (t - t0;
+    ``time_origin_s`` keeps t0). ``warn``: print the ignored columns on stderr (one line)."""
     path = str(path)
-    p = Path(path)
-    if not p.is_file():
+    if not Path(path).is_file():
         raise InputError(path, "no such file")
+    table = _parquet_table(path) if path.lower().endswith(".parquet") else _csv_table(path)
+    return _record(table, warn)
+
+
+def _csv_table(path) -> _Table:
     try:
-        lines = p.read_text().splitlines()
+        lines = Path(path).read_text().splitlines()
     except UnicodeDecodeError as e:
         raise InputError(path, f"not a text file ({e.reason} at byte {e.start})") from None
     meta, header, header_line, rows = {}, None, 0, []
@@ -142,7 +167,7 @@ def read(path, warn=True) -> MeasuredData:
                 raise InputError(f"{path}: row {lineno}", f"metadata line must read '# key: value', "
                                                           f"got {line!r}")
             key, value = key.strip(), value.strip()
-            _check_metadata(path, lineno, key, value, meta)
+            _check_metadata(f"{path}: row {lineno}", key, value, meta)
             meta[key] = value
         elif header is None:
             header, header_line = [c.strip() for c in line.split(",")], lineno
@@ -150,13 +175,11 @@ def read(path, warn=True) -> MeasuredData:
             rows.append((lineno, line))
     if header is None:
         raise InputError(path, "empty file: no header line of column names")
-    columns = _parse_header(path, header_line, header)
-    if len(rows) < 2:
-        raise InputError(f"{path}: row {header_line + 1}", f"too few data rows ({len(rows)}; "
-                                                           f"a record needs at least 2 samples)")
     data = np.empty((len(rows), len(header)))
+    text = []
     for i, (lineno, line) in enumerate(rows):
         fields = line.split(",")
+        text.append(fields)
         if len(fields) != len(header):
             raise InputError(f"{path}: row {lineno}", f"{len(fields)} fields where the header has "
                                                       f"{len(header)} (truncated or extra data)")
@@ -170,13 +193,64 @@ def read(path, warn=True) -> MeasuredData:
                 raise InputError(f"{path}: row {lineno}, column {header[j]}",
                                  f"{f.strip()} is not a finite number")
             data[i, j] = v
+    return _Table(path, meta, header, f"{path}: row {header_line}", data,
+                  [f"row {lineno}" for lineno, _ in rows], text)
+
+
+# schema metadata that Parquet writers add by themselves (not test conditions)
+_PARQUET_OWN_KEYS = ("pandas", "ARROW:schema")
+
+
+def _parquet_table(path) -> _Table:
+    """A Parquet file as a ``_Table``; its rows are numbered from 1 (the first sample)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    try:
+        table = pq.read_table(path)
+    except (pa.ArrowException, OSError) as e:
+        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise InputError(path, f"not a readable Parquet file ({first})") from None
+    where = f"{path}: schema"
+    meta = {}
+    for k, v in (table.schema.metadata or {}).items():
+        key, value = k.decode(errors="replace"), v.decode(errors="replace").strip()
+        if key not in _PARQUET_OWN_KEYS:
+            _check_metadata(f"{where} metadata", key, value, meta)
+            meta[key] = value
+    header = [str(n).strip() for n in table.column_names]
+    cols = []
+    for name, col in zip(header, table.columns):
+        if not (pa.types.is_floating(col.type) or pa.types.is_integer(col.type)):
+            raise InputError(f"{where}, column {name}", f"type {col.type} is not a number")
+        cols.append(col.to_numpy(zero_copy_only=False).astype(float))
+    data = np.column_stack(cols) if cols else np.empty((0, 0))
+    bad = ~np.isfinite(data)
+    if bad.any():
+        i, j = (int(k[0]) for k in np.nonzero(bad))
+        raise InputError(f"{path}: row {i + 1}, column {header[j]}",
+                         f"{data[i, j]} is not a finite number (nulls read as nan)")
+    return _Table(path, meta, header, where, data, [f"row {i + 1}" for i in range(len(data))])
+
+
+def _record(tb: _Table, warn: bool) -> MeasuredData:
+    """The checks every format shares: the header's units, enough samples, strictly increasing
+    times, an input channel; t - t0; the vocabulary's channels in their units."""
+    path, header, data = tb.path, tb.header, tb.data
+    columns = _parse_header(tb.header_where, header)
+    if len(data) < 2:
+        where = f"{path}: {tb.rows[-1]}" if tb.rows else tb.header_where
+        raise InputError(where, f"too few data rows ({len(data)}; a record needs at least 2 "
+                                f"samples)")
     jt = [c for c, _ in columns].index("t_s")
     t = data[:, jt] * columns[jt][1]
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if len(bad):
         k = int(bad[0]) + 1
-        raise InputError(f"{path}: row {rows[k][0]}, column {header[jt]}",
-                         f"time {t[k]:g} s does not increase (previous {t[k - 1]:g} s)")
+        raise InputError(f"{path}: {tb.rows[k]}, column {header[jt]}",
+                         f"time {t[k]:.9g} s does not increase (previous {t[k - 1]:.9g} s)")
+    t0 = float(t[0])
+    if t0 != 0.0:
+        t = _from_origin(tb, jt, columns[jt][1], t)
     channels, ignored = {}, []
     for j, name in enumerate(header):
         target, factor = columns[j]
@@ -185,20 +259,32 @@ def read(path, warn=True) -> MeasuredData:
         elif target != "t_s":
             channels[target] = data[:, j] * factor
     if not any(c in channels for c in INPUTS):
-        raise InputError(f"{path}: row {header_line}", f"no input channel: one of "
-                                                       f"{', '.join(INPUTS)} is required")
+        raise InputError(tb.header_where, f"no input channel: one of {', '.join(INPUTS)} is "
+                                          f"required")
     if ignored and warn:
         print(f"warning: {path}: columns outside the measured-data vocabulary ignored: "
               f"{', '.join(ignored)}", file=sys.stderr)
-    return MeasuredData(path, meta, t, channels, ignored)
+    return MeasuredData(path, tb.metadata, t, channels, ignored, time_origin_s=t0)
 
 
-def _parse_header(path, lineno, header):
-    """Per column: (vocabulary column name or None to ignore, factor to its unit)."""
-    seen = set()
+def _from_origin(tb: _Table, jt: int, factor: float, t):
+    """t - t0 (s). From a CSV's decimal digits, so that a time of day costs none: 36001.5 -
+    36000 is 1.5 exactly, the times a record from 0 s would give (float arithmetic would leave
+    36000.005 - 36000 at 0.0050000000010; a Parquet file's binary times have no digits to go by).
+    """
+    if tb.text is None:
+        return t - t[0]
+    d = [decimal.Decimal(fields[jt].strip()) for fields in tb.text]
+    return np.array([float(x - d[0]) for x in d]) * factor
+
+
+def _parse_header(where_header, header):
+    """Per column: (vocabulary column name or None to ignore, factor to its unit).
+    ``where_header``: "FILE: row N" (or "FILE: schema") of the header."""
+    seen, targets = set(), {}
     out = []
     for name in header:
-        where = f"{path}: row {lineno}, column {name or '(empty)'}"
+        where = f"{where_header}, column {name or '(empty)'}"
         if not name:
             raise InputError(where, "empty column name")
         if name in seen:
@@ -212,23 +298,37 @@ def _parse_header(path, lineno, header):
         if signal == "t":
             if dim != "time":
                 raise InputError(where, "t must be a time (t_s)")
-            out.append(("t_s", factor))
+            target = "t_s"
         elif signal in CHANNELS:
             canon = CHANNELS[signal]
             cdim, cfactor = UNITS[canon]
             if dim != cdim:
                 raise InputError(where, f"{signal} is a {cdim}, not a {dim} "
                                         f"(expected {signal}_{canon})")
-            out.append((f"{signal}_{canon}", factor / cfactor))
+            target, factor = f"{signal}_{canon}", factor / cfactor
         else:
             out.append((None, 1.0))
-    if "t_s" not in [c for c, _ in out]:
-        raise InputError(f"{path}: row {lineno}, column t_s", "missing required column t_s")
+            continue
+        if target in targets:
+            raise InputError(where, f"the same signal as column {targets[target]} ({target})")
+        targets[target] = name
+        out.append((target, factor))
+    if "t_s" not in targets:
+        raise InputError(f"{where_header}, column t_s", "missing required column t_s")
     return out
 
 
 def _fmt(v) -> str:
     return repr(float(v)) if v != 0 else "0"
+
+
+def _column_names(path, columns) -> list:
+    """t_s, then the columns' names; each must end in a known unit."""
+    names = ["t_s"] + [c for c in columns if c != "t_s"]
+    for c in names:
+        if split_column(c)[1] not in UNITS:
+            raise InputError(str(path), f"column {c} does not end in a known unit")
+    return names
 
 
 def write(path, t, columns: dict, metadata: dict = None) -> Path:
@@ -241,10 +341,7 @@ def write(path, t, columns: dict, metadata: dict = None) -> Path:
         if k not in METADATA_KEYS:
             raise InputError(str(path), f"metadata key '{k}' is not a test condition "
                                         f"(allowed: {', '.join(METADATA_KEYS)})")
-    names = ["t_s"] + [c for c in columns if c != "t_s"]
-    for c in names:
-        if split_column(c)[1] not in UNITS:
-            raise InputError(str(path), f"column {c} does not end in a known unit")
+    names = _column_names(path, columns)
     arr = np.column_stack([np.asarray(t, float)] + [np.asarray(columns[c], float) for c in names[1:]])
     with outputs.target(path) as tmp, open(tmp, "w") as f:
         for k, v in meta.items():
@@ -260,7 +357,7 @@ def write_parquet(path, t, columns: dict, metadata: dict = None) -> Path:
     import pyarrow as pa
     import pyarrow.parquet as pq
     path = Path(path)
-    names = ["t_s"] + [c for c in columns if c != "t_s"]
+    names = _column_names(path, columns)
     table = pa.table({"t_s": np.asarray(t, float), **{c: np.asarray(columns[c], float)
                                                        for c in names[1:]}})
     table = table.replace_schema_metadata({k: str(v) for k, v in (metadata or {}).items()})
@@ -275,12 +372,19 @@ _JOINT_UNITS = {"pcu_piston_slide": ("m", "mps"), "front_mass": ("m", "mps"),
                 "aft_mass": ("m", "mps")}     # the last two: the simplified plant's coordinates
 
 
+# vector signals of a Result: per element, the name of what it is and its unit (SI)
+_ELEMENTS = {
+    # systems/aircraft.py, input u = [aileron (rad), rudder (rad), side gust (m/s)]
+    "aircraft_input": (("aileron", "rad"), ("aircraft_rudder", "rad"), ("side_gust", "mps")),
+}
+
+
 def result_columns(res) -> dict:
     """Every signal of a ``simulate.Result`` as columns named with their unit (SI; the rudder
-    in deg as the vocabulary has it). Vector signals get one column per element;
-    the vocabulary's channels come first."""
-    cols = {c: np.asarray(res.signals[c]) for c in (f"{k}_{u}" for k, u in CHANNELS.items())
-            if c in res.signals}
+    in deg as the vocabulary has it). Vector signals get one column per element, named by what
+    the element is; the vocabulary's channels come first. A signal without a unit is a
+    ``ValueError`` (name it here or in the model)."""
+    cols = {c: np.asarray(res.signals[c]) for c in CHANNEL_COLUMNS if c in res.signals}
     for key, v in res.signals.items():
         if key in cols:
             continue
@@ -294,17 +398,23 @@ def result_columns(res) -> dict:
                 raise ValueError(f"signal {key!r} has no unit suffix")
             cols[key] = v
         else:
-            signal, unit = split_column(key)
-            cols.update(_vector_columns(signal, unit, v))
+            cols.update(_vector_columns(key, v))
     return cols
 
 
-def _vector_columns(signal, unit, v):
+def _vector_columns(key, v):
     n = v.shape[1]
-    if signal == "pcu_pressures":
+    if key in _ELEMENTS:
+        if len(_ELEMENTS[key]) != n:
+            raise ValueError(f"signal {key!r} has {n} elements, not {len(_ELEMENTS[key])}")
+        return {f"{nm}_{unit}": v[:, i] for i, (nm, unit) in enumerate(_ELEMENTS[key])}
+    signal, unit = split_column(key)
+    if unit not in UNITS:
+        raise ValueError(f"signal {key!r} has no unit suffix")
+    if signal == "pcu_pressures":       # chambers A and B (of each PCU)
         names = ["pcu_pA", "pcu_pB"] if n == 2 else [f"pcu{i // 2 + 1}_p{'AB'[i % 2]}"
                                                       for i in range(n)]
-    elif signal == "cable_tensions":
+    elif signal == "cable_tensions":    # runs 1 and 2 (systems/cable.py)
         names = [f"cable_tension_{i + 1}" for i in range(n)]
     else:
         names = [f"{signal}_{i + 1}" for i in range(n)]

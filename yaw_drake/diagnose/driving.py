@@ -146,6 +146,9 @@ def drive(rec: measured.MeasuredData, mode: str = "auto") -> Drive:
     sets = conditions(base, rec.metadata, where)
     prof = base.pilot
     t = rec.t
+    if abs(float(t[0])) > 1e-9:       # the schedule's times (a release instant) start at 0
+        raise InputError(f"{where}: column t_s", f"the record's time starts at {t[0]:.9g} s, "
+                                                 f"not 0 (measured.read gives t - t0)")
     duration = float(t[-1])
     want = "pedal_pos_m" if isinstance(prof, PedalPositionProfile) else "pedal_force_N"
     channel = want if want in rec.channels else rec.inputs[0]
@@ -158,6 +161,10 @@ def drive(rec: measured.MeasuredData, mode: str = "auto") -> Drive:
         cmd = _commanded(t, prof)
         meas = y
         free = t < release - 1e-9
+        if free.sum() < 2:
+            raise InputError(f"{where}: column t_s", f"fewer than 2 samples before the "
+                                                     f"maneuver's release at {release:g} s: its "
+                                                     f"command cannot be checked")
         if channel == "pedal_pos_m" and "pedal_force_N" in rec.channels:
             meas = y + _leg_deflection(t, rec["pedal_force_N"], prof)
         a, b, rms = _fit_scale_bias(meas[free], cmd[free])

@@ -222,6 +222,7 @@ def build(d, final) -> dict:
                             "gap_before": a, "gap_after": b, "peak": w["peak"]})
         files.append({
             "file": rec.path, "maneuver": rec.metadata.get("maneuver"),
+            "time_origin_s": rec.time_origin_s,      # the file's first time; t here from 0
             "conditions": {k: v for k, v in rec.metadata.items() if k != "source"},
             "input": {"channel": drv.input_channel, "mode": drv.mode, "note": drv.note,
                       "knots": drv.knots},
