@@ -10,6 +10,7 @@ goes to a folder that holds the user's record (``flight_042.csv``) and notes (``
 The commands run in-process (``cli.main``), at short durations where they take one.
 """
 import hashlib
+import json
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -134,3 +135,35 @@ def test_bad_input_after_the_folder_was_made_leaves_no_new_folder(row, record, t
     assert len(n) == row.fail_at
     assert not new.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [RECORD]
+
+
+# --- folders written before manifests keep working (runtime.outputs: legacy) ---------------
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_the_diagrams_folder_from_before_manifests_is_rendered_again(tmp_path):
+    d = tmp_path / "diagrams"
+    shutil.copytree(REPO / "diagrams", d)
+    (d / "notes.txt").write_text("which diagram goes in the report\n")
+    kept = {p: sha(p) for p in d.iterdir() if p.suffix not in (".dot", ".svg")
+            and not p.name.startswith(("linkage_", "closed_loop_"))}
+    assert cli.main(["diagram", "--out", str(d), "--json"]) == 0
+    assert {p: sha(p) for p in kept} == kept and d / "notes.txt" in kept
+    listed = json.loads((d / outputs.MANIFEST).read_text())["files"]
+    assert listed["linkage_readable.dot"]["sha256"] == sha(d / "linkage_readable.dot")
+
+
+@pytest.mark.slow
+def test_a_doe_store_from_before_manifests_resumes(tmp_path, capsys):
+    d = tmp_path / "store"
+    argv = ["doe", "--study", "demo", "--out", str(d), "--workers", "1", "--json"]
+    assert cli.main(argv) == 0
+    capsys.readouterr()
+    for m in d.rglob(outputs.MANIFEST):              # as a store written before manifests
+        m.unlink()
+    (d / "notes.txt").write_text("demo store, kept for the review\n")
+    assert cli.main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["runs_computed_now"] == 0 and out["runs_done"] == out["runs_total"]
+    assert (d / "notes.txt").read_text() == "demo store, kept for the review\n"
+    assert "notes.txt" not in json.loads((d / outputs.MANIFEST).read_text())["files"]

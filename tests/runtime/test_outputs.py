@@ -35,6 +35,14 @@ def test_write_lists_the_file_with_its_hash_and_leaves_no_temporary(tmp_path):
     assert manifest(d)["files"]["report.json"]["sha256"] == sha(p)
 
 
+def test_files_get_the_mode_open_would_give_them(tmp_path):
+    mask = os.umask(0o022)
+    os.umask(mask)
+    p = outputs.write_text(tmp_path, "a.json", "{}")
+    assert p.stat().st_mode & 0o777 == 0o666 & ~mask
+    assert (tmp_path / MANIFEST).stat().st_mode & 0o777 == 0o666 & ~mask
+
+
 def test_a_users_file_is_never_overwritten(tmp_path):
     user = tmp_path / "report.json"
     user.write_text("mine")
@@ -175,6 +183,13 @@ def test_csv_adopted_only_with_our_source_line(tmp_path):
     (tmp_path / "flight.csv").write_text("# maneuver: ground\nt_s\n0\n")
     outputs.write_text(tmp_path, "summary.json", "{}")
     assert set(manifest(tmp_path)["files"]) == {"summary.json", "demo.csv"}
+
+
+def test_a_simulate_folder_from_before_is_ours(tmp_path):
+    (tmp_path / "kick.csv").write_text("# source: yaw-drake simulate\nt_s\n0\n")
+    (tmp_path / "kick.png").write_bytes(b"old png")
+    outputs.write_bytes(tmp_path, "kick.png", b"new png")
+    assert set(manifest(tmp_path)["files"]) == {"kick.csv", "kick.png"}
 
 
 @pytest.mark.parametrize("content", ['{"stages": 1}', '{"mine": true}', "not json"])

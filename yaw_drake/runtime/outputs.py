@@ -27,7 +27,8 @@ The rules
   recognized by its name and its content: a DOE store's ``plan.json``; the ``summary.json`` of
   ``make run``, of a study, of a DOE report or of the diagnosis suite; ``validation.json``;
   diagnose's ``report.json``; ``compare.json``; ``bench_<case>.json``; the suite's
-  ``results.jsonl``; a Graphviz ``.dot`` of ``diagram``), or when its parent folder is ours
+  ``results.jsonl``; a Graphviz ``.dot`` of ``diagram``; a CSV of ``simulate --out``, its header
+  saying ``# source: yaw-drake simulate``), or when its parent folder is ours
   from before (``runs/`` of a DOE store, ``records/`` of a suite, ``aircraft/`` of the
   yaw-damper study). At the first write into such a folder, its present files of the kinds we
   write (``LEGACY_KINDS``; a CSV only where its header says ``# source: yaw-drake``) are
@@ -60,7 +61,7 @@ FORMAT = "yaw-drake output manifest"
 VERSION = 1
 
 # legacy markers: file name (a glob) -> the key sets its JSON object may carry (any one set
-# whole); "digraph" marks a Graphviz text, "spec" the first JSON line of results.jsonl
+# whole; of results.jsonl, its first line), or the text it starts with (a CSV: a header line)
 LEGACY_MARKERS = {
     "plan.json": [("study", "design", "runs")],
     "summary.json": [("stages", "files"), ("cases",), ("objective", "objective_unit"),
@@ -71,6 +72,7 @@ LEGACY_MARKERS = {
     "bench_*.json": [("case", "realtime_factor_closed_loop")],
     "results.jsonl": [("spec",)],
     "*.dot": "digraph",
+    "*.csv": "# source: yaw-drake simulate",
 }
 LEGACY_KINDS = (".json", ".jsonl", ".md", ".png", ".svg", ".dot", ".html", ".parquet", ".npz",
                 ".yaml")
@@ -130,7 +132,7 @@ def target(path):
     makedirs(path.parent)
     fd, name = tempfile.mkstemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-{path.stem[:60]}-",
                                 suffix=path.suffix, dir=path.parent)
-    os.fchmod(fd, _MODE)
+    _chmod(fd)
     os.close(fd)
     tmp = Path(name)
     try:
@@ -345,7 +347,7 @@ def _read_manifest(folder: Path) -> dict:
 def _write_manifest(folder: Path, m: dict):
     fd, name = tempfile.mkstemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-manifest-", dir=folder)
     try:
-        os.fchmod(fd, _MODE)
+        _chmod(fd)
         with os.fdopen(fd, "w") as fh:
             json.dump(m, fh, indent=1, sort_keys=True)
         os.replace(name, folder / MANIFEST)
@@ -376,7 +378,14 @@ def _digest(path: Path):
     return h.hexdigest(), size
 
 
+def _chmod(fd):
+    if hasattr(os, "fchmod"):
+        os.fchmod(fd, _MODE)
+
+
 def _alive(pid: int) -> bool:
+    if os.name == "nt":             # os.kill would end the process there: keep its temporaries
+        return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -410,10 +419,12 @@ def _has_marker(folder: Path) -> bool:
 
 
 def _marks(p: Path, want) -> bool:
+    if isinstance(want, str) and p.suffix == ".csv":
+        return _csv_source(p, want)
     try:
         with open(p, encoding="utf-8", errors="replace") as fh:
-            if want == "digraph":
-                return fh.read(64).lstrip().startswith("digraph")
+            if isinstance(want, str):
+                return fh.read(len(want) + 64).lstrip().startswith(want)
             text = fh.readline() if p.suffix == ".jsonl" else fh.read()
         obj = json.loads(text)
     except (OSError, ValueError):
@@ -428,7 +439,7 @@ def _adopt(folder: Path) -> dict:
             continue
         if not p.is_file() or p.is_symlink():
             continue
-        if p.suffix in LEGACY_KINDS or (p.suffix == ".csv" and _our_csv(p)):
+        if p.suffix in LEGACY_KINDS or (p.suffix == ".csv" and _csv_source(p, _CSV_SOURCE)):
             sha, size = _digest(p)
             files[p.name] = {"sha256": sha, "size": size, "adopted": True}
     if files:
@@ -436,14 +447,15 @@ def _adopt(folder: Path) -> dict:
     return files
 
 
-def _our_csv(p: Path) -> bool:
+def _csv_source(p: Path, source: str) -> bool:
+    """A CSV whose metadata lines (``# key: value``, before the header) include ``source``."""
     try:
         with open(p, encoding="utf-8", errors="replace") as fh:
             for _ in range(12):
                 line = fh.readline()
                 if not line.startswith("#"):
                     return False
-                if line.startswith(_CSV_SOURCE):
+                if line.startswith(source):
                     return True
     except OSError:
         return False
