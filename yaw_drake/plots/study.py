@@ -5,16 +5,26 @@ from .common import plt
 from .common import save as _save
 
 
-def on_off(runs, maneuver, path, title):
+def on_off(runs, maneuver, path, title, fits=None):
+    """Time histories with the damper off and on; ``fits`` (``{"off"|"on": TransientFit}``)
+    draws each fitted transient over its window on the yaw rate, with its zeta."""
     chans = [("pedal_force_N", "pedal force (N)"), ("rudder_deg", "rudder (deg)"),
              ("yaw_rate_radps", "yaw rate (rad/s)"), ("ay_mps2", "ay at c.g. (m/s^2)")]
     fig, axes = plt.subplots(len(chans), 1, figsize=(8, 9), sharex=True)
     for yd, style in (("off", "-"), ("on", "--")):
         r = runs[yd][maneuver]
         for ax, (ch, label) in zip(axes, chans):
-            ax.plot(r.t, r[ch], style, lw=1.1, label=f"yaw damper {yd}")
+            line, = ax.plot(r.t, r[ch], style, lw=1.1, label=f"yaw damper {yd}")
             ax.set_ylabel(label, fontsize=8)
             ax.grid(alpha=0.3)
+            fit = (fits or {}).get(yd)
+            if ch == "yaw_rate_radps" and fit is not None:
+                tw = np.linspace(*fit.window_s, 200)
+                ax.plot(tw, fit.curve(tw), ":", color="k", lw=1.0)
+                ax.text(0.99, 0.93 if yd == "off" else 0.80,
+                        f"damper {yd}: fit (dotted) {fit.window_s[0]:.1f}-{fit.window_s[1]:.1f} "
+                        f"s, zeta {fit.zeta:.3f}", transform=ax.transAxes, ha="right",
+                        va="top", fontsize=7, color=line.get_color())
     axes[0].legend(fontsize=8)
     axes[0].set_title(title)
     axes[-1].set_xlabel("time (s)")
