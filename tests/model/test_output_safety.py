@@ -5,14 +5,14 @@ goes to a folder that holds the user's record (``flight_042.csv``) and notes (``
 * the command succeeds and both are byte-identical afterwards;
 * with a user's file named like one the command writes (``clash``) it exits 2, the last line
   on stderr names that file, and all three files are byte-identical;
-* a bad input met after the command made its folder (injected at its ``fail_at``-th file)
-  exits 2 and leaves no new folder behind.
+* a bad input met after the command made its folder (injected at its ``fail_at``-th file
+  there) exits 2 and leaves no new folder behind.
 The commands run in-process (``cli.main``), at short durations where they take one.
 """
 import hashlib
 import json
 import shutil
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -31,8 +31,7 @@ class Row:
     argv: object                  # (out folder, record path) -> the command's arguments
     clash: str                    # a file the command writes (the first, where that is cheap)
     slow: tuple = ()              # which of "survive", "clash", "fail" are slow
-    fail_at: int = 2              # the write at which a bad input is injected
-    out: object = field(default=None)   # (folder) -> the path the command is given
+    fail_at: int = 2              # the write (into its folder) at which bad input is injected
 
 
 ROWS = [
@@ -60,7 +59,7 @@ ROWS = [
     Row("diagnosis-calibrate", lambda d, rec: [
         "diagnosis-calibrate", "--records", "2", "--maneuver", "pedal_release", "--workers",
         "0", "--out", str(d / "thresholds.json")],
-        clash="thresholds.json", slow=("survive", "clash", "fail"), fail_at=1),
+        clash="thresholds.json", slow=("survive", "fail"), fail_at=1),
     Row("run", lambda d, rec: ["run", "--out", str(d)], clash="simplified_vs_full.png",
         slow=("survive", "clash", "fail")),
 ]
@@ -119,15 +118,16 @@ def test_a_users_file_named_like_an_output_is_refused(row, record, tmp_path, cap
 def test_bad_input_after_the_folder_was_made_leaves_no_new_folder(row, record, tmp_path,
                                                                    monkeypatch, capsys):
     commit, n = outputs._commit, []
+    new = tmp_path / "new"
 
     def failing(tmp, path):
-        n.append(path)
-        if len(n) == row.fail_at:
-            raise InputError(str(path), "bad input met after the folder was made (injected)")
+        if new in path.parents:                # the command's own folder (not a temporary one)
+            n.append(path)
+            if len(n) == row.fail_at:
+                raise InputError(str(path), "bad input met after the folder was made (injected)")
         commit(tmp, path)
 
     monkeypatch.setattr(outputs, "_commit", failing)
-    new = tmp_path / "new"
     rec = tmp_path / RECORD
     shutil.copyfile(record, rec)
     assert cli.main(row.argv(new / "out", rec)) == 2
