@@ -349,10 +349,16 @@ def _write_manifest(folder: Path, m: dict):
     try:
         _chmod(fd)
         with os.fdopen(fd, "w") as fh:
-            json.dump(m, fh, indent=1, sort_keys=True)
+            fh.write(_manifest_text(m))
         os.replace(name, folder / MANIFEST)
     finally:
         Path(name).unlink(missing_ok=True)
+
+
+def _manifest_text(m: dict) -> str:
+    """The manifest as one line of JSON (json's C encoder: a store of 1,000 runs rewrites it
+    1,000 times)."""
+    return json.dumps(m, sort_keys=True) + "\n"
 
 
 @contextlib.contextmanager
