@@ -1,4 +1,4 @@
-"""Profile the full-effects linkage case (yaw_drake.studies.bench.linkage_kick_scenario).
+"""Profile the full-effects linkage case (yaw_drake.bench.bench.linkage_kick_scenario).
 
 Prints: the cost of one derivative evaluation (diagram, plant alone, fused system's
 derivatives and outputs), the traced expression-tree sizes, the fastest eigenvalues of the
@@ -13,10 +13,10 @@ import json
 
 from pydrake.systems.analysis import SimulatorConfig
 
-from yaw_drake.studies import perf
-from yaw_drake.studies.bench import linkage_kick_scenario
-from yaw_drake.build import build
-from yaw_drake.simulate import make_simulator
+from yaw_drake.bench import perf
+from yaw_drake.bench.bench import linkage_kick_scenario
+from yaw_drake.model.build import build
+from yaw_drake.model.simulate import make_simulator
 
 
 def main():

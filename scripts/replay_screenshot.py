@@ -9,9 +9,9 @@ The default moment, 1.5 s, is the end of the pedal kick (rudder near its 1.4 deg
 import argparse
 from pathlib import Path
 
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.plots.replay import screenshot, write_replay
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 
 
 def main():

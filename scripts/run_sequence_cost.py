@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from yaw_drake import config, simulate
+from yaw_drake.model import config, simulate
 
 
 def main():

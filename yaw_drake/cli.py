@@ -38,12 +38,12 @@ def cmd_validate(args):
 
 def cmd_simulate(args):
     from .plots import linkage as plots
-    from .config import load_scenario
-    from .simulate import run
+    from .model.config import load_scenario
+    from .model.simulate import run
     sc = load_scenario(args.scenario, overrides=args.set)
     kick = None
     if sc.kick is not None:      # the ch. 5 kick responses: the run and its "without" twin
-        from .studies.kick import run_kick, summary as kick_summary
+        from .model.kick import run_kick, summary as kick_summary
         out = run_kick(sc, progress=True)
         res, kick = out["with_run"], kick_summary(out)
     else:
@@ -64,7 +64,7 @@ def cmd_simulate(args):
                        replay_frames=rep["frames"],
                        replay_rudder_indicator_gain=rep["rudder_indicator_gain"])
     if args.out:
-        from . import measured
+        from .model import measured
         out = Path(args.out)
         stem = Path(args.scenario).stem
         plots.time_histories(res, ["pedal_force_N", "pedal_pos_m", "rudder_deg", "pcu_xa_m"],
@@ -90,13 +90,13 @@ def cmd_study(args):
 
 
 def cmd_bench(args):
-    from .studies.bench import bench
+    from .bench.bench import bench
     return bench(args.case, json=False, duration_s=args.duration, out_dir=args.out,
                  overrides=args.set)
 
 
 def cmd_diagram(args):
-    from .config import load_scenario
+    from .model.config import load_scenario
     from .plots.render import render_diagram
     sc = load_scenario(args.scenario, overrides=args.set)
     files = render_diagram(sc, Path(args.out), "linkage_readable", fused=False)
@@ -171,7 +171,7 @@ def cmd_diagnosis_calibrate(args):
 
 def cmd_run(args):
     """The main job (make run): every study into --out, summary.json there."""
-    from .studies.main_run import run_all
+    from .app.main_run import run_all
     return run_all(Path(args.out), args.set)
 
 
@@ -428,7 +428,7 @@ def main(argv=None):
         if args.json:
             text = json.dumps(_jsonable(result))
         elif args.command == "run":
-            from .studies.main_run import table
+            from .app.main_run import table
             text = table(result)
         else:
             text = json.dumps(_jsonable(result), indent=2)

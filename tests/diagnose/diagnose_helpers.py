@@ -15,8 +15,8 @@ def threshold_size(maneuver, duration, key):
 
 def hide_at(maneuver, key, multiple, duration=None):
     """``--hide`` text of candidate ``key`` at ``multiple`` x its detection threshold."""
-    from yaw_drake import measured
-    from yaw_drake.config import load_scenario
+    from yaw_drake.model import measured
+    from yaw_drake.model.config import load_scenario
     eff, loc = E.split_key(key)
     base = load_scenario(measured.maneuver_scenario(maneuver))
     placed = E.at_size(base, eff, loc, multiple * threshold_size(maneuver, duration, key))

@@ -6,7 +6,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "studies"))
 
 from test_main_run import fake_summary  # noqa: E402
-from yaw_drake.studies.main_run import table  # noqa: E402
+from yaw_drake.app.main_run import table  # noqa: E402
 
 
 def test_table_has_the_demo_line_hidden_named_and_the_gap():

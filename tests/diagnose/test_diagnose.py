@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from diagnose_helpers import client, estimate_at, hide_at, run_diagnosis  # noqa: F401 (fixture)
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.diagnose import effects as E
 
 CASES = [  # (candidate, maneuver, record length or None)

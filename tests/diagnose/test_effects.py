@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.diagnose import effects as E
 from yaw_drake.errors import InputError
 

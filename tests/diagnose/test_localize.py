@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from yaw_drake import measured
+from yaw_drake.model import measured
 from yaw_drake.diagnose import driving, isolability, residuals as R
 from yaw_drake.diagnose.synth import synth
 
@@ -51,7 +51,7 @@ def test_commanded_input_when_it_agrees_else_measured(tmp_path):
 
 
 def test_conditions_from_metadata():
-    from yaw_drake.config import load_scenario
+    from yaw_drake.model.config import load_scenario
     sc = load_scenario("kick_and_rest")
     sets = driving.conditions(sc, {"yaw_damper": "off", "turbulence": "off"}, "x")
     assert sets == ["yaw_damper.enabled=false", "turbulence=!NoTurbulence {}"]

@@ -1,7 +1,7 @@
 """The diagnosis suite's draws (diagnose.suite, diagnose.decoys): decoys only where the
 maneuver can show them, hidden effects at a detectable location, deterministic by seed, and
 the scoring of a hand-made set of rows."""
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.diagnose import decide, suite
 from yaw_drake.diagnose.decoys import DECOYS, applicable, visible_decoys
 

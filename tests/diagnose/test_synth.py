@@ -3,11 +3,11 @@ test conditions."""
 import numpy as np
 import pytest
 
-from yaw_drake import measured
-from yaw_drake.config import load_scenario
+from yaw_drake.model import measured
+from yaw_drake.model.config import load_scenario
 from yaw_drake.diagnose.synth import synth, truth_scenario
 from yaw_drake.errors import InputError
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 
 
 def test_record_holds_test_conditions_only(tmp_path):

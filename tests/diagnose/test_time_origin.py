@@ -5,7 +5,7 @@ from decimal import Decimal
 import numpy as np
 import pytest
 
-from yaw_drake import measured
+from yaw_drake.model import measured
 from yaw_drake.diagnose import driving
 from yaw_drake.errors import InputError
 

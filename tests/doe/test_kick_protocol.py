@@ -1,15 +1,15 @@
-"""The kick protocol (thesis ch. 5, issue 11's studies.kick): a study's run of the scenario's own
+"""The kick protocol (thesis ch. 5, issue 11's model.kick): a study's run of the scenario's own
 levels gives exactly what ``run_kick`` gives for that scenario, the reference (twin, step 1,
 recording) computed once and passed as plain data."""
 import pytest
 
-kick = pytest.importorskip("yaw_drake.studies.kick")
+kick = pytest.importorskip("yaw_drake.model.kick")
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["ch5_kick"])
 def test_study_run_equals_run_kick(tmp_path, scenario):
-    from yaw_drake.config import load_scenario
+    from yaw_drake.model.config import load_scenario
     from yaw_drake.doe.plan import make_plan
     from yaw_drake.doe.study import load_study
     from yaw_drake.doe.task import reference_task, run_task

@@ -6,11 +6,11 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.doe import energy, responses
 from yaw_drake.doe.payload import check_finite
 from yaw_drake.errors import RunError
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 from yaw_drake.studies.simplified import LIKE_FOR_LIKE
 
 
@@ -33,7 +33,7 @@ def test_energy_breakdown_on_the_two_masses(simplified_run):
     """Kinetic energy of M1, M2 and the lumped rudder from their own masses; the feel units on
     the masses they act on (against the closed form of the primary unit's stored energy); the
     cable stretch from the quadrant angles of its kinematics; their sum."""
-    from yaw_drake.build_simplified import lumped_rudder_inertia
+    from yaw_drake.model.build_simplified import lumped_rudder_inertia
     res = simplified_run
     e = energy.energy_breakdown(res)
     p = res.scenario.plant

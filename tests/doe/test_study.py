@@ -14,7 +14,7 @@ NAMED = ("clearance_screening", "friction_full", "combined", "combined_open_loop
 
 def _has_ch5():
     try:
-        import yaw_drake.studies.kick  # noqa: F401
+        import yaw_drake.model.kick  # noqa: F401
         return True
     except ImportError:
         return False
@@ -29,7 +29,7 @@ def test_named_study_loads_and_plans(name):
     if not _has_ch5():
         with pytest.raises(InputError):      # the chapter 5 kick responses are issue 11's
             make_plan(load_study(name))
-        pytest.skip("yaw_drake.studies.kick (issue 11) not on this branch")
+        pytest.skip("yaw_drake.model.kick (issue 11) not on this branch")
     plan = make_plan(load_study(name))
     runs = {"clearance_screening": 8, "friction_full": 8, "monte_carlo": 1000}.get(name, 16)
     assert len(plan.runs) == runs

@@ -195,7 +195,7 @@ def _tanh_nodes(e):
 
 
 def test_cse_shared_subexpression_evaluated_once():
-    from yaw_drake.studies import perf
+    from yaw_drake.bench import perf
     points = [(t, {"s.z": z}, {"u": np.array([u])}) for t, z, u in
               [(0.3, 0.5, -0.2), (1.5, -1.2, 0.7), (2.0, 2.0, 3.0)]]
     dp, dc = _compare_cse_plain(_shared_wiring, points)
@@ -209,8 +209,8 @@ def test_cse_shared_subexpression_evaluated_once():
 
 
 def _linkage():
-    from yaw_drake.build import build, linkage_wiring
-    from yaw_drake.config import load_scenario
+    from yaw_drake.model.build import build, linkage_wiring
+    from yaw_drake.model.config import load_scenario
     sc = load_scenario("kick_and_rest")
     ji = build(sc, fused=False).joint_index
     return sc, ji, (lambda: linkage_wiring(sc, ji))
@@ -232,7 +232,7 @@ def test_cse_linkage_matches_plain_at_random_points():
 
 def test_cse_linkage_evaluates_each_distinct_node_once():
     from yaw_drake.engine import cse
-    from yaw_drake.studies.perf import expression_nodes
+    from yaw_drake.bench.perf import expression_nodes
     _, _, make = _linkage()
     w = make()
     _, _, _, xdot, outs, _ = w.trace()
@@ -259,7 +259,7 @@ def _leaves(e):
 
 
 def test_fused_nodes_counts_the_stages():
-    from yaw_drake.studies import perf
+    from yaw_drake.bench import perf
     dp, dc = _fused_diagram(_shared_wiring(), False)[0], _fused_diagram(_shared_wiring(), True)[0]
     assert perf.fused_nodes(dp)["total"] == 0                 # the plain form has no stages
     n = perf.fused_nodes(dc)

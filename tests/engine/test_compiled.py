@@ -7,12 +7,12 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
-from yaw_drake.studies import perf
-from yaw_drake.studies.bench import case_scenario
+from yaw_drake.bench import perf
+from yaw_drake.bench.bench import case_scenario
 from yaw_drake.engine.blocks import set_fused_default_state
-from yaw_drake.build import build
+from yaw_drake.model.build import build
 from yaw_drake.engine.compiled import CompiledVectorSystem, add_state_function, generate
-from yaw_drake.simulate import make_simulator, run
+from yaw_drake.model.simulate import make_simulator, run
 
 t = sym.Variable("t")
 x, y, z = sym.Variable("x"), sym.Variable("y"), sym.Variable("z")

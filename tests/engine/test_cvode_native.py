@@ -8,9 +8,9 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.errors import InputError, RunError
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 
 
 def _runs(name, overrides):

@@ -98,9 +98,9 @@ def test_tape_equals_compiled_code():
 @pytest.fixture(scope="module")
 def closed_loop_run():
     """kick_and_rest, 3 s (the kick, the release, the start of the rest), on CVODE."""
-    from yaw_drake.build import build
-    from yaw_drake.config import load_scenario
-    from yaw_drake.simulate import compiled_ode, make_simulator, run_cvode
+    from yaw_drake.model.build import build
+    from yaw_drake.model.config import load_scenario
+    from yaw_drake.model.simulate import compiled_ode, make_simulator, run_cvode
     sc = load_scenario("kick_and_rest", overrides=["simulation.duration_s=3.0"])
     model = build(sc)
     sim = make_simulator(model)

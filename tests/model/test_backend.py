@@ -6,9 +6,9 @@ import dataclasses as dc
 import numpy as np
 import pytest
 
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.errors import RunError
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 from yaw_drake.studies import validate as va
 
 

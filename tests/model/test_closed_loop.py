@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 
 from conftest import eval_block
-from yaw_drake.build import build
-from yaw_drake.config import load_scenario
+from yaw_drake.model.build import build
+from yaw_drake.model.config import load_scenario
 from yaw_drake.errors import InputError
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 from yaw_drake.systems.rod import Mixer
 from yaw_drake.systems.yaw_damper import YawDamper, YawDamperBlock
 

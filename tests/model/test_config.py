@@ -1,7 +1,7 @@
 """Scenario loading: named scenarios, overrides, and bad input named precisely."""
 import pytest
 
-from yaw_drake.config import Scenario, load_scenario, scenario_names
+from yaw_drake.model.config import Scenario, load_scenario, scenario_names
 from yaw_drake.errors import InputError
 from yaw_drake.systems.clearance import RodEndClearance
 
@@ -54,7 +54,7 @@ def test_malformed_yaml_names_line(tmp_path):
 def test_joint_local_friction_maps_velocity_and_deformation_to_the_pedal():
     """referred_to: joint divides the joint-local transition velocity and deformation by
     r_surface * g_joint (m of surface per m of pedal); forces stay; 'pedal' is the identity."""
-    from yaw_drake.config import FRICTION_JOINTS
+    from yaw_drake.model.config import FRICTION_JOINTS
     sc = load_scenario("ch5_kick")
     g = sc.linkage
     gains = g.gains_per_pedal_m()
@@ -93,7 +93,7 @@ def test_two_step_needs_a_flight():
 def test_stiction_damping_ratio_and_its_null():
     """stiction_damping_ratio 0 keeps stiction_damping; 1 sets it critical for the joint's body
     referred to the pedal (the forward quadrant: 4.9 kg)."""
-    from yaw_drake.linkage import joint_inertias
+    from yaw_drake.model.linkage import joint_inertias
     from yaw_drake.systems.friction import critical_stiction_damping
     sc = load_scenario("ch5_kick")
     g = sc.linkage

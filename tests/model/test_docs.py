@@ -122,7 +122,7 @@ def test_the_readme_python_example_runs():
 
 
 def test_the_example_record_reads():
-    from yaw_drake import measured
+    from yaw_drake.model import measured
     rec = measured.read(ROOT / "docs" / "examples" / "pedal_release.csv", warn=False)
     assert rec.metadata["maneuver"] == "pedal_release"
     assert {"pedal_force_N", "rudder_deg"} <= set(rec.channels)

@@ -1,11 +1,21 @@
-"""The package layout by role (README "Where things are"): no import circle between modules,
-and no module imports a package above its own layer, function-level imports included.
+"""The package layout by role (README "Where things are", docs/model.md): no import circle
+between modules, no module imports a package above its own layer (function-level imports
+included), the peers above the model share only what lies below them, and project imports
+stand at module level (the CLI's lazy dispatch of commands excepted).
 
-Layers, lowest first: the shared basics (``errors``, ``units``, ``jsonable``, and ``runtime``:
-how any layer writes its outputs safely), ``engine``
-(how any model is evaluated fast), ``systems`` (the physics), the model factory at the top
-(``config``, ``linkage``, ``build``, ``simulate``, ``measured``), ``plots`` (writers of
-pictures and files from results), ``studies`` and the workflows beside them, then ``cli``.
+Layers, lowest first:
+0. the shared basics: ``errors``, ``units``, ``jsonable``, and ``runtime`` (how any layer writes
+   its outputs safely, runs work in parallel and speaks);
+1. ``engine``: how any model is evaluated fast;
+2. ``systems``: the physics, one LeafSystem family per file;
+3. ``model``: one scenario in, one diagram and one result out (scenarios, the linkage plant,
+   the factories, the run, records, the chapter 5 kick protocols);
+4. ``plots``: writers of pictures and files from results;
+5. the peers, side by side and never importing each other: ``studies`` (the thesis' studies),
+   ``doe`` (designs of experiments), ``diagnose`` (the discrepancy workflow) and ``bench``
+   (benchmark, peers, profiling);
+6. ``app``: the make-run orchestrator, above every peer;
+7. ``cli`` and ``__main__``: the command line.
 """
 import ast
 from pathlib import Path
@@ -13,26 +23,20 @@ from pathlib import Path
 import pytest
 
 PKG = Path(__file__).resolve().parents[2] / "yaw_drake"
-BASICS = {"errors", "units", "jsonable", "runtime"}
-MODEL = {"config", "linkage", "build", "build_simplified", "simulate", "measured"}
+LAYERS = {"errors": 0, "units": 0, "jsonable": 0, "runtime": 0, "engine": 1, "systems": 2,
+          "model": 3, "plots": 4, "studies": 5, "doe": 5, "diagnose": 5, "bench": 5, "app": 6,
+          "cli": 7, "__main__": 7, "": 7}
+PEERS = {"studies", "doe", "diagnose", "bench"}
+ROOT_MODULES_MAX = 4      # besides __init__ and __main__ (issue: cli, errors, units, jsonable)
+
+
+def head(module: str) -> str:
+    parts = module.split(".")[1:]
+    return parts[0] if parts else ""
 
 
 def layer(module: str) -> int:
-    parts = module.split(".")[1:]
-    head = parts[0] if parts else ""
-    if head in BASICS:
-        return 0
-    if head == "engine":
-        return 1
-    if head == "systems":
-        return 2
-    if head in MODEL:
-        return 3
-    if head == "plots":
-        return 4
-    if head in ("studies", "doe", "diagnose"):
-        return 5
-    return 6       # cli, __main__, __init__
+    return LAYERS[head(module)]
 
 
 def modules():
@@ -92,11 +96,21 @@ def test_no_import_circle():
 
 @pytest.mark.parametrize("name", sorted(GRAPH))
 def test_imports_go_down_the_layers(name):
-    up = sorted(m for m in GRAPH[name] if layer(m) > layer(name)
-                and not (layer(m) == layer(name)))
+    up = sorted(m for m in GRAPH[name] if layer(m) > layer(name))
     assert not up, f"{name} (layer {layer(name)}) imports higher layers: {up}"
 
 
-def test_layers_are_known():
-    assert all(layer(n) < 6 or n.split(".")[-1] in ("cli", "__main__") or n == "yaw_drake"
-               for n in GRAPH), sorted(n for n in GRAPH if layer(n) == 6)
+@pytest.mark.parametrize("name", sorted(n for n in GRAPH if head(n) in PEERS))
+def test_peers_do_not_import_each_other(name):
+    side = sorted(m for m in GRAPH[name] if head(m) in PEERS and head(m) != head(name))
+    assert not side, f"{name} ({head(name)}) imports its peers: {side}"
+
+
+def test_every_module_has_a_known_layer():
+    unknown = sorted(n for n in GRAPH if head(n) not in LAYERS)
+    assert not unknown, f"modules outside every layer (add them to LAYERS): {unknown}"
+
+
+def test_package_root_holds_few_modules():
+    root = sorted(p.stem for p in PKG.glob("*.py") if p.stem not in ("__init__", "__main__"))
+    assert len(root) <= ROOT_MODULES_MAX, f"modules loose at the package root: {root}"

@@ -4,7 +4,7 @@ import pytest
 from pydrake.systems.framework import DiagramBuilder
 
 from yaw_drake.errors import InputError
-from yaw_drake.linkage import (BODIES, JOINTS, JointIndex, LinkageGeometry, add_linkage_plant,
+from yaw_drake.model.linkage import (BODIES, JOINTS, JointIndex, LinkageGeometry, add_linkage_plant,
                                apply_inertia_overrides)
 from yaw_drake.units import DEG, INCH
 
@@ -68,7 +68,7 @@ def test_bad_inertia_override(overrides, field):
 
 
 def test_missing_sdf_is_named(monkeypatch, tmp_path):
-    import yaw_drake.linkage as lk
+    import yaw_drake.model.linkage as lk
     monkeypatch.setattr(lk, "SDF_DIR", tmp_path)
     with pytest.raises(InputError, match="not found"):
         lk.add_linkage_plant(DiagramBuilder(), LinkageGeometry())

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from yaw_drake import measured
+from yaw_drake.model import measured
 from yaw_drake.errors import InputError
 
 GOOD = """# maneuver: pedal_release

@@ -50,7 +50,7 @@ def test_every_data_file_is_package_data():
 def test_files_found_through_importlib_resources():
     """In this (editable) install, the model files, scenarios, studies and thresholds are the
     package's resources, and yaw_drake.sdf is the repository's top-level sdf/."""
-    from yaw_drake import config, linkage
+    from yaw_drake.model import config, linkage
     from yaw_drake.diagnose import decide
     from yaw_drake.doe import study
     sdf = Path(resources.files("yaw_drake.sdf"))
@@ -121,7 +121,7 @@ def test_wheel_carries_the_package_and_its_data(installed):
 
 @pytest.mark.slow
 def test_plain_install_simulates_from_another_directory(installed):
-    where = _run([installed.python, "-c", "import yaw_drake, yaw_drake.linkage as k; "
+    where = _run([installed.python, "-c", "import yaw_drake, yaw_drake.model.linkage as k; "
                   "print(yaw_drake.__file__); print(k.SDF_DIR)"], cwd=installed.cwd).stdout
     pkg, sdf = (Path(x) for x in where.split())
     assert pkg.is_relative_to(installed.venv) and sdf.is_relative_to(installed.venv), where

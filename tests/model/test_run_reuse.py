@@ -4,8 +4,8 @@ the compiled code): a run through those caches is the same run to the bit as one
 nothing. No timing asserted."""
 import numpy as np
 
-from yaw_drake import linkage, simulate
-from yaw_drake.config import load_scenario
+from yaw_drake.model import linkage, simulate
+from yaw_drake.model.config import load_scenario
 from yaw_drake.engine import tape
 
 BASE = ["simulation.duration_s=0.6"]

@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from yaw_drake.build import build
-from yaw_drake.build_simplified import lumped_rudder_inertia, two_mass_index, two_mass_wiring
-from yaw_drake.config import load_scenario
+from yaw_drake.model.build import build
+from yaw_drake.model.build_simplified import lumped_rudder_inertia, two_mass_index, two_mass_wiring
+from yaw_drake.model.config import load_scenario
 from yaw_drake.errors import InputError
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 from yaw_drake.systems.two_mass import FullLinkage, TwoMassLinkage
 
 FP = 40.0

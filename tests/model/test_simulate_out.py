@@ -7,8 +7,9 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from yaw_drake import cli, measured
-from yaw_drake.config import load_scenario, scenario_names
+from yaw_drake import cli
+from yaw_drake.model import measured
+from yaw_drake.model.config import load_scenario, scenario_names
 
 DURATION_S = 0.2
 FLIGHT_CHANNELS = {"yaw_rate_radps", "beta_rad", "ay_mps2"}

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from matplotlib.colors import rgb_to_hsv
 
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.plots import replay
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 
 # hue bands (0..1) of the SDF body colours as rendered (saturated, not dark)
 HUES = {"pedal (blue)": (0.55, 0.70), "quadrants (orange)": (0.04, 0.11),

@@ -6,11 +6,11 @@ import re
 import numpy as np
 import pytest
 
-from yaw_drake.config import load_scenario
-from yaw_drake.linkage import JOINTS
+from yaw_drake.model.config import load_scenario
+from yaw_drake.model.linkage import JOINTS
 from yaw_drake.plots.replay import write_replay
 from yaw_drake.plots.replay_bodies import aircraft_pose, angle_scale, with_linkage_joints
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 
 
 def test_top_view_turns_with_heading_and_front_view_with_bank():

@@ -5,9 +5,9 @@ import math
 import pytest
 from pydrake.systems.analysis import SimulatorConfig
 
-from yaw_drake.studies import bench as bn
-from yaw_drake.studies import perf
-from yaw_drake.build import build
+from yaw_drake.bench import bench as bn
+from yaw_drake.bench import perf
+from yaw_drake.model.build import build
 from yaw_drake.errors import InputError
 from yaw_drake.systems.clearance import RodEndClearance
 from yaw_drake.systems.friction import AdamsFriction
@@ -137,7 +137,7 @@ def test_bench_has_the_simplified_plant_beside_the_full_one():
 @pytest.mark.parametrize("case", ["kick_and_rest", "linkage_kick", "kick_and_rest_simplified"])
 def test_bench_case_takes_the_set_overrides(case):
     """`yaw-drake bench --set` reaches the benched scenario (it was ignored once)."""
-    from yaw_drake.studies.bench import case_scenario
+    from yaw_drake.bench.bench import case_scenario
     plain = case_scenario(case, 1.0)
     sc = case_scenario(case, 1.0, ["feel.damping_N_s_per_m=123.0",
                                    "simulation.cvode.tolerance_factor=0.01"])

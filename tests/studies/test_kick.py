@@ -1,14 +1,14 @@
-"""Chapter 5 kick responses (yaw_drake/studies/kick.py): the twin, the two-step replay, the
+"""Chapter 5 kick responses (yaw_drake/model/kick.py): the twin, the two-step replay, the
 objective and its definitions; every ch. 5 scenario on a short horizon."""
 import dataclasses as dc
 
 import numpy as np
 import pytest
 
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.errors import InputError
-from yaw_drake.simulate import Result, recording, run
-from yaw_drake.studies import kick
+from yaw_drake.model.simulate import Result, recording, run
+from yaw_drake.model import kick
 from yaw_drake.systems.clearance import RodEndClearance
 from yaw_drake.systems.friction import AdamsFriction, NullFriction
 

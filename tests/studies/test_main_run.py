@@ -5,7 +5,7 @@ import copy
 import pytest
 
 from yaw_drake.studies import validate
-from yaw_drake.studies.main_run import table
+from yaw_drake.app.main_run import table
 
 
 def _set(tree, path, value):
@@ -99,7 +99,7 @@ def test_table_fits_one_screen_and_names_outside_rows():
 def test_run_prints_the_table_or_one_json_object(monkeypatch, capsys, as_json, tmp_path):
     import json
     from yaw_drake import cli
-    from yaw_drake.studies import main_run
+    from yaw_drake.app import main_run
     monkeypatch.setattr(main_run, "run_all", lambda out, overrides: fake_summary())
     assert cli.main(["run", "--out", str(tmp_path)] + (["--json"] if as_json else [])) == 0
     out = capsys.readouterr().out

@@ -108,8 +108,8 @@ def test_simplified_validation_puts_the_ch5_kicks_side_by_side(monkeypatch, tmp_
 def test_summing_gap_on_both_plants():
     """The summing clearance's two sides in pedal-equivalent mm: the full model's torque tube
     where the run left it, the two-mass plant's dead-band output dz(x2) (0 inside the band)."""
-    from yaw_drake.config import load_scenario
-    from yaw_drake.build_simplified import two_mass_index
+    from yaw_drake.model.config import load_scenario
+    from yaw_drake.model.build_simplified import two_mass_index
     from yaw_drake.studies.simplified import LIKE_FOR_LIKE, summing_gap
     t = np.linspace(0.0, 10.0, 11)
     sc = load_scenario("ch5_kick")

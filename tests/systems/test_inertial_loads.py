@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from conftest import eval_block, fused_equals_readable
-from yaw_drake.config import load_scenario
+from yaw_drake.model.config import load_scenario
 from yaw_drake.systems.inertial_loads import LinkageInertialLoads
 
 MASS = {"pedal": 4.0, "pcu_piston": 4.5, "rudder": 40.0}

@@ -3,12 +3,12 @@ import numpy as np
 import pytest
 
 from conftest import eval_block, fused_equals_readable
-from yaw_drake.build import build
-from yaw_drake.config import load_scenario
+from yaw_drake.model.build import build
+from yaw_drake.model.config import load_scenario
 from yaw_drake.errors import InputError
-from yaw_drake.linkage import (JOINTS, JointIndex, LinkageGeometry, apply_inertia_overrides,
+from yaw_drake.model.linkage import (JOINTS, JointIndex, LinkageGeometry, apply_inertia_overrides,
                                make_linkage_plant)
-from yaw_drake.simulate import run
+from yaw_drake.model.simulate import run
 from yaw_drake.systems.linkage_dynamics import LinkageDynamics, StateScales
 
 SCALES = StateScales(position={"rudder_hinge": 0.01, "pcu_piston_slide": 1e-3},

@@ -5,7 +5,7 @@ import pytest
 
 from conftest import eval_block, fused_equals_readable
 from yaw_drake.errors import InputError
-from yaw_drake.linkage import LinkageGeometry
+from yaw_drake.model.linkage import LinkageGeometry
 from yaw_drake.systems.deadband import ClearanceLaw, NoBacklash
 from yaw_drake.systems.two_mass import (CommandPoint, TwoMassDynamics, TwoMassIndex,
                                         TwoMassLinkage, make_kinematics)

@@ -1,4 +1,4 @@
-# Named scenarios. Each is a partial Scenario (yaw_drake/config.py); what is not said keeps the
+# Named scenarios. Each is a partial Scenario (yaw_drake/model/config.py); what is not said keeps the
 # defaults there. Units SI (pedal displacement at the 16 in pedal arm, m).
 
 default:
@@ -147,7 +147,7 @@ rudder_sweep_takeoff:
 
 # ---------------------------------------------------------------------------------------------
 # Thesis chapter 5 (the yaw-kick study, docs/chapter5.md): scenarios that define the kick responses
-# (kick: ..., yaw_drake/studies/kick.py). Every amplitude and duration the thesis does not print
+# (kick: ..., yaw_drake/model/kick.py). Every amplitude and duration the thesis does not print
 # is assumed and says so.
 ch5_kick:
   description: >

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 import platformdirs
 
-from .. import measured
+from ..model import measured
 from ..errors import InputError
 from ..runtime import outputs
 from . import decide, driving, effects as E, isolability
@@ -159,7 +159,7 @@ def decoy_visibility(args) -> dict:
     suite (its ``--set`` may hold what only synth applies, a sensor lag), without noise or
     nuisance."""
     maneuver, duration, name, threshold = args
-    from ..config import load_scenario
+    from ..model.config import load_scenario
     from .decoys import DECOYS
     from .synth import synth
     rec, d, p = _nominal_case(maneuver, duration)

@@ -25,8 +25,8 @@ import math
 import numpy as np
 from scipy.signal import savgol_filter
 
-from .. import measured
-from ..config import load_scenario
+from ..model import measured
+from ..model.config import load_scenario
 from ..errors import InputError
 from ..systems.pilot import PedalForceProfile, PedalPositionProfile
 from ..systems.turbulence import NoTurbulence, VonKarmanLateral

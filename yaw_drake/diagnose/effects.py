@@ -173,7 +173,7 @@ class JointFriction(_Friction):
         return f"friction.{location}"
 
     def template(self, sc, location):
-        from ..config import load_scenario
+        from ..model.config import load_scenario
         return getattr(load_scenario("nominal_friction").friction, location)
 
 

@@ -54,14 +54,13 @@ class Job:
         return h.hexdigest()
 
 
-MODEL_PARTS = ("engine", "systems", "data", "config.py", "linkage.py", "build.py", "simulate.py",
-               "units.py", "errors.py", "jsonable.py")
+MODEL_PARTS = ("engine", "systems", "data", "model", "units.py", "errors.py", "jsonable.py")
 
 
 @functools.lru_cache(maxsize=1)
 def code_version() -> str:
     """Hash of every file the model is made of (its source, the scenarios, the SDF)."""
-    from ..linkage import SDF_DIR
+    from ..model.linkage import SDF_DIR
     pkg = Path(resources.files("yaw_drake"))
     files = []
     for part in MODEL_PARTS:
@@ -126,8 +125,8 @@ def run_job(job: Job) -> dict:
         out = _load(path, job)
         if out is not None:
             return out
-    from ..config import load_scenario
-    from ..simulate import run
+    from ..model.config import load_scenario
+    from ..model.simulate import run
     wall = time.perf_counter()
     try:
         sc = load_scenario(job.scenario_name, overrides=list(job.overrides))

@@ -50,7 +50,7 @@ class Case:
 
 @functools.lru_cache(maxsize=16)
 def _baseline(name, overrides):
-    from ..config import load_scenario
+    from ..model.config import load_scenario
     return load_scenario(name, overrides=list(overrides))
 
 

@@ -1,7 +1,7 @@
 """Where the workflow's model runs go: a Dask cluster (a LocalCluster by default, or an existing
 scheduler by address), or this process (``workers=0``), with a progress bar on stderr. A
 scheduler that cannot be reached is bad input (``InputError`` naming the address, within
-``doe.execute.CONNECT_TIMEOUT_S``), as for ``doe``.
+``runtime.parallel.CONNECT_TIMEOUT_S``), as for ``doe``.
 
 Task functions are pure and small (``evaluate.run_job``, ``fitting.fit_candidate``): data in,
 data out, the diagram built inside the worker.
@@ -12,7 +12,7 @@ import logging
 import sys
 import time
 
-from ..doe.execute import connect_scheduler
+from ..runtime.parallel import connect_scheduler
 
 
 class Runner:

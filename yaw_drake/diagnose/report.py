@@ -336,7 +336,7 @@ def write(d, rep, out) -> Path:
     """Write the plots, the augmented scenario(s) and, last, the report into ``out``: each file
     atomic, none over a file diagnose did not write, nothing else in ``out`` touched (the record
     itself may sit there): ``runtime.outputs``."""
-    from ..config import scenario_text
+    from ..model.config import scenario_text
     from .fitting import overrides_for
     out = Path(out)
     check_out(out, [r.path for r in d.recs])

@@ -30,8 +30,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import measured
-from ..config import load_scenario
+from ..model import measured
+from ..model.config import load_scenario
 from ..runtime import outputs
 from . import decide, effects as E
 

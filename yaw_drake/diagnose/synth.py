@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import measured
-from ..config import load_scenario
+from ..model import measured
+from ..model.config import load_scenario
 from ..errors import InputError
 from . import effects, nuisance
 
@@ -74,7 +74,7 @@ def synth(maneuver: str, out, hides=(), noise: float = DEFAULT_NOISE,
           channels=None, duration_s: float = None, bits: int = 12, progress: bool = False):
     """Write the record of ``maneuver`` to ``out`` (CSV; ``.parquet`` beside it if asked by the
     suffix). Returns (path, Truth)."""
-    from ..simulate import run
+    from ..model.simulate import run
     for name, v in (("--noise", noise), ("--perturb", perturb)):
         if not (v >= 0 and np.isfinite(v)):
             raise InputError(name, f"must be a finite number >= 0, got {v}")

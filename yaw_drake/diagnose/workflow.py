@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from .. import measured
+from ..model import measured
 from ..errors import RunError
 from . import decide, driving, effects as E, isolability
 from .evaluate import REGIME_SIGNALS, run_job
@@ -216,7 +216,7 @@ class Diagnosis:
     def _uncertainty(self, model, final):
         """The nuisance spread of the named sizes (``uncertainty``): sensitivity runs and
         ``nuisance_draws`` perturbed runs of the augmented model, in one batch."""
-        from ..config import load_scenario
+        from ..model.config import load_scenario
         from .evaluate import Job
         from .fitting import overrides_for
         from .nuisance import perturbation

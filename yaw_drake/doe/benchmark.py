@@ -22,7 +22,7 @@ from .study import load_study
 def stand_in(raw: dict, scenario: str, after_s: float = 4.0) -> dict:
     """A study's raw mapping moved to ``scenario``: factors and reference overrides that
     scenario cannot hold dropped (listed in the description), the kick responses replaced."""
-    from ..config import apply_override, scenario_from_mapping, scenario_mapping
+    from ..model.config import apply_override, scenario_from_mapping, scenario_mapping
     raw = dict(raw)
     base, _ = scenario_mapping(scenario, overrides=list(raw.get("set", [])))
 

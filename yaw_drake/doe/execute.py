@@ -1,6 +1,6 @@
 """Running a study's runs on Dask distributed, resumably.
 
-``connect(workers, scheduler)``: a ``LocalCluster`` of ``workers`` single-threaded worker
+``runtime.parallel.connect(workers, scheduler)``: a ``LocalCluster`` of ``workers`` single-threaded worker
 processes on this machine, or a ``Client`` of the scheduler at ``scheduler`` (unchanged; its
 workers need ``yaw_drake`` importable). ``execute(plan, store, client)``: the runs the store
 does not hold yet, as in Dask's own examples: one pure task per run (``task.run_task``),
@@ -15,42 +15,13 @@ does not hold yet, as in Dask's own examples: one pure task per run (``task.run_
   next invocation.
 * A run whose integrator fails is a ``failed`` row with its message; the study goes on.
 """
-import logging
 import sys
 import time
 import uuid
 
 from ..errors import InputError, RunError
+from ..runtime.parallel import connect
 from .task import reference_task, run_task
-
-CONNECT_TIMEOUT_S = 10       # s: a scheduler on a loaded machine still answers; a dead address fails
-
-
-def connect_scheduler(address: str):
-    """A client of the Dask scheduler at ``address``; one that does not answer within
-    ``CONNECT_TIMEOUT_S`` (or a malformed address) is bad input, named."""
-    from dask.distributed import Client
-    try:
-        return Client(address, timeout=f"{CONNECT_TIMEOUT_S}s")
-    except (OSError, TimeoutError, ValueError, TypeError) as e:
-        first = (str(e).strip().splitlines() or [type(e).__name__])[0]
-        raise InputError("--scheduler", f"no Dask scheduler reachable at {address!r} "
-                         f"({first})") from None
-
-
-def connect(workers: int = 2, scheduler: str = None):
-    """(client, cluster): cluster is None for an existing scheduler."""
-    from dask.distributed import Client, LocalCluster
-    if scheduler:
-        return connect_scheduler(scheduler), None
-    if workers < 1:
-        raise InputError("--workers", f"must be >= 1, got {workers}")
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.CRITICAL)
-    # CRITICAL: a worker's own ERROR lines are its heartbeat failing while the cluster shuts
-    # down (a traceback per worker after every study); the driver reports lost and failed runs
-    return Client(cluster), cluster
-
 
 class Progress:
     """A progress bar on stderr: rewritten in place on a terminal, a line every few seconds

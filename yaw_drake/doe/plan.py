@@ -11,7 +11,7 @@ import dataclasses as dc
 import hashlib
 import json
 
-from ..config import dump_mapping, scenario_from_mapping, scenario_mapping, set_path
+from ..model.config import dump_mapping, scenario_from_mapping, scenario_mapping, set_path
 from ..errors import InputError
 from .designs import DesignMatrix, generate
 from .responses import import_function
@@ -74,7 +74,7 @@ def _digest(obj) -> str:
 
 
 def _reference_yaml(run_yaml: str, overrides):
-    from ..config import apply_override, parse_yaml
+    from ..model.config import apply_override, parse_yaml
     data = parse_yaml(run_yaml, "reference")
     for ov in overrides:
         data = apply_override(data, ov, "reference.set")
@@ -139,7 +139,7 @@ def make_plan(study: Study, overrides=()) -> Plan:
 
 def _reference(study, base) -> ReferenceSpec:
     ref = study.reference
-    from ..config import apply_override
+    from ..model.config import apply_override
     data = base
     for ov in ref.set:
         data = apply_override(data, ov, f"{study.where}: reference.set")
@@ -152,7 +152,7 @@ def _reference(study, base) -> ReferenceSpec:
         fn = import_function(ref.transform, f"{study.where}: reference.transform")
         sc = fn(sc)      # fails here, not on a worker
     if ref.protocol == "kick":
-        import_function("yaw_drake.studies.kick:run_reference", f"{study.where}: reference.protocol")
+        import_function("yaw_drake.model.kick:run_reference", f"{study.where}: reference.protocol")
         if getattr(sc, "kick", None) is None:
             raise InputError(f"{study.where}: reference.protocol",
                              f"kick needs a scenario with a kick: block; {study.scenario!r} has none")

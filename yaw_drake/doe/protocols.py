@@ -11,7 +11,7 @@ A protocol is two functions of plain data, run on the workers:
 study's scenario with ``reference.set`` on top, ``reference.transform`` applied); each run is
 ``simulate.run`` of its own scenario.
 
-``kick`` (thesis ch. 5, ``yaw_drake.studies.kick``, issue 11): the scenario's ``kick:`` block
+``kick`` (thesis ch. 5, ``yaw_drake.model.kick``, issue 11): the scenario's ``kick:`` block
 says how. The reference is ``run_reference`` of the study's scenario: the twin without the
 nonlinearities (``without_twin``) and, in the two-step replay, step 1's flight and its
 recording. Each run is step 2 with the run's own linkage driven by that recording
@@ -22,7 +22,7 @@ clearances (made rigid in the twin) and static friction (off in the twin).
 import dataclasses as dc
 
 PROTOCOLS = ("simulate", "kick")
-TWIN_TRANSFORM = "yaw_drake.studies.kick:without_twin"
+TWIN_TRANSFORM = "yaw_drake.model.kick:without_twin"
 
 
 def _payload(res, scenario_yaml, transform=""):
@@ -32,7 +32,7 @@ def _payload(res, scenario_yaml, transform=""):
 
 # --- simulate ---------------------------------------------------------------------------
 def simulate_reference(task: dict) -> dict:
-    from ..simulate import run
+    from ..model.simulate import run
     from .payload import check_finite, scenario_of
     sc = scenario_of(task["scenario_yaml"], task.get("transform", ""), task.get("where", "run"))
     res = run(sc)
@@ -42,19 +42,19 @@ def simulate_reference(task: dict) -> dict:
 
 
 def simulate_run(sc, reference: dict = None):
-    from ..simulate import run
+    from ..model.simulate import run
     from .payload import result_of
     return run(sc), (result_of(reference["run"]) if reference else None)
 
 
 # --- kick (thesis ch. 5) --------------------------------------------------------------------
 def _kick_config(sc):
-    from ..studies.kick import kick_config
+    from ..model.kick import kick_config
     return kick_config(sc)
 
 
 def kick_reference(task: dict) -> dict:
-    from ..studies.kick import run_reference
+    from ..model.kick import run_reference
     from .payload import check_finite, scenario_of
     sc = scenario_of(task["scenario_yaml"], task.get("transform", ""), task.get("where", "run"))
     ref = run_reference(sc)
@@ -89,8 +89,8 @@ def _reference_result(payload: dict):
 
 
 def kick_run(sc, reference: dict):
-    from ..build import Recording
-    from ..simulate import run
+    from ..model.build import Recording
+    from ..model.simulate import run
     kc = _kick_config(sc)
     if kc.loop == "closed" or reference.get("recording") is None:
         res = run(sc)

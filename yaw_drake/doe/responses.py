@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import InputError
 
-# the chapter 5 kick responses (issue 11, yaw_drake.studies.kick.kick_responses): agreed keys
+# the chapter 5 kick responses (issue 11, yaw_drake.model.kick.kick_responses): agreed keys
 KICK_COLUMNS = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",
                 "peak_rudder_rate_degps", "rudder_kinetic_energy_J", "feel_energy_J",
                 "peak_ay_cg_g", "peak_ay_cockpit_g")
@@ -113,10 +113,10 @@ def peak_feel_energy(run, reference=None, after_s=0.0):
 
 
 def kick(run, reference=None, after_s=None, end_s=None):
-    """The chapter 5 kick responses (``yaw_drake.studies.kick.kick_responses``, issue 11) of a
+    """The chapter 5 kick responses (``yaw_drake.model.kick.kick_responses``, issue 11) of a
     run against the study's "without" twin; ``after_s``/``end_s`` default to the scenario's
     ``kick:`` block."""
-    from ..studies.kick import kick_config, kick_responses
+    from ..model.kick import kick_config, kick_responses
     kc = kick_config(run.scenario)
     after = kc.after_s if after_s is None else after_s
     end = (kc.end_s if end_s is None else end_s) or None
@@ -181,7 +181,7 @@ def check_responses(items, where) -> list:
         else:
             raise InputError(w, f"expected a name or {{name: {{parameters}}}}, got {item!r}")
         if name == "kick":
-            import_function("yaw_drake.studies.kick:kick_responses",
+            import_function("yaw_drake.model.kick:kick_responses",
                             f"{w}.kick (the chapter 5 kick responses, issue 11)")
             _check_params(kick, params, f"{w}.kick")
             out.append(ResponseSpec("kick", f"{__name__}:kick", params,

@@ -2,7 +2,7 @@
 against the full linkage: ``yaw-drake doe --study NAME --out OUT --screen``.
 
 The study runs twice with the same design: on the full linkage into ``OUT/full`` and on the
-two-mass plant with the scenario's own clearances (``studies.simplified.LIKE_FOR_LIKE``) into
+two-mass plant with the scenario's own clearances (``model.build_simplified.LIKE_FOR_LIKE``) into
 ``OUT/simplified``; ``doe.compare`` sets them side by side in ``OUT/screening`` and
 ``screening_error`` adds what a screening model is judged by: the objective's per-run
 difference (absolute and relative to the full model's), the rank correlation of the runs
@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..runtime import outputs
-from ..studies.simplified import LIKE_FOR_LIKE as SIMPLIFIED_SET
+from ..model.build_simplified import LIKE_FOR_LIKE as SIMPLIFIED_SET
 
 
 def screening_error(res: dict, top: int = 2) -> dict:

@@ -11,7 +11,7 @@ reference:                           # the twin without the nonlinearities (opti
   set: ["rods.summing=!RigidConnection {}"]
   protocol: simulate                 # or kick: the scenario's kick: block makes the twin and
                                      # the two-step replay (doe.protocols)
-  transform: yaw_drake.studies.kick:without_twin   # optional: Scenario -> Scenario
+  transform: yaw_drake.model.kick:without_twin   # optional: Scenario -> Scenario
   per_run: false                     # false: computed once per study and shared
 design: {type: full_factorial}       # fractional_factorial (generators | resolution),
                                      # plackett_burman, latin_hypercube, sobol_sequence,
@@ -35,7 +35,7 @@ import difflib
 import typing
 from pathlib import Path
 
-from ..config import DATA_DIR, check_keys, deep_merge, parse_yaml
+from ..model.config import DATA_DIR, check_keys, deep_merge, parse_yaml
 from ..errors import InputError
 
 STUDIES_DIR = DATA_DIR / "studies"

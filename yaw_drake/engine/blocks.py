@@ -305,7 +305,7 @@ class Wiring:
         kwargs = dict(time=t, input=u_all, output=y_all, state=states, dynamics=xdot)
         svs = builder.AddNamedSystem(name, SymbolicVectorSystem(**kwargs))
         svs._yaw_default_state = x0
-        svs._yaw_state_names = [v.get_name() for v in states]   # for profiling (yaw_drake.studies.perf)
+        svs._yaw_state_names = [v.get_name() for v in states]   # for profiling (yaw_drake.bench.perf)
         inputs = {}
         if in_names:
             mux = builder.AddNamedSystem(f"{name}_inputs", Multiplexer(

@@ -1,4 +1,4 @@
-"""Plot of one ch. 5 kick run (``yaw_drake.studies.kick``): the rudder with and without the
+"""Plot of one ch. 5 kick run (``yaw_drake.model.kick``): the rudder with and without the
 nonlinearities, their difference (the objective), the primary feel unit's energy and the
 rudder's kinetic energy (the thesis' Figs. 5.13-5.15), from the data handed in."""
 from __future__ import annotations

@@ -4,8 +4,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ..build import build
-from ..config import Scenario
+from ..model.build import build
+from ..model.config import Scenario
 from ..runtime import outputs
 
 

@@ -31,7 +31,7 @@ from pydrake.geometry import (Box, Cylinder, Meshcat, MeshcatVisualizer, Meshcat
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
-from ..linkage import JOINTS, LinkageGeometry, add_linkage_plant
+from ..model.linkage import JOINTS, LinkageGeometry, add_linkage_plant
 from ..runtime import outputs
 
 FPS = 30.0                             # frames per simulated second in the recording

@@ -14,7 +14,7 @@ import numpy as np
 from pydrake.geometry import Box, Rgba
 from pydrake.math import RigidTransform, RotationMatrix
 
-from ..build_simplified import two_mass_index
+from ..model.build_simplified import two_mass_index
 from ..systems.two_mass import FullLinkage
 
 # The aircraft is drawn twice, as the thesis' App. E animation did (draw_aircraft_top,

@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..config import load_scenario
+from ..model.config import load_scenario
 from ..jsonable import jsonable
 from ..runtime import outputs
-from .kick import KICK_THESIS, feel_energy, run_kick, summary
+from ..model.kick import KICK_THESIS, feel_energy, run_kick, summary
 
 CASES = {
     "ch5_kick": ("ch5_kick", []),
@@ -67,7 +67,7 @@ def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool 
     rec = {"case": name, "scenario": scenario, "overrides": overrides,
            "loop": sc.kick.loop, **jsonable(summary(out))}
     with_run, without = out["with_run"], out["without_run"]
-    from ..linkage import joint_inertias
+    from ..model.linkage import joint_inertias
     from ..plots.kick import plot_kick
     from ..units import DEG
     t = np.asarray(with_run.t)

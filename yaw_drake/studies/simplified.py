@@ -7,7 +7,7 @@ both plants and every figure is reported side by side with the difference:
 * the ground tests of ``validate`` (kinematic gradient, static sweep figures with the Fig. 4.11
   friction, pedal release at 1/3 and 2/3), the full model's runs reused;
 * the linearized closed-loop Dutch roll, yaw damper off and on (cruise and the yaw-kick case);
-* the kick responses of the chapter 5 scenarios (``studies/kick.py``): ``ch5_kick`` (the
+* the kick responses of the chapter 5 scenarios (``model/kick.py``): ``ch5_kick`` (the
   thesis' two-step replay, each plant with its own step 1) and ``ch5_kick_closed_loop``, each
   against its twin without clearance and stiction on the same plant (``kick.run_kick``): the
   objective of T:2866-2868, onset, rise, amplitude, rest-angle change, peak rates, feel
@@ -24,11 +24,11 @@ import sys
 
 import numpy as np
 
-from ..config import load_scenario
-from .kick import kick_config, run_kick
+from ..model.config import load_scenario
+from ..model.build_simplified import LIKE_FOR_LIKE
+from ..model.kick import kick_config, run_kick
 from . import validate as v
 
-LIKE_FOR_LIKE = "plant=!TwoMassLinkage {backlash: !ClearanceLaw {}}"
 APP_E = "plant=!TwoMassLinkage {}"
 LIMITS_PCT = {"kinematic_gradient_deg_per_in": 3.0, "gradient_deg_per_in": 3.0,
               "full_travel_gradient_deg_per_in": 3.0}
@@ -101,7 +101,7 @@ def summing_gap(res, at_s) -> dict:
     t = np.asarray(res.t)
     out = {}
     if "q:aft_mass" in res.signals:
-        from ..build_simplified import two_mass_index
+        from ..model.build_simplified import two_mass_index
         k = two_mass_index(sc).kin
         half = 0.5 * k.aft_play_m / k.aft_per_pedal
         up = np.asarray(res["q:aft_mass"]) / k.aft_per_pedal

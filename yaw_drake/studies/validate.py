@@ -5,9 +5,9 @@ defines it; ``validate`` runs the scenarios and assembles the JSON of docs/inter
 """
 import numpy as np
 
-from ..config import load_scenario
+from ..model.config import load_scenario
 from ..runtime import outputs
-from ..simulate import Result, run
+from ..model.simulate import Result, run
 from ..units import INCH
 
 # Thesis targets (docs/thesis-notes.md, sec. 4.4). The static-sweep absolute values are

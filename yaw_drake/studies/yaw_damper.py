@@ -24,14 +24,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..build import build
-from ..config import load_scenario
+from ..model.build import build
+from ..model.config import load_scenario
 from ..errors import InputError
 from .damping_fit import (SUSTAINED_MIN_FRACTION, SUSTAINED_OVER_TRANSIENT, fit_sustained,
                           fit_transient)
 from .dutch_roll import dutch_roll_of
 from ..runtime import outputs
-from ..simulate import make_simulator, run
+from ..model.simulate import make_simulator, run
 from ..units import G0
 
 CASES = ("cruise", "yaw_kick")

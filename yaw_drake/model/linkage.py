@@ -27,8 +27,8 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 
-from .errors import InputError, require_positive
-from .units import DEG, INCH
+from ..errors import InputError, require_positive
+from ..units import DEG, INCH
 
 JOINTS = ("pedal_pivot", "forward_quadrant_pivot", "aft_quadrant_pivot", "torque_tube_pivot",
           "pcu_input_link_pivot", "pcu_piston_slide", "rudder_hinge")

@@ -62,10 +62,10 @@ import sys
 
 import numpy as np
 
-from ..config import KickConfig, Scenario
+from .config import KickConfig, Scenario
 from ..errors import InputError
-from ..linkage import joint_inertias
-from ..simulate import Result, recording, run
+from .linkage import joint_inertias
+from .simulate import Result, recording, run
 from ..systems.clearance import RigidConnection, RodEndClearance
 from ..systems.friction import AdamsFriction, LuGreFriction, NullFriction
 from ..units import DEG, G0
@@ -268,7 +268,7 @@ def feel_energy(res: Result, sc: Scenario, unit: str = "primary") -> np.ndarray:
     primary = unit == "primary"
     share = sc.feel.primary_share if primary else 1.0 - sc.feel.primary_share
     if "q:front_mass" in res.signals:      # the simplified plant: the units on its two masses
-        from ..build_simplified import two_mass_index
+        from .build_simplified import two_mass_index
         x = (np.asarray(res["q:front_mass"]) if primary else
              np.asarray(res["q:aft_mass"]) / two_mass_index(sc).kin.aft_per_pedal)
         return sc.feel.stored_energy(x, share)

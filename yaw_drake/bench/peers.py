@@ -20,8 +20,8 @@ import time
 
 import numpy as np
 
-from ..build import build
-from ..simulate import compiled_ode, make_simulator
+from ..model.build import build
+from ..model.simulate import compiled_ode, make_simulator
 
 
 def _rudder_deg(model, ctx, t, X):
@@ -59,7 +59,7 @@ def lsoda_figures(sc, rtol: float, atol: float, max_step: float = None, on: str 
         d = model.diagram
         der = d.AllocateTimeDerivatives()
         fctx = ctx.Clone()
-        from ..simulate import warm_up
+        from ..model.simulate import warm_up
         warm_up(d)
 
         def f(t, x):

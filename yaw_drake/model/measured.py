@@ -35,9 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .runtime import outputs
-from .units import DEG, FOOT, G0, INCH, LBF, PSI
+from ..errors import InputError
+from ..runtime import outputs
+from ..units import DEG, FOOT, G0, INCH, LBF, PSI
 
 # unit suffix -> (dimension, factor to the dimension's SI unit)
 UNITS = {
@@ -118,7 +118,7 @@ def _check_metadata(where, key, value, meta):
         raise InputError(where, f"unknown maneuver '{value}' (known: "
                                 f"{', '.join(known_maneuvers())})")
     if key == "flight_case" and value != "ground":
-        from .systems.aircraft import known_cases
+        from ..systems.aircraft import known_cases
         if value not in known_cases():
             raise InputError(where, f"unknown flight_case '{value}' (known: ground, "
                                     f"{', '.join(known_cases())})")
@@ -423,8 +423,8 @@ def _vector_columns(key, v):
 
 def result_metadata(sc, maneuver: str, source: str = "yaw-drake simulate") -> dict:
     """The test conditions of scenario ``sc`` run as ``maneuver``, as metadata."""
-    from .systems.turbulence import NoTurbulence
-    from .systems.yaw_damper import NoYawDamper
+    from ..systems.turbulence import NoTurbulence
+    from ..systems.yaw_damper import NoYawDamper
     yd = sc.yaw_damper
     yd_on = not isinstance(yd, NoYawDamper) and getattr(yd, "enabled", True)
     tb = sc.turbulence

@@ -38,8 +38,8 @@ def run_all(out_dir, overrides=()) -> dict:
         s["wall_s"] = time.perf_counter() - s.pop("t0")
         print(f"      done in {s['wall_s']:.0f} s", file=sys.stderr, flush=True)
 
-    from .simplified import simplified_validation, write_simplified_outputs
-    from .validate import validate, write_outputs
+    from ..studies.simplified import simplified_validation, write_simplified_outputs
+    from ..studies.validate import validate, write_outputs
     stage("thesis validation: sweeps, pedal releases, stick-slip rig, PCU, Dutch roll; the "
           "simplified plant (App. E) beside the full one", 1)
     figures, runs = validate(overrides, progress=True)
@@ -49,27 +49,27 @@ def run_all(out_dir, overrides=()) -> dict:
     files["validation"] += [str(p) for p in write_outputs(figures, runs, out)]
     done()
 
-    from .rigs import write_plots as rig_plots
+    from ..studies.rigs import write_plots as rig_plots
     stage("friction and clearance test rigs (sec. 4.4.1, 4.4.2, App. E.3, Table 5.2)", 2)
     files["rigs"] = [str(p) for p in rig_plots(out, progress=True)]
     done()
 
-    from .yaw_damper import run_study
+    from ..studies.yaw_damper import run_study
     stage("yaw-damper on/off study (closed loop, cruise and yaw-kick cases)", 3)
     study_dir = out / "yaw_damper_study"
     study = run_study(study_dir, progress=True)
     files["yaw_damper_study"] = [str(study_dir)]
     done()
 
-    from .bench import bench
+    from ..bench.bench import bench
     stage("benchmark kick_and_rest: run, Drake's defaults, 10x tighter reference", 4)
     b = bench("kick_and_rest", out_dir=out)
     files["bench"] = [str(out / "bench_kick_and_rest.json"), b["plot"]]
     done()
 
-    from ..config import load_scenario
+    from ..model.config import load_scenario
     from ..plots.replay import write_replay
-    from ..simulate import run
+    from ..model.simulate import run
     stage(f"Meshcat replay of {REPLAY_CASE}", 5)
     res = run(load_scenario(REPLAY_CASE, overrides=overrides), progress=True)
     replay = write_replay(res, out / f"{REPLAY_CASE}_replay.html")

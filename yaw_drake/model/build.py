@@ -13,26 +13,26 @@ from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, M
                                         Multiplexer, TrajectorySource)
 from pydrake.trajectories import PiecewisePolynomial
 
-from .engine.blocks import Wiring
+from ..engine.blocks import Wiring
 from .config import FRICTION_JOINTS, Scenario
 from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
                       joint_inertias, shared_linkage_plant)
-from .units import G0
-from .systems.cable import CableRuns
-from .systems.feel import FeelUnit
-from .systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
-from .systems.friction import NullFriction, critical_stiction_damping, make_friction_block
-from .systems.inertial_loads import LinkageInertialLoads
-from .systems.hinge_moment import HingeMomentBlock, LinearHingeMoment, NullHingeMoment
-from .systems.turbulence import add_turbulence
-from .systems.yaw_damper import NoYawDamper, YawDamperBlock
-from .systems.pilot import PilotInput
-from .systems.linkage_dynamics import LinkageDynamics
-from .systems.plant_io import GeneralizedForces, JointStates
-from .systems.rod import JointSpring, Lever, Mixer, PushPullRod, Scale
-from .systems.pcu import make_actuator_block
-from .systems.stops import EndStop
-from .systems.two_mass import TwoMassLinkage
+from ..units import G0
+from ..systems.cable import CableRuns
+from ..systems.feel import FeelUnit
+from ..systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
+from ..systems.friction import NullFriction, critical_stiction_damping, make_friction_block
+from ..systems.inertial_loads import LinkageInertialLoads
+from ..systems.hinge_moment import HingeMomentBlock, LinearHingeMoment, NullHingeMoment
+from ..systems.turbulence import add_turbulence
+from ..systems.yaw_damper import NoYawDamper, YawDamperBlock
+from ..systems.pilot import PilotInput
+from ..systems.linkage_dynamics import LinkageDynamics
+from ..systems.plant_io import GeneralizedForces, JointStates
+from ..systems.rod import JointSpring, Lever, Mixer, PushPullRod, Scale
+from ..systems.pcu import make_actuator_block
+from ..systems.stops import EndStop
+from ..systems.two_mass import TwoMassLinkage
 
 # Body-axes stations (x fwd, y right, z down; m from the aircraft c.g.) of the bodies that feel
 # the aircraft's accelerations (assumed for a ~20 m business jet: pedals in the cockpit, the PCUs
@@ -268,7 +268,7 @@ def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
     """The lateral aircraft in the loop: rudder from the plant state, gust from the turbulence,
     sideslip to the hinge moment, yaw rate to the yaw damper. Returns the aircraft system and
     the multiplexer of its input [aileron, rudder, gust]."""
-    from .systems.aircraft import flight_case, make_aircraft
+    from ..systems.aircraft import flight_case, make_aircraft
     case = flight_case(sc.flight_case)
     aircraft = builder.AddNamedSystem("aircraft", make_aircraft(
         sc.flight_case, derivative_factors=sc.aircraft_derivative_factors))

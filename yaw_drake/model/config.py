@@ -17,24 +17,24 @@ import yaml
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
-from .errors import InputError, require, require_positive
+from ..errors import InputError, require, require_positive
 from .linkage import JOINTS, LinkageGeometry
-from .systems.cable import CableParams
-from .systems.clearance import Connection, RigidConnection
-from .systems.feel import FeelParams
-from .systems.accelerations import Accelerations, AircraftAccelerations, NoGravity
-from .systems.friction import Friction, LuGreFriction, NullFriction
-from .systems.linkage_dynamics import StateScales
-from .engine.stepping import JacobianRefresh
-from .engine.cvode import BACKENDS, CvodeConfig
-from .systems.hinge_moment import HingeMoment, NullHingeMoment
-from .systems.turbulence import NoTurbulence, Turbulence, VonKarmanLateral
-from .systems.yaw_damper import NoYawDamper, YawDamper, YawDamperParams
-from .systems.pilot import PedalPositionProfile, PilotProfile
-from .systems.pcu import Actuator
-from .systems.servo import IdealServo
-from .systems.stops import StopParams
-from .systems.two_mass import FullLinkage, Plant
+from ..systems.cable import CableParams
+from ..systems.clearance import Connection, RigidConnection
+from ..systems.feel import FeelParams
+from ..systems.accelerations import Accelerations, AircraftAccelerations, NoGravity
+from ..systems.friction import Friction, LuGreFriction, NullFriction
+from ..systems.linkage_dynamics import StateScales
+from ..engine.stepping import JacobianRefresh
+from ..engine.cvode import BACKENDS, CvodeConfig
+from ..systems.hinge_moment import HingeMoment, NullHingeMoment
+from ..systems.turbulence import NoTurbulence, Turbulence, VonKarmanLateral
+from ..systems.yaw_damper import NoYawDamper, YawDamper, YawDamperParams
+from ..systems.pilot import PedalPositionProfile, PilotProfile
+from ..systems.pcu import Actuator
+from ..systems.servo import IdealServo
+from ..systems.stops import StopParams
+from ..systems.two_mass import FullLinkage, Plant
 
 DATA_DIR = Path(resources.files("yaw_drake") / "data")   # package data (pyproject.toml)
 SCENARIOS_FILE = DATA_DIR / "scenarios.yaml"
@@ -111,7 +111,7 @@ class FrictionConfig:
         fraction of critical for the joint's body referred to the pedal (``inertias``: joint ->
         kg m^2, default ``linkage.joint_inertias(geometry)``)."""
         from .linkage import joint_inertias
-        from .systems.friction import critical_stiction_damping
+        from ..systems.friction import critical_stiction_damping
         p = self.pedal_referred(location, geometry)
         if getattr(p, "stiction_damping_ratio", 0.0) <= 0:
             return p
@@ -188,7 +188,7 @@ class Simulation:
 
 @dc.dataclass
 class KickConfig:
-    """The thesis' ch. 5 kick responses of a scenario (``yaw_drake.studies.kick``): how its
+    """The thesis' ch. 5 kick responses of a scenario (``yaw_drake.model.kick``): how its
     "without" twin is made and how the pair is run.
 
     The twin has the nonlinearities of T:3070 off: every rod-end clearance made rigid
@@ -245,9 +245,9 @@ class Scenario:
                                                # twin is made (None: the scenario defines none)
 
     def check(self, path="scenario"):
-        from .systems.aircraft import flight_case, known_cases
+        from ..systems.aircraft import flight_case, known_cases
         if self.flight_case != "ground":
-            from .systems.aircraft import with_derivative_factors
+            from ..systems.aircraft import with_derivative_factors
             with_derivative_factors(flight_case(self.flight_case),   # unknown names -> InputError
                                     self.aircraft_derivative_factors,
                                     f"{path}.aircraft_derivative_factors")

@@ -26,25 +26,29 @@ rigid limit: under the ~100 N a front rod carries, the contact deflects (100 / 1
 import dataclasses as dc
 import functools
 
-from .engine.blocks import Wiring
+from ..engine.blocks import Wiring
 from .config import Scenario
 from .linkage import JointIndex, LinkageGeometry, apply_inertia_overrides, make_linkage_plant
-from .systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
-from .systems.cable import CableRuns
-from .systems.clearance import RodEndClearance
-from .systems.deadband import DeadZone, DeadZoneForce, RelativeDeadZone
-from .systems.feel import FeelUnit
-from .systems.friction import NullFriction, make_friction_block
-from .systems.hinge_moment import HingeMomentBlock, NullHingeMoment
-from .systems.inertial_loads import LinkageInertialLoads
-from .systems.pcu import make_actuator_block
-from .systems.pilot import PilotInput
-from .systems.plant_io import GeneralizedForces, JointStates
-from .systems.rod import JointSpring, Lever, Mixer, Scale
-from .systems.stops import EndStop
-from .systems.two_mass import (CommandPoint, OneGStations, TwoMassDynamics, TwoMassIndex,
+from ..systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
+from ..systems.cable import CableRuns
+from ..systems.clearance import RodEndClearance
+from ..systems.deadband import DeadZone, DeadZoneForce, RelativeDeadZone
+from ..systems.feel import FeelUnit
+from ..systems.friction import NullFriction, make_friction_block
+from ..systems.hinge_moment import HingeMomentBlock, NullHingeMoment
+from ..systems.inertial_loads import LinkageInertialLoads
+from ..systems.pcu import make_actuator_block
+from ..systems.pilot import PilotInput
+from ..systems.plant_io import GeneralizedForces, JointStates
+from ..systems.rod import JointSpring, Lever, Mixer, Scale
+from ..systems.stops import EndStop
+from ..systems.two_mass import (CommandPoint, OneGStations, TwoMassDynamics, TwoMassIndex,
                                TwoMassLinkage, make_kinematics)
-from .systems.yaw_damper import NoYawDamper, YawDamperBlock
+from ..systems.yaw_damper import NoYawDamper, YawDamperBlock
+
+# the two-mass plant with the scenario's own clearances at its gaps (``ClearanceLaw``): the
+# like-for-like simplified counterpart of a full-model scenario, as a ``--set`` override
+LIKE_FOR_LIKE = "plant=!TwoMassLinkage {backlash: !ClearanceLaw {}}"
 
 
 @functools.lru_cache(maxsize=8)

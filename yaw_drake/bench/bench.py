@@ -15,7 +15,7 @@ references and the integrators a Python user would try instead, in one process.
 * ``peers`` (``peers=True``): scipy's LSODA on the diagram's own derivatives, and Drake's
   Radau3 with the Jacobian refresh (the previous default), each at the loosest tolerance of
   its ladder whose rudder is as close to the tight reference as the run's
-  (``yaw_drake.studies.peers``): ``speedup_vs_lsoda``, ``speedup_vs_drake_radau3``; and
+  (``yaw_drake.bench.peers``): ``speedup_vs_lsoda``, ``speedup_vs_drake_radau3``; and
   LSODA at that tolerance on the compiled ODE CVODE integrates, which shows how much of the
   gain is the integrator and how much the cheaper evaluation.
 
@@ -24,7 +24,7 @@ steps and evaluations do not. Cases: ``linkage_kick`` (the linkage alone with it
 on, the ``pedal_kick`` force kick then rest to 60 s) and ``kick_and_rest`` (the closed loop);
 any other name is loaded as a scenario, and a name ending in ``_simplified`` is that case on
 the simplified plant (thesis App. E, ``plant: !TwoMassLinkage`` with the scenario's
-clearances, ``studies.simplified.LIKE_FOR_LIKE``).
+clearances, ``model.build_simplified.LIKE_FOR_LIKE``).
 
 On a full-linkage case the output also has a ``simplified`` section: the same case run once on
 the simplified plant with the same integrator, its real-time factor, evaluations and its
@@ -41,7 +41,7 @@ import sys
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
-from ..config import Scenario, load_scenario, scenario_names
+from ..model.config import Scenario, load_scenario, scenario_names
 from ..systems.two_mass import FullLinkage
 from ..jsonable import jsonable
 from ..errors import InputError
@@ -65,7 +65,7 @@ def linkage_kick_scenario(duration_s: float = 60.0, integrator: SimulatorConfig 
     ov = ["actuator=!HydraulicPcu {}"] + [
         f"rods.{loc}=!RodEndClearance {{clearance_m: {c}}}" for loc in ("front", "summing", "input")]
     ov.append(f"simulation.duration_s={float(duration_s)}")
-    from ..config import apply_override, scenario_from_mapping, scenario_mapping
+    from ..model.config import apply_override, scenario_from_mapping, scenario_mapping
     data, where = scenario_mapping("pedal_kick", overrides=ov)
     data["friction"] = scenario_mapping("static_sweep_friction")[0]["friction"]
     for o in overrides:
@@ -89,7 +89,7 @@ SIMPLIFIED_SUFFIX = "_simplified"
 
 def simplified_scenario(sc: Scenario) -> Scenario:
     """``sc`` on the simplified plant (its own clearances as the dead bands)."""
-    from .simplified import LIKE_FOR_LIKE
+    from ..model.build_simplified import LIKE_FOR_LIKE
     return dc.replace(sc, plant=load_scenario("default", overrides=[LIKE_FOR_LIKE]).plant)
 
 
@@ -121,7 +121,7 @@ def with_backend(sc: Scenario, backend: str, **cvode) -> Scenario:
 
 def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -> dict:
     """Run ``sc`` (with ``integrator`` if given); figures plus the rudder trace (key ``_trace``)."""
-    from ..simulate import run
+    from ..model.simulate import run
     if integrator is not None:
         sc = with_integrator(sc, integrator)
     res = (runner or run)(sc)
@@ -306,7 +306,7 @@ _jsonable = jsonable
 def simplified_section(runs: dict) -> dict:
     """The simplified plant's figures beside the full model's run (``runs``: run, reference,
     simplified): real-time factors, evaluations, the rudder difference (the screening error)."""
-    from .simplified import LIKE_FOR_LIKE
+    from ..model.build_simplified import LIKE_FOR_LIKE
     simp, main, ref = runs["simplified"], runs["run"], runs["reference"]
     d = rudder_difference_deg(simp, main)[1]
     return {
@@ -333,7 +333,7 @@ def simplified_section(runs: dict) -> dict:
 
 def main(argv=None):
     import argparse
-    ap = argparse.ArgumentParser(prog="python -m yaw_drake.studies.bench", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m yaw_drake.bench.bench", description=__doc__.split("\n")[0])
     ap.add_argument("--case", default="linkage_kick")
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds")
     ap.add_argument("--json", action="store_true")

@@ -1,0 +1,1 @@
+"""yaw_drake.bench."""
