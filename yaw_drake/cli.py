@@ -460,12 +460,38 @@ def _configure_logging(args):
     variable)."""
     level = (logging.WARNING if args.quiet else logging.DEBUG if args.verbose
              else logging.INFO)
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
-                        stream=sys.stderr, format="%(levelname)s %(name)s: %(message)s")
+    root = logging.getLogger()
+    for h in [h for h in root.handlers if isinstance(h, _StderrHandler)]:
+        root.removeHandler(h)       # main() called again in one process: one handler
+    root.addHandler(_StderrHandler())
+    root.setLevel(logging.INFO if args.verbose else logging.WARNING)
     logging.getLogger("yaw_drake").setLevel(level)
     if not args.verbose:
         os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")
         logging.getLogger("distributed").setLevel(logging.WARNING)
+
+
+class _StderrHandler(logging.StreamHandler):
+    """Log lines on whatever ``sys.stderr`` is when they are written. The project's progress
+    (its INFO lines) as plain lines, as a user reads them; anything else with its level and
+    logger (``WARNING yaw_drake.model.measured: ...``)."""
+
+    def __init__(self):
+        super().__init__()
+        self.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value):
+        pass
+
+    def format(self, record):
+        if record.levelno == logging.INFO and record.name.startswith("yaw_drake"):
+            return record.getMessage()
+        return super().format(record)
 
 
 def _fail(args, code, message):

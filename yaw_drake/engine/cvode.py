@@ -21,6 +21,7 @@ There are no other events: the pilot's release is a smooth STEP in the traced ma
 """
 
 import dataclasses as dc
+import logging
 import os
 import sys
 from contextlib import contextmanager
@@ -29,6 +30,8 @@ import numpy as np
 
 from ..errors import require, require_positive
 from .sundials import CvodeRun, IntegrationFailed  # noqa: F401 - the results of both drivers
+
+log = logging.getLogger(__name__)
 
 JACOBIANS = ("exact", "finite_difference")
 DRIVERS = ("native", "scikit-sundae")
@@ -158,7 +161,7 @@ class CvodeIntegrator:
 
     def _report(self, t):
         nxt, every, t_end = self._t_report
-        print(f"  simulated {min(t, t_end):6.1f} / {t_end:.1f} s", file=sys.stderr, flush=True)
+        log.info("  simulated %6.1f / %.1f s", min(t, t_end), t_end)
         while nxt <= t:
             nxt += every
         self._t_report = (nxt, every, t_end)

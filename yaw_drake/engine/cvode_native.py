@@ -26,6 +26,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import importlib.util
+import logging
 import os
 import sys
 import time
@@ -36,6 +37,8 @@ from .compiled import cache_dir
 from .sundials import (CV_BDF, CV_NORMAL, CV_ONE_STEP, CV_TSTOP_RETURN, MESSAGES, CvodeRun,
                        IntegrationFailed, as_array, library)
 from .tape import Tape
+
+log = logging.getLogger(__name__)
 
 # user_data layout (int64 slots)
 (_N, _W, _NW, _P, _NP, _PACK, _NPACK, _NRHS, _NJAC, _CODE, _NCODE, _V, _NV, _FIRST, _XAT,
@@ -286,8 +289,7 @@ class NativeCvode:
                 if outs is None:
                     steps += 1
                 if tret.value >= t_report:
-                    print(f"  simulated {min(tret.value, t1):6.1f} / {t1:.1f} s",
-                          file=sys.stderr, flush=True)
+                    log.info("  simulated %6.1f / %.1f s", min(tret.value, t1), t1)
                     while t_report <= tret.value:
                         t_report += every
                 if flag == CV_TSTOP_RETURN or tret.value >= tb or (outs is not None and

@@ -26,11 +26,13 @@ loosely converged Newton solutions (kick_and_rest, Radau3 1e-4: 0.012 deg off an
 run at t = 2.12 s, where the monitor's form is within 0.0003 deg).
 """
 import dataclasses as dc
-import sys
+import logging
 
 from pydrake.systems.framework import EventStatus
 
 from ..errors import require, require_positive
+
+log = logging.getLogger(__name__)
 
 
 @dc.dataclass
@@ -73,7 +75,7 @@ class Stepper:
         t = context.get_time()
         if self._progress is not None and t >= self._progress[1]:
             t_end, nxt, every = self._progress
-            print(f"  simulated {t:6.1f} / {t_end:.1f} s", file=sys.stderr, flush=True)
+            log.info("  simulated %6.1f / %.1f s", t, t_end)
             self._progress = (t_end, nxt + every, every)
         if self._t_count is None:
             self._t_count = t
@@ -131,7 +133,7 @@ class Stepper:
             while t < t_end:
                 t = min(t + chunk, t_end)
                 self.sim.AdvanceTo(t)
-                print(f"  simulated {t:6.1f} / {t_end:.1f} s", file=sys.stderr, flush=True)
+                log.info("  simulated %6.1f / %.1f s", t, t_end)
         else:
             self.sim.AdvanceTo(t_end)
         self._harvest()
