@@ -41,7 +41,7 @@ def test_clean_quantile_takes_the_skewed_tail():
     near the true 99 % point, above a normal fit's (which misses the skew)."""
     from scipy.stats import gamma, norm
     rng = np.random.default_rng(3)
-    truths, normals, ests = [], [], []
+    normals, ests = [], []
     for rep in range(20):
         v = gamma.rvs(0.8, scale=1e-6, size=40, random_state=rng)
         v[rng.uniform(size=40) < 0.2] = 0.0

@@ -3,7 +3,6 @@ numba cfuncs) against scikit-sundae's driver of the same CVODE library: the same
 same states, on the closed loop with smooth and held-noise turbulence, with the exact and the
 finite-difference Jacobian, on an output grid; failures name the time; the library layout is
 checked before use."""
-import dataclasses as dc
 
 import numpy as np
 import pytest

@@ -1,7 +1,6 @@
 """Exact Jacobians (engine.jacobian) and the tape (engine.tape) against finite differences and
 the compiled code: every expression kind, and the closed loop along a run."""
 import numpy as np
-import pydrake.symbolic as sym
 import pytest
 
 from yaw_drake.engine.compiled import compile_functions, generate_function
@@ -100,7 +99,7 @@ def closed_loop_run():
     """kick_and_rest, 3 s (the kick, the release, the start of the rest), on CVODE."""
     from yaw_drake.model.build import build
     from yaw_drake.model.config import load_scenario
-    from yaw_drake.model.simulate import compiled_ode, make_simulator, run_cvode
+    from yaw_drake.model.simulate import compiled_ode, make_simulator
     sc = load_scenario("kick_and_rest", overrides=["simulation.duration_s=3.0"])
     model = build(sc)
     sim = make_simulator(model)

@@ -4,7 +4,6 @@ import base64
 import re
 
 import numpy as np
-import pytest
 
 from yaw_drake.model.config import load_scenario
 from yaw_drake.model.linkage import JOINTS

@@ -8,9 +8,8 @@ from yaw_drake.engine.linearize import zeta_wn
 from yaw_drake.studies.dutch_roll import log_decrement, simulate_rudder_step
 from yaw_drake.systems.aircraft import lateral_modes
 from yaw_drake.errors import InputError
-from yaw_drake.systems.aircraft import (FlightCase, StabilityDerivatives, build_aircraft,
-                                        dimensional_matrices, flight_case, isa, make_aircraft,
-                                        tas_from_cas)
+from yaw_drake.systems.aircraft import (build_aircraft, dimensional_matrices, flight_case, isa,
+                                        make_aircraft, tas_from_cas)
 
 PUBLISHED = {"spiral": 0.0118, "roll": -2.6458, "dr_re": -0.0580, "dr_im": 1.7618}
 

@@ -4,7 +4,7 @@ import pytest
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 
-from yaw_drake.engine.blocks import Wiring, set_fused_default_state
+from yaw_drake.engine.blocks import Wiring
 from yaw_drake.errors import InputError
 from yaw_drake.studies.rigs import WEIGHT_1N_KG, SpringMass, simulate
 from yaw_drake.systems.friction import (AdamsFriction, LuGreFriction, NullFriction, adams_mu,

@@ -272,7 +272,7 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
                 thr = max(clean_quantile(exc, 1.0 - false_alarm), 1.25 * max(exc))
                 _, d, _ = _nominal_case(man, dur)
                 keys = E.candidate_keys(baseline_scenario(d))
-                det = runner.map(detection_size, [(man, dur, e, l, thr) for e, l in keys],
+                det = runner.map(detection_size, [(man, dur, e, loc, thr) for e, loc in keys],
                                  f"{name}: detection")
                 det = {x["key"]: x for x in det}
                 data["maneuvers"][name] = {

@@ -28,8 +28,8 @@ from scipy.signal import savgol_filter
 from ..model import measured
 from ..model.config import load_scenario
 from ..errors import InputError
-from ..systems.pilot import PedalForceProfile, PedalPositionProfile
-from ..systems.turbulence import NoTurbulence, VonKarmanLateral
+from ..systems.pilot import PedalPositionProfile
+from ..systems.turbulence import VonKarmanLateral
 from ..systems.yaw_damper import NoYawDamper, YawDamper
 
 DRIVE_TRANSIENT_S = 0.03     # s around a corner of a position reference (leg time constant ~10 ms)

@@ -273,7 +273,7 @@ def fit_joint(task: JointTask) -> dict:
         u = clip(u)
         key = tuple(round(x, 4) for x in u)
         if key not in pts:
-            model = tuple((e, l, math.exp(x)) for (e, l, _), x in zip(task.model, u))
+            model = tuple((e, loc, math.exp(x)) for (e, loc, _), x in zip(task.model, u))
             outs = [run_job(c.job(model)) for c in task.cases]
             evals[0] += sum(o.get("evals", 0) for o in outs)
             J, exc, _ = score(task.cases, outs)

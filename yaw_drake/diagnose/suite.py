@@ -34,13 +34,12 @@ from ..model import measured
 from ..model.config import load_scenario
 from ..runtime import outputs
 from . import decide, effects as E
+from .decoys import DECOYS, visible_decoys
 
 P_EFFECTS = {0: 0.22, 1: 0.5, 2: 0.18}    # the rest (0.1): a decoy
 P_DECOY = 0.10
 MANEUVERS = ("pedal_release", "static_sweep", "rudder_doublet@8")
 MAGNITUDE = (0.5, 5.0)
-
-from .decoys import DECOYS, visible_decoys
 
 
 def split_maneuver(text):

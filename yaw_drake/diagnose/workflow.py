@@ -221,8 +221,8 @@ class Diagnosis:
         from .fitting import overrides_for
         from .nuisance import perturbation
         f = self.thr[0].nuisance
-        sens = [tuple((e, l, s * math.exp(U.DU)) if i == j else (e, l, s)
-                      for j, (e, l, s) in enumerate(model)) for i in range(len(model))]
+        sens = [tuple((e, loc, s * math.exp(U.DU)) if i == j else (e, loc, s)
+                      for j, (e, loc, s) in enumerate(model)) for i in range(len(model))]
         jobs = [c.job(m) for m in sens for c in self.cases]
         for j in range(self.opts.nuisance_draws):
             for c in self.cases:
@@ -241,7 +241,7 @@ class Diagnosis:
             return None
         res = self._residuals(final)
         out = U.spread(self.problems, final, sens_o, [g if ok(g) else None for g in draws], res)
-        out["keys"] = [E.key_of(e, l) for e, l, _ in model]
+        out["keys"] = [E.key_of(e, loc) for e, loc, _ in model]
         out["nuisance"] = f
         return out
 
@@ -412,9 +412,9 @@ class Diagnosis:
         if not decide.explained(best["excess"], self.E0, self.tau, self.thr[0].nuisance):
             named = [m[:2] for m in model]
             seen = {k: r["size"] for rd in self.rounds for k, r in rd["results"].items()}
-            moved = [model[:i] + ((e, l, seen.get(E.key_of(e, l), m[2])),) + model[i + 1:]
-                     for i, m in enumerate(model) for e, l in self.keys
-                     if e == m[0] and l != m[1] and (e, l) not in named]
+            moved = [model[:i] + ((e, loc, seen.get(E.key_of(e, loc), m[2])),) + model[i + 1:]
+                     for i, m in enumerate(model) for e, loc in self.keys
+                     if e == m[0] and loc != m[1] and (e, loc) not in named]
             if moved:       # a size referred elsewhere may differ more: a wider design
                 other = self._joint_search(moved, "backward: joint fit, other locations",
                                            span=math.log(2.5))

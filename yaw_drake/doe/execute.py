@@ -20,7 +20,7 @@ import time
 import uuid
 
 from ..errors import InputError, RunError
-from ..runtime.parallel import connect
+from ..runtime.parallel import connect  # noqa: F401 - doe.runner imports it from here
 from .task import reference_task, run_task
 
 class Progress:

@@ -29,7 +29,6 @@ import importlib.util
 import logging
 import os
 import sys
-import time
 
 import numpy as np
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .cse import _Lit
-from .compiled import _EK, _FK, _Writer, generate_function
+from .compiled import _EK, _Writer, generate_function
 
 # d f(a) / d a, as a source template in the operand {a} and the node's value {v}
 _UNARY_D = {_EK.Exp: "{v}", _EK.Log: "1.0 / {a}", _EK.Sqrt: "0.5 / {v}",

@@ -170,16 +170,16 @@ def dutch_roll_of(diagram, context, wn_range=(0.5, 6.0)):
     idx = aircraft_state_slice(diagram, context)
     r_i, beta_i = idx[4], idx[0]
     best, score = None, -1.0
-    for k, l in enumerate(lam):
-        if l.imag <= 0:
+    for k, lam_k in enumerate(lam):
+        if lam_k.imag <= 0:
             continue
-        z, w = zeta_wn(l)
+        z, w = zeta_wn(lam_k)
         if not (wn_range[0] <= w <= wn_range[1]):
             continue
         v = vec[:, k] / np.linalg.norm(vec[:, k])
         s = abs(v[r_i]) + abs(v[beta_i])
         if s > score:
-            best, score = l, s
+            best, score = lam_k, s
     if best is None:
         raise ValueError("no oscillatory mode in the Dutch-roll frequency range")
     z, w = zeta_wn(best)
