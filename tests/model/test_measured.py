@@ -37,13 +37,15 @@ def test_reads_metadata_and_channels(tmp_path):
     assert d.inputs == ["pedal_force_N", "pedal_pos_m"]
 
 
-def test_converts_units_at_the_edge_and_ignores_unknown_channels(tmp_path, capsys):
+def test_converts_units_at_the_edge_and_ignores_unknown_channels(tmp_path, caplog):
     text = "t_ms,pedal_pos_in,rudder_rad,cable_tension_1_lbf\n0,1,0.1,100\n10,2,0.2,101\n"
     d = measured.read(write(tmp_path, text))
     np.testing.assert_allclose(d.t, [0.0, 0.01])
     np.testing.assert_allclose(d["pedal_pos_m"], [0.0254, 0.0508])
     np.testing.assert_allclose(d["rudder_deg"], np.degrees([0.1, 0.2]))
-    assert d.ignored == ["cable_tension_1_lbf"] and "cable_tension_1_lbf" in capsys.readouterr().err
+    (warned,) = [r for r in caplog.records if r.name == "yaw_drake.model.measured"]
+    assert d.ignored == ["cable_tension_1_lbf"] and warned.levelname == "WARNING"
+    assert "cable_tension_1_lbf" in warned.getMessage()
 
 
 @pytest.mark.parametrize("text,where,what", [

@@ -58,7 +58,7 @@ Every figure is over the window only; every value is measured, never set to the 
 from __future__ import annotations
 
 import dataclasses as dc
-import sys
+import logging
 
 import numpy as np
 
@@ -69,6 +69,8 @@ from .simulate import Result, recording, run
 from ..systems.clearance import RigidConnection, RodEndClearance
 from ..systems.friction import AdamsFriction, LuGreFriction, NullFriction
 from ..units import DEG, G0
+
+log = logging.getLogger(__name__)
 
 # The thesis' figures the responses are set beside (docs/thesis-notes.md, sec. 5.3, S4):
 # a kick of about 0.14 deg (Table 5.4 max 0.14121, trial 12), about 10 s after the start
@@ -139,22 +141,18 @@ def _yaml(sc: Scenario) -> str:
 
 
 # ---------------------------------------------------------------------------------------------
-def _say(progress, text):
-    if progress:
-        print(f"kick: {text}", file=sys.stderr, flush=True)
-
-
 def run_reference(sc: Scenario, progress: bool = False) -> KickReference:
-    """The runs a study shares: the twin (closed loop), or step 1 and the twin's step 2."""
+    """The runs a study shares: the twin (closed loop), or step 1 and the twin's step 2.
+    ``progress``: each run logs its simulated time (``simulate.run``)."""
     kc = kick_config(sc)
     twin = without_twin(sc)
     if kc.loop == "closed":
-        _say(progress, "without nonlinearities (closed loop)")
+        log.info("kick: without nonlinearities (closed loop)")
         return KickReference(run(twin, progress=progress), _yaml(twin))
-    _say(progress, "step 1: the flight with the linkage without nonlinearities (closed loop)")
+    log.info("kick: step 1: the flight with the linkage without nonlinearities (closed loop)")
     step1 = run(twin, progress=progress)
     rec = recording(step1)
-    _say(progress, "step 2: the linkage without nonlinearities, replayed")
+    log.info("kick: step 2: the linkage without nonlinearities, replayed")
     without = run(twin, progress=progress, replay=rec,
                   prescribe_yaw_damper=kc.prescribe_yaw_damper)
     return KickReference(without, _yaml(twin), rec, step1)
@@ -172,10 +170,10 @@ def run_kick(scenario: Scenario, reference: KickReference = None, progress: bool
         raise InputError("kick reference", "made for another twin: the scenario differs from the "
                          "reference's in more than its clearances and stiction")
     if kc.loop == "closed":
-        _say(progress, "with the nonlinearities (closed loop)")
+        log.info("kick: with the nonlinearities (closed loop)")
         with_run = run(scenario, progress=progress)
     else:
-        _say(progress, "step 2: the linkage with the nonlinearities, replayed")
+        log.info("kick: step 2: the linkage with the nonlinearities, replayed")
         with_run = run(scenario, progress=progress, replay=reference.recording,
                        prescribe_yaw_damper=kc.prescribe_yaw_damper)
     resp = kick_responses(with_run, reference.without_run, kc.after_s,

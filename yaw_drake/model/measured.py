@@ -29,8 +29,8 @@ from __future__ import annotations
 
 import dataclasses as dc
 import decimal
+import logging
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +38,8 @@ import numpy as np
 from ..errors import InputError
 from ..runtime import outputs
 from ..units import DEG, FOOT, G0, INCH, LBF, PSI
+
+log = logging.getLogger(__name__)
 
 # unit suffix -> (dimension, factor to the dimension's SI unit)
 UNITS = {
@@ -141,7 +143,7 @@ def read(path, warn=True) -> MeasuredData:
     """A record in the measured-data format, checked strictly (module doc): CSV text, or a
     Parquet file (``.parquet``: the same columns, the metadata in the schema's metadata, as
     ``write_parquet`` writes it). The times are returned from the first sample on (t - t0;
-    ``time_origin_s`` keeps t0). ``warn``: print the ignored columns on stderr (one line)."""
+    ``time_origin_s`` keeps t0). ``warn``: log the ignored columns (one warning)."""
     path = str(path)
     if not Path(path).is_file():
         raise InputError(path, "no such file")
@@ -262,8 +264,8 @@ def _record(tb: _Table, warn: bool) -> MeasuredData:
         raise InputError(tb.header_where, f"no input channel: one of {', '.join(INPUTS)} is "
                                           f"required")
     if ignored and warn:
-        print(f"warning: {path}: columns outside the measured-data vocabulary ignored: "
-              f"{', '.join(ignored)}", file=sys.stderr)
+        log.warning("%s: columns outside the measured-data vocabulary ignored: %s", path,
+                    ", ".join(ignored))
     return MeasuredData(path, tb.metadata, t, channels, ignored, time_origin_s=t0)
 
 

@@ -1,6 +1,6 @@
 """Run a scenario: build, integrate with the scenario's error-controlled integrator, collect signals."""
 import dataclasses as dc
-import sys
+import logging
 import time
 
 import numpy as np
@@ -14,6 +14,8 @@ from ..engine.stepping import Stepper
 from .linkage import JointIndex, apply_inertia_overrides
 from ..systems.turbulence import seed_turbulence
 from ..units import DEG
+
+log = logging.getLogger(__name__)
 
 
 @dc.dataclass
@@ -58,7 +60,8 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
     """Build and run ``sc`` on its backend (``simulation.backend``: CVODE on the flattened
     diagram, or Drake's Simulator; a diagram that cannot be flattened runs on Drake's).
     ``replay`` (a ``Recording``, see ``recording``): step 2 of the two-step replay, the linkage
-    alone driven by the recorded aircraft motion and yaw-damper command."""
+    alone driven by the recorded aircraft motion and yaw-damper command. ``progress``: log the
+    simulated time as the run goes (INFO; on Drake's Simulator the run advances in 20 pieces)."""
     if duration_s is not None:       # the smooth gust is computed over the run's duration
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
     if replay is not None and replay.t[-1] < sc.simulation.duration_s - 1e-9:
@@ -72,8 +75,8 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
         try:
             ode = compiled_ode(model, sim.get_context())
         except NotFlattenable as e:
-            if progress:
-                print(f"backend cvode: {e}; running Drake's Simulator", file=sys.stderr)
+            (log.info if progress else log.debug)("backend cvode: %s; running Drake's "
+                                                  "Simulator", e)
         else:
             return run_cvode(model, sim.get_mutable_context(), ode, progress,
                              time.perf_counter() - wall_build)

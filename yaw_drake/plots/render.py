@@ -1,12 +1,14 @@
 """Rendered diagrams (Graphviz); the Meshcat replay is in ``plots/replay.py``."""
+import logging
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 from ..model.build import build
 from ..model.config import Scenario
 from ..runtime import outputs
+
+log = logging.getLogger(__name__)
 
 
 def render_diagram(sc: Scenario, out_dir: Path, stem: str, fused: bool, max_depth: int = 1):
@@ -22,5 +24,5 @@ def render_diagram(sc: Scenario, out_dir: Path, stem: str, fused: bool, max_dept
                                check=True)
             files.append(out_dir / f"{stem}.{fmt}")
     else:
-        print("graphviz 'dot' not found: wrote the .dot text only", file=sys.stderr)
+        log.warning("graphviz 'dot' not found: wrote the .dot text only")
     return files
