@@ -7,6 +7,7 @@ headless Chromium screenshot of the page at a given time of the recording.
 The default moment, 1.5 s, is the end of the pedal kick (rudder near its 1.4 deg peak).
 """
 import argparse
+import logging
 from pathlib import Path
 
 from yaw_drake.model.config import load_scenario
@@ -22,6 +23,8 @@ def main():
     ap.add_argument("--png", default="diagrams/replay.png")
     ap.add_argument("--size", default="1280x720", help="window size WxH (px)")
     a = ap.parse_args()
+    logging.basicConfig(format="%(message)s")           # the run's progress on stderr
+    logging.getLogger("yaw_drake").setLevel(logging.INFO)
     html = Path(a.html or f"out/{a.scenario}_replay.html")
     res = run(load_scenario(a.scenario), progress=True)
     info = write_replay(res, html)

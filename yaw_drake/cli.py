@@ -27,9 +27,8 @@ _jsonable = jsonable
 def cmd_validate(args):
     from .studies.simplified import simplified_validation, write_simplified_outputs
     from .studies.validate import validate, write_outputs
-    figures, runs = validate(args.set, progress=True)
-    figures["simplified_model"], simplified = simplified_validation(figures, runs, args.set,
-                                                                    progress=True)
+    figures, runs = validate(args.set)
+    figures["simplified_model"], simplified = simplified_validation(figures, runs, args.set)
     if args.out:
         write_outputs(figures, runs, Path(args.out))
         write_simplified_outputs(runs, simplified, Path(args.out))
@@ -84,7 +83,7 @@ def cmd_study(args):
     if args.name != "yaw-damper":
         raise InputError("study", f"unknown study {args.name!r}; known: yaw-damper, ch5")
     from .studies.yaw_damper import run_study
-    summary = run_study(Path(args.out), progress=True, sets=args.set)
+    summary = run_study(Path(args.out), sets=args.set)
     summary["out"] = str(args.out)
     return summary
 

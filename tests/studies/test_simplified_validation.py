@@ -75,7 +75,7 @@ def test_simplified_validation_puts_the_ch5_kicks_side_by_side(monkeypatch, tmp_
     monkeypatch.setattr(sv, "dutch_roll", lambda ov: {"yd_off": {"zeta": 0.033}})
     seen = []
 
-    def fake_kick(name, ov, progress):
+    def fake_kick(name, ov):
         simp = sv.LIKE_FOR_LIKE in ov
         seen.append((name, simp))
         r = np.where(t > 9.0, 0.16, 0.0) * (0.5 if simp else 1.0)

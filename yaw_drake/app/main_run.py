@@ -1,20 +1,23 @@
 """The main job (``yaw-drake run``, ``make run``): every study in turn, into one directory.
 
-Stages, each announced on stderr with its progress: the thesis validation (figures, checks
-against the targets within ``validate.TOLERANCES``, plots), the friction and clearance rigs,
-the yaw-damper on/off study, the benchmark, a Meshcat replay of ``kick_and_rest``, a small
-design of experiments (the ``demo`` study on a two-worker LocalCluster) and the diagnosis
-demonstration (one effect hidden in a pedal-release record, found, added: ``diagnose.demo``).
+Stages, each announced with its progress (logged at INFO: on stderr unless ``--quiet``): the
+thesis validation (figures, checks against the targets within ``validate.TOLERANCES``, plots),
+the friction and clearance rigs, the yaw-damper on/off study, the benchmark, a Meshcat replay
+of ``kick_and_rest``, a small design of experiments (the ``demo`` study on a two-worker
+LocalCluster) and the diagnosis demonstration (one effect hidden in a pedal-release record,
+found, added: ``diagnose.demo``).
 ``summary.json`` holds every figure; ``table`` is what a person reads on stdout.
 """
 import json
-import sys
+import logging
 import textwrap
 import time
 from pathlib import Path
 
 from ..jsonable import jsonable
 from ..runtime import outputs
+
+log = logging.getLogger(__name__)
 
 REPLAY_CASE = "kick_and_rest"
 STAGES = 7
@@ -30,34 +33,33 @@ def run_all(out_dir, overrides=()) -> dict:
     t_start = time.perf_counter()
 
     def stage(name, n):
-        print(f"[{n}/{STAGES}] {name}", file=sys.stderr, flush=True)
+        log.info("[%d/%d] %s", n, STAGES, name)
         stages.append({"stage": name, "t0": time.perf_counter()})
 
     def done():
         s = stages[-1]
         s["wall_s"] = time.perf_counter() - s.pop("t0")
-        print(f"      done in {s['wall_s']:.0f} s", file=sys.stderr, flush=True)
+        log.info("      done in %.0f s", s["wall_s"])
 
     from ..studies.simplified import simplified_validation, write_simplified_outputs
     from ..studies.validate import validate, write_outputs
     stage("thesis validation: sweeps, pedal releases, stick-slip rig, PCU, Dutch roll; the "
           "simplified plant (App. E) beside the full one", 1)
-    figures, runs = validate(overrides, progress=True)
-    figures["simplified_model"], simplified = simplified_validation(figures, runs, overrides,
-                                                                    progress=True)
+    figures, runs = validate(overrides)
+    figures["simplified_model"], simplified = simplified_validation(figures, runs, overrides)
     files["validation"] = [str(p) for p in write_simplified_outputs(runs, simplified, out)]
     files["validation"] += [str(p) for p in write_outputs(figures, runs, out)]
     done()
 
     from ..studies.rigs import write_plots as rig_plots
     stage("friction and clearance test rigs (sec. 4.4.1, 4.4.2, App. E.3, Table 5.2)", 2)
-    files["rigs"] = [str(p) for p in rig_plots(out, progress=True)]
+    files["rigs"] = [str(p) for p in rig_plots(out)]
     done()
 
     from ..studies.yaw_damper import run_study
     stage("yaw-damper on/off study (closed loop, cruise and yaw-kick cases)", 3)
     study_dir = out / "yaw_damper_study"
-    study = run_study(study_dir, progress=True)
+    study = run_study(study_dir)
     files["yaw_damper_study"] = [str(study_dir)]
     done()
 

@@ -27,6 +27,9 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import (Demultiplexer, Multiplexer, PassThrough,
                                         SymbolicVectorSystem)
 
+from . import cse as _cse
+from .compiled import add_compiled_system, add_state_function
+
 
 CSE_STAGES = 2        # stages of build_fused(cse=True) (measured, see build_fused)
 CSE_MIN_GAIN = 10     # nodes a temporary must save: (uses - 1) * (nodes - 1)
@@ -324,13 +327,11 @@ class Wiring:
         """build_fused(cse=True): see its doc. Outputs that read no exported input come from
         their own system fed by the states alone, so that they carry no direct feedthrough
         (the staged systems' single input port mixes states and inputs)."""
-        from . import cse as _cse
         u_all = [v for n in in_vars for v in in_vars[n]]
         free = [n for n in outs if not (u_all and _reads_any(list(outs[n]), u_all))]
         fed = [n for n in outs if n not in free]
         out_sizes = {n: len(outs[n]) for n in fed}
         if compiled:
-            from .compiled import add_compiled_system
             inputs, outputs, system = add_compiled_system(
                 builder, name, t, states, in_vars, out_sizes,
                 list(xdot) + [e for n in fed for e in outs[n]])
@@ -347,7 +348,6 @@ class Wiring:
             sname = f"{name}_state_outputs{k}"
             exprs = [e for n in group for e in outs[n]]
             if compiled:
-                from .compiled import add_state_function
                 port = add_state_function(builder, sname, t, states, exprs,
                                           system.get_output_port())
             else:

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 import pydrake.symbolic as sym
 from pydrake.systems.framework import LeafSystem
+from pydrake.systems.primitives import Demultiplexer, Integrator, MatrixGain, Multiplexer
 
 from .cse import Dag, _Lit, _deep_recursion
 
@@ -281,7 +282,6 @@ def add_compiled_system(builder, name, t, states, in_vars: dict, out_sizes: dict
     outputs ``roots`` = [xdot..., outputs...] in one ``CompiledVectorSystem`` fed by
     [x, exported inputs]. The same ports as ``cse.add_staged_systems``: returns
     (inputs, outputs, integrator)."""
-    from pydrake.systems.primitives import Demultiplexer, Integrator, Multiplexer
     nx = len(states)
     integ = builder.AddNamedSystem(name, Integrator(nx))
     in_names = list(in_vars)
@@ -308,7 +308,6 @@ def add_compiled_system(builder, name, t, states, in_vars: dict, out_sizes: dict
 def add_state_function(builder, name, t, states, exprs, state_port):
     """Outputs of the states alone: a ``MatrixGain`` (C++) when they are linear in the states,
     else a ``CompiledVectorSystem``. Returns the output port."""
-    from pydrake.systems.primitives import MatrixGain
     exprs = [e if isinstance(e, sym.Expression) else sym.Expression(e) for e in exprs]
     reads_t = any(v.get_id() == t.get_id() for e in exprs for v in e.GetVariables())
     if not reads_t:

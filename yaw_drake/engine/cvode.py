@@ -29,6 +29,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from ..errors import require, require_positive
+from .cvode_native import NativeCvode, supported
 from .sundials import CvodeRun, IntegrationFailed  # noqa: F401 - the results of both drivers
 
 log = logging.getLogger(__name__)
@@ -118,7 +119,6 @@ def make_integrator(ode, config: CvodeConfig, accuracy: float):
     args = (ode, rtol, atol, config.max_step_s, config.jacobian, config.max_order,
             config.min_step_s)
     if config.driver == "native":
-        from .cvode_native import NativeCvode, supported
         if not supported(ode):
             return NativeCvode(*args)
     return CvodeIntegrator(*args)

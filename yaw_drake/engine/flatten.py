@@ -29,9 +29,11 @@ import dataclasses as dc
 
 import numpy as np
 import pydrake.symbolic as sym
-from pydrake.systems.framework import Diagram
+from pydrake.systems.framework import Diagram, PortDataType
+from pydrake.systems.primitives import VectorLogSink
 
 from .blocks import Block, Inputs, _as_expr, set_fused_default_state
+from .compiled import CompiledVectorSystem
 from .cse import _deep_recursion
 
 
@@ -84,8 +86,6 @@ def flatten(diagram) -> FlatOde:
 
 
 def _flatten(diagram) -> FlatOde:
-    from pydrake.systems.primitives import VectorLogSink
-    from .compiled import CompiledVectorSystem
     systems = _leaf_systems(diagram)
     conn = {(id(s), int(i)): (src, int(k)) for (s, i), (src, k) in diagram.connection_map().items()}
     t = sym.Variable("t")
@@ -234,7 +234,6 @@ class _DrakeTracer:
         if self._fixed:
             return
         self._fixed = True
-        from pydrake.systems.framework import PortDataType
         for i in range(self.ss.num_input_ports()):
             port = self.ss.get_input_port(i)
             if (port.get_data_type() == PortDataType.kAbstractValued or not port.size()
@@ -257,7 +256,6 @@ class _DrakeTracer:
 
 
 def _tracer_for(s, t, x_vars, root, bindings, in_expr, compiled_cls, connected):
-    from pydrake.systems.primitives import VectorLogSink
     if isinstance(s, compiled_cls):
         return _CompiledTracer(s, t, bindings, in_expr)
     if isinstance(s, Block):

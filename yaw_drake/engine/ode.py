@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+from pydrake.common import RandomGenerator
+from pydrake.systems.analysis import Simulator
 
 from .compiled import compile_functions, generate_function
 from .cse import Dag, _deep_recursion
@@ -277,8 +279,6 @@ class _HeldSamples:
     """A RandomSource's held samples, drawn by the same system in a side simulator."""
 
     def __init__(self, e, period: float, root):
-        from pydrake.common import RandomGenerator
-        from pydrake.systems.analysis import Simulator
         self.offset, self.size, self.period = e.offset, e.size, period
         self._sim = Simulator(e.system)
         ctx = self._sim.get_mutable_context()

@@ -23,7 +23,7 @@ overrides (so a feel-damping case keeps its damping), all checked before the fir
 from __future__ import annotations
 
 import json
-import sys
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +32,8 @@ from ..model.config import load_scenario
 from ..jsonable import jsonable
 from ..runtime import outputs
 from ..model.kick import KICK_THESIS, feel_energy, run_kick, summary
+
+log = logging.getLogger(__name__)
 
 CASES = {
     "ch5_kick": ("ch5_kick", []),
@@ -52,8 +54,7 @@ def case_overrides(name: str, duration_s: float = None, sets=()) -> list:
             + ([f"simulation.duration_s={duration_s}"] if duration_s else []))
 
 
-def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool = True,
-             sets=()) -> dict:
+def run_case(name: str, out_dir: Path, duration_s: float = None, sets=()) -> dict:
     scenario = CASES[name][0]
     overrides = case_overrides(name, duration_s, sets)
     path = out_dir / f"{name}.json"
@@ -63,7 +64,7 @@ def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool 
         if done.get("scenario") == scenario and done.get("overrides") == overrides:
             return done
     sc = load_scenario(scenario, overrides=overrides)
-    out = run_kick(sc, progress=progress)
+    out = run_kick(sc, progress=True)
     rec = {"case": name, "scenario": scenario, "overrides": overrides,
            "loop": sc.kick.loop, **jsonable(summary(out))}
     with_run, without = out["with_run"], out["without_run"]
@@ -82,17 +83,15 @@ def run_case(name: str, out_dir: Path, duration_s: float = None, progress: bool 
     return rec
 
 
-def run_study(out_dir, cases=None, duration_s: float = None, progress: bool = True,
-              sets=()) -> dict:
+def run_study(out_dir, cases=None, duration_s: float = None, sets=()) -> dict:
     """Every case (or ``cases``) into ``out_dir``; returns the summary (also summary.json)."""
     for name in cases or CASES:                  # bad --set: exit 2 before anything runs
         load_scenario(CASES[name][0], overrides=case_overrides(name, duration_s, sets))
     out_dir = Path(out_dir)
     rows = {}
     for name in cases or CASES:
-        if progress:
-            print(f"ch5: {name}", file=sys.stderr, flush=True)
-        rows[name] = run_case(name, out_dir, duration_s, progress, sets)
+        log.info("ch5: %s", name)
+        rows[name] = run_case(name, out_dir, duration_s, sets)
     keys = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",
             "kick_2s_step_deg", "kick_2s_step_end_s", "offset_deg",
             "feel_energy_J", "feel_energy_release_J", "peak_ay_cg_g", "peak_ay_cockpit_g")

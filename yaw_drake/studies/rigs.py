@@ -18,6 +18,7 @@ run with an error-controlled integrator; every result dict carries
 """
 
 import itertools
+import logging
 import math
 import time
 
@@ -31,6 +32,8 @@ from ..engine.blocks import Block, Wiring, set_fused_default_state
 from ..systems.clearance import Connection, ConnectionForce, RodEndClearance
 from ..systems.friction import (AdamsFriction, Friction, LuGreFriction, NullFriction,
                                critical_stiction_damping, make_friction_block)
+
+log = logging.getLogger(__name__)
 
 G = 9.80665                    # m/s^2
 WEIGHT_1N_KG = 1.0 / G         # sec. 4.4.2: "a 1 N weight"
@@ -370,15 +373,13 @@ def table_5_2_factorial(f_dynamic=0.9, ratios=(1.1, 1.5), presliding=(1e-6, 5e-6
             "steps": steps, "derivative_evaluations": evals}
 
 
-def write_plots(out_dir, factorial=True, progress=False):
-    """Run the rigs and write all plots; returns the list of PNG paths. ``progress``: one
-    line on stderr per rig as it starts."""
-    import sys
+def write_plots(out_dir, factorial=True):
+    """Run the rigs and write all plots; returns the list of PNG paths. Logs one line (INFO)
+    per rig as it starts."""
     from ..plots import friction as pf
 
     def say(what):
-        if progress:
-            print(f"  rig: {what}", file=sys.stderr, flush=True)
+        log.info("  rig: %s", what)
 
     say("stick-slip, sec. 4.4.2 (ADAMS friction)")
     paths = [pf.plot_stick_slip(stick_slip_simple(), out_dir)]

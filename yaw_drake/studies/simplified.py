@@ -20,7 +20,7 @@ variant's default) are reported too, against the same full-model figures (``app_
 Limits: kinematics within 3 %, everything else within 10 % (``LIMITS_PCT``); a figure whose
 full-model value is 0 is compared in absolute terms (``ABS_TOL``).
 """
-import sys
+import logging
 
 import numpy as np
 
@@ -28,6 +28,8 @@ from ..model.config import load_scenario
 from ..model.build_simplified import LIKE_FOR_LIKE
 from ..model.kick import kick_config, run_kick
 from . import validate as v
+
+log = logging.getLogger(__name__)
 
 APP_E = "plant=!TwoMassLinkage {}"
 LIMITS_PCT = {"kinematic_gradient_deg_per_in": 3.0, "gradient_deg_per_in": 3.0,
@@ -41,11 +43,6 @@ CH5_KEYS = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "kick_amplitude
             "kick_peak_time_s", "offset_deg", "rest_angle_change_deg", "kick_2s_step_deg",
             "peak_rudder_rate_degps", "peak_kick_rate_degps", "feel_energy_J",
             "secondary_feel_energy_J", "peak_ay_cg_g", "peak_ay_cockpit_g", "loop_peak_ay_cg_g")
-
-
-def _say(progress, text):
-    if progress:
-        print(f"simplified model: {text}", file=sys.stderr, flush=True)
 
 
 def ground(overrides=()):
@@ -70,10 +67,10 @@ def dutch_roll(overrides=()):
     return out
 
 
-def ch5_kick(name, overrides=(), progress=False):
+def ch5_kick(name, overrides=()):
     """``kick.run_kick`` of the chapter 5 scenario ``name`` on a plant (``overrides`` choose it):
-    the run_kick output (runs and responses)."""
-    return run_kick(load_scenario(name, overrides=list(overrides)), progress=progress)
+    the run_kick output (runs and responses), each run logging its simulated time."""
+    return run_kick(load_scenario(name, overrides=list(overrides)), progress=True)
 
 
 def ch5_figures(out) -> dict:
@@ -191,22 +188,22 @@ NOTES = {
 }
 
 
-def simplified_validation(full: dict, full_runs: dict, overrides=(), progress=False,
-                          with_app_e=True, summing_rigid=True):
+def simplified_validation(full: dict, full_runs: dict, overrides=(), with_app_e=True,
+                          summing_rigid=True):
     """The ``simplified_model`` entry of ``validate --json`` and the runs behind it. ``full``:
     the full model's ``validate`` figures, ``full_runs`` its runs (reused, not rerun).
     ``summing_rigid``: also the closed-loop ch. 5 kick with the summing clearance rigid on both
     plants (``summing_clearance_rigid``: what is left when the clearance the two-mass plant
     cannot hold is gone; ``summing_gap`` says why it cannot)."""
     ov = list(overrides)
-    _say(progress, "ground tests (ClearanceLaw: the scenario's clearances)")
+    log.info("simplified model: ground tests (ClearanceLaw: the scenario's clearances)")
     figs, runs = ground(ov + [LIKE_FOR_LIKE])
-    _say(progress, "linearized Dutch roll")
+    log.info("simplified model: linearized Dutch roll")
     figs["dutch_roll"] = dutch_roll(ov + [LIKE_FOR_LIKE])
     full, gaps = dict(full), {}
     for name in CH5_SCENARIOS:
-        _say(progress, f"{name} on both plants, each with its twin")
-        f_out, s_out = ch5_kick(name, ov, progress), ch5_kick(name, ov + [LIKE_FOR_LIKE], progress)
+        log.info("simplified model: %s on both plants, each with its twin", name)
+        f_out, s_out = ch5_kick(name, ov), ch5_kick(name, ov + [LIKE_FOR_LIKE])
         full[name], figs[name] = ch5_figures(f_out), ch5_figures(s_out)
         runs.update({name: s_out["with_run"], f"full_{name}": f_out["with_run"]})
         figs[f"{name}_rudder_difference"] = rudder_difference(f_out["with_run"], s_out["with_run"])
@@ -219,17 +216,18 @@ def simplified_validation(full: dict, full_runs: dict, overrides=(), progress=Fa
            "comparison": table, "outside_limits": outside(table), "notes": NOTES,
            "summing_gap": gaps}
     if summing_rigid:
-        _say(progress, f"{SUMMING_RIGID_SCENARIO} with the summing clearance rigid, both plants")
+        log.info("simplified model: %s with the summing clearance rigid, both plants",
+                 SUMMING_RIGID_SCENARIO)
         rigid = ov + [SUMMING_RIGID]
-        f_out = ch5_kick(SUMMING_RIGID_SCENARIO, rigid, progress)
-        s_out = ch5_kick(SUMMING_RIGID_SCENARIO, rigid + [LIKE_FOR_LIKE], progress)
+        f_out = ch5_kick(SUMMING_RIGID_SCENARIO, rigid)
+        s_out = ch5_kick(SUMMING_RIGID_SCENARIO, rigid + [LIKE_FOR_LIKE])
         f, s = ch5_figures(f_out), ch5_figures(s_out)
         t = compare(f, s)
         out["summing_clearance_rigid"] = {
             "scenario": SUMMING_RIGID_SCENARIO, "override": SUMMING_RIGID, "full": f,
             "simplified": s, "comparison": t, "outside_limits": outside(t)}
     if with_app_e:
-        _say(progress, "ground tests with App. E's dead bands")
+        log.info("simplified model: ground tests with App. E's dead bands")
         app_e, app_runs = ground(ov + [APP_E])
         t = compare({k: full[k] for k in app_e}, app_e)
         out["app_e_dead_bands"] = {"plant": APP_E.split("=", 1)[1], **app_e, "comparison": t,

@@ -3,12 +3,16 @@
 Each ``*_figures`` function takes a finished ``Result`` and computes the figure the way the test
 defines it; ``validate`` runs the scenarios and assembles the JSON of docs/interfaces.md.
 """
+import logging
+
 import numpy as np
 
 from ..model.config import load_scenario
 from ..runtime import outputs
 from ..model.simulate import Result, run
 from ..units import INCH
+
+log = logging.getLogger(__name__)
 
 # Thesis targets (docs/thesis-notes.md, sec. 4.4). The static-sweep absolute values are
 # illegible; only the thesis model's errors against the test survive (Table 4.10).
@@ -312,16 +316,14 @@ def pcu_figures(overrides=()):
             "takeoff_sweep_peak_force_N": float(np.abs(sweep["piston_force_N"]).max())}, sweep
 
 
-def validate(overrides=(), progress=False) -> dict:
+def validate(overrides=()) -> dict:
     """Ground validation. The kinematics come from the frictionless sweep (the test's gearing);
     the static sweep figures from the sweep with the friction of Fig. 4.11 distributed.
-    ``progress``: one line on stderr per test as it starts."""
-    import sys
+    Logs one line (INFO) per test as it starts."""
     from .rigs import stick_slip_simple
 
     def say(what):
-        if progress:
-            print(f"  validate: {what}", file=sys.stderr, flush=True)
+        log.info("  validate: %s", what)
 
     say("static sweep, frictionless (kinematics, 60 s)")
     sweep = run_static_sweep(overrides)

@@ -19,7 +19,7 @@ varies itself (``OWN_KEYS``) are refused. The aircraft-only pictures (``aircraft
 scenario.
 """
 import json
-import sys
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +33,8 @@ from .dutch_roll import dutch_roll_of
 from ..runtime import outputs
 from ..model.simulate import make_simulator, run
 from ..units import G0
+
+log = logging.getLogger(__name__)
 
 CASES = ("cruise", "yaw_kick")
 YD = {"off": "yaw_damper=!NoYawDamper {}", "on": "yaw_damper=!YawDamper {}"}
@@ -213,7 +215,7 @@ def gain_sweep(case: str, factors=(0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0), sets=())
     return rows
 
 
-def run_study(out_dir: Path, progress=True, sets=()) -> dict:
+def run_study(out_dir: Path, sets=()) -> dict:
     from ..plots import study as plots_study
     sets = check_sets(sets)
     out_dir = Path(out_dir)
@@ -222,8 +224,7 @@ def run_study(out_dir: Path, progress=True, sets=()) -> dict:
         entry = {}
         runs, fits = {}, {}
         for yd in ("off", "on"):
-            if progress:
-                print(f"  {case}, yaw damper {yd}", file=sys.stderr, flush=True)
+            log.info("  %s, yaw damper %s", case, yd)
             damping = doublet_damping(case, yd, sets)
             doublet, fits[yd] = damping.pop("doublet"), damping.pop("fit")
             kick = simulated(case, yd, "kick", 10.0, sets)

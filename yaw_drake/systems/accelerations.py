@@ -29,6 +29,7 @@ from ..engine import mathfn as m
 from ..engine.blocks import Block
 from ..errors import require
 from ..units import G0
+from .aircraft import dimensional_matrices, flight_case
 
 
 @dc.dataclass
@@ -58,7 +59,6 @@ class AircraftAccelerations:
 
     def check(self, path):
         _check_stations(self, path)
-        from .aircraft import flight_case
         flight_case(self.flight_case)
 
 
@@ -95,7 +95,6 @@ class StationAcceleration(Block):
         self.stations = [tuple(float(v) for v in s) for s in params.stations_m]
         require(len(self.stations) >= 1, "accelerations.stations_m", "needs at least one station")
         if isinstance(params, AircraftAccelerations):
-            from .aircraft import dimensional_matrices, flight_case
             self.A, self.B, _, _ = dimensional_matrices(flight_case(params.flight_case))
         super().__init__(inputs={"aircraft_output": 7, "aircraft_input": 3},
                          outputs={"station_acceleration": (3 * len(self.stations), True)})

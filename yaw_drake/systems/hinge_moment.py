@@ -18,6 +18,7 @@ import numpy as np
 from ..engine import mathfn as m
 from ..engine.blocks import Block
 from ..errors import require, require_positive
+from .aircraft import flight_case
 
 
 @dc.dataclass
@@ -51,7 +52,6 @@ class LinearHingeMoment:
         require(len(self.rudder_table_rad) == len(self.C_h_table), f"{path}.C_h_table",
                 "needs as many values as rudder_table_rad")
         if self.flight_case:
-            from .aircraft import flight_case
             flight_case(self.flight_case)      # unknown names raise, listing the known ones
         if self.rudder_table_rad:
             require(len(self.rudder_table_rad) >= 3, f"{path}.rudder_table_rad", "needs >= 3 points")
@@ -61,7 +61,6 @@ class LinearHingeMoment:
     def q_and_v(self):
         if not self.flight_case:
             return self.dynamic_pressure_Pa, self.airspeed_m_per_s
-        from .aircraft import flight_case
         fc = flight_case(self.flight_case).condition
         return fc.dynamic_pressure(), fc.true_airspeed_m_per_s
 
