@@ -81,7 +81,8 @@ class StabilityDerivatives:
     """
     C_y_beta: float = -1.169   # from A[beta,beta] = -0.14 (legible)
     C_y_p: float = 0.0         # from A[beta,p] = 0 (legible)
-    C_y_r: float = 1.857       # from A[beta,r] = -0.99 (legible) = C_y_r term - 1; large, see docstring
+    C_y_r: float = 1.857       # from A[beta,r] = -0.99 (legible) = C_y_r term - 1;
+                               # large, see docstring
     C_y_da: float = 0.03649    # from B[beta,aileron] = 0.00437 (legible)
     C_y_dr: float = 0.2714     # from B[beta,rudder] = 0.0325 (legible)
     C_l_beta: float = -0.1435  # solved: L_beta = -12.51 1/s^2 (illegible in the OCR)
@@ -102,8 +103,10 @@ class StabilityDerivatives:
                  ("C_n_r", self.C_n_r < 0, "must be < 0 (yaw damping)"),
                  ("C_n_beta", self.C_n_beta > 0, "must be > 0 (weathercock stability)"),
                  ("C_l_beta", self.C_l_beta <= 0, "must be <= 0 (stable dihedral effect)"),
-                 ("C_n_dr", self.C_n_dr < 0, "must be < 0 (rudder trailing edge left yaws nose left)"),
-                 ("C_y_dr", self.C_y_dr >= 0, "must be >= 0 (rudder trailing edge left pushes the fin right)")]
+                 ("C_n_dr", self.C_n_dr < 0,
+                  "must be < 0 (rudder trailing edge left yaws nose left)"),
+                 ("C_y_dr", self.C_y_dr >= 0,
+                  "must be >= 0 (rudder trailing edge left pushes the fin right)")]
         for name, ok, what in rules:
             require(ok, f"{path}.{name}", f"{what}, got {getattr(self, name)!r}")
 
@@ -112,12 +115,15 @@ class StabilityDerivatives:
 class FlightCondition:
     """Mass, inertia, geometry and flight state. Geometry and inertias are assumed (documented)."""
     altitude_m: float = 11278.0             # App. E.2 (36,000 ft)
-    true_airspeed_m_per_s: float = 218.1    # App. E.2; g/U0 = 0.045 in A confirms it (ISA Mach 0.74; thesis says 0.8)
+    true_airspeed_m_per_s: float = 218.1    # App. E.2; g/U0 = 0.045 in A confirms it
+                                            # (ISA Mach 0.74; thesis says 0.8)
     density_kg_per_m3: float = 0.0          # 0: ISA at altitude_m (0.3483 kg/m^3 at 11,278 m)
     mass_kg: float = 15321.9                # App. E.2 Table E.2, medium weight
-    Ixx_kg_m2: float = 9.0e4                # assumed: radius of gyration 0.25 b/2, business jet (Roskam Part V range)
+    Ixx_kg_m2: float = 9.0e4                # assumed: radius of gyration 0.25 b/2, business jet
+                                            # (Roskam Part V range)
     Izz_kg_m2: float = 3.0e5                # assumed: radius of gyration ~0.44 (b+l)/4
-    Ixz_kg_m2: float = 0.0                  # assumed: principal stability axes (the thesis' A has no coupling)
+    Ixz_kg_m2: float = 0.0                  # assumed: principal stability axes
+                                            # (the thesis' A has no coupling)
     wing_area_m2: float = 48.31             # assumed: Challenger-600-class business jet
     span_m: float = 19.61                   # assumed: same class
     theta0_rad: float = 0.0                 # assumed: level flight, stability axes
@@ -155,7 +161,8 @@ class FlightCase:
 _YAW_KICK_ALT = 15000.0 * FOOT
 _CASES = {
     "cruise": FlightCase(
-        "cruise", "36,000 ft, Mach 0.8 (App. E.2: 11,278 m, 218.1 m/s), medium weight; thesis A, B"),
+        "cruise",
+        "36,000 ft, Mach 0.8 (App. E.2: 11,278 m, 218.1 m/s), medium weight; thesis A, B"),
     "yaw_kick": FlightCase(
         "yaw_kick", "275 KCAS at 15,000 ft ISA (sec. 5.2.2) = 175.6 m/s TAS (341 KTAS, M 0.545); "
         "same mass, geometry and non-dimensional derivatives as cruise (Mach effects neglected)",
@@ -169,9 +176,11 @@ def known_cases():
 
 
 def flight_case(case_name: str) -> FlightCase:
-    """The named flight case (a fresh copy). Unknown names raise InputError listing the known ones."""
+    """The named flight case (a fresh copy).
+    Unknown names raise InputError listing the known ones."""
     if case_name not in _CASES:
-        raise InputError("flight_case", f"unknown flight case {case_name!r}; known: {', '.join(known_cases())}")
+        raise InputError("flight_case", f"unknown flight case {case_name!r}; "
+                                        f"known: {', '.join(known_cases())}")
     return dc.replace(_CASES[case_name])
 
 
@@ -228,7 +237,8 @@ def check_modes(A, where: str, allow_unstable: bool = False):
         return
     modes = lateral_modes(A)
     dr = modes["dutch_roll"]
-    require(dr.real < 0, where, f"Dutch roll unstable (eigenvalue {dr:.4g}); pass allow_unstable=True to simulate anyway")
+    require(dr.real < 0, where, f"Dutch roll unstable (eigenvalue {dr:.4g}); "
+                                "pass allow_unstable=True to simulate anyway")
     require(modes["roll"] < 0, where, f"roll mode unstable ({modes['roll']:.4g})")
     require(modes["spiral"] < 0.05, where,
             f"spiral divergence too fast ({modes['spiral']:.4g} 1/s, doubling in < 14 s)")
@@ -239,15 +249,16 @@ def build_aircraft(case: FlightCase, allow_unstable: bool = False) -> LinearSyst
     if not allow_unstable:
         case.check(f"flight_case[{case.name}]")
     A, B, C, D = dimensional_matrices(case)
-    require(np.all(np.isfinite(A)) and np.all(np.isfinite(B)), f"flight_case[{case.name}]", "non-finite matrices")
+    require(np.all(np.isfinite(A)) and np.all(np.isfinite(B)), f"flight_case[{case.name}]",
+            "non-finite matrices")
     check_modes(A, f"flight_case[{case.name}]", allow_unstable)
     sys_ = LinearSystem(A, B, C, D)
     sys_.set_name(f"aircraft_{case.name}")
     return sys_
 
 
-def with_derivative_factors(case: FlightCase, factors: dict, path: str = "aircraft_derivative_factors") \
-        -> FlightCase:
+def with_derivative_factors(case: FlightCase, factors: dict,
+                            path: str = "aircraft_derivative_factors") -> FlightCase:
     """The case with its stability derivatives multiplied by ``factors`` (name -> factor)."""
     known = [f.name for f in dc.fields(StabilityDerivatives)]
     for name, k in (factors or {}).items():

@@ -24,14 +24,20 @@ from ..units import LBF
 @dc.dataclass
 class CableParams:
     pretension_N: float = 100 * LBF        # rigging pretension (sec. 4.2.5.6)
-    length_m: float = 12.0                 # assumed: run length cockpit to aft fuselage (not in the thesis)
-    strain_at_400lbf: float = 0.004        # Fig. 4.14 minimum-stiffness curve: 400 lbf at 0.004 in/in
-    initial_slope_fraction: float = 0.8    # assumed: dT/deps at eps=0 as a fraction of the 400 lbf secant
-                                           # (the curve is "slightly nonlinear", stiffening with load)
-    installation_factor: float = 1.0       # I_f of Eqn. (23), tolerance on cable stiffness (1 = nominal)
-    stiffness_factor: float = 1.0          # multiplies K(eps): the `cable_stretch` effect (< 1 is softer)
-    damping_N_s_per_m: float = 50.0        # assumed: small structural damping per run; the thesis models
-                                           # none (4.2.2), a little keeps the cable mode from ringing forever
+    length_m: float = 12.0                 # assumed: run length cockpit to aft fuselage
+                                           # (not in the thesis)
+    strain_at_400lbf: float = 0.004        # Fig. 4.14 minimum-stiffness curve:
+                                           # 400 lbf at 0.004 in/in
+    initial_slope_fraction: float = 0.8    # assumed: dT/deps at eps=0 as a fraction of the 400 lbf
+                                           # secant (the curve is "slightly nonlinear", stiffening
+                                           # with load)
+    installation_factor: float = 1.0       # I_f of Eqn. (23),
+                                           # tolerance on cable stiffness (1 = nominal)
+    stiffness_factor: float = 1.0          # multiplies K(eps):
+                                           # the `cable_stretch` effect (< 1 is softer)
+    damping_N_s_per_m: float = 50.0        # assumed: small structural damping per run;
+                                           # the thesis models none (4.2.2), a little keeps the
+                                           # cable mode from ringing forever
 
     def check(self, path):
         require_positive(self, path, "pretension_N", "length_m", "strain_at_400lbf",
@@ -50,7 +56,8 @@ class CableParams:
 
     def curve(self, eps):
         """Tension (N) at strain eps >= 0 of the Fig. 4.14 curve with the factors applied."""
-        return self.stiffness_factor / self.installation_factor * (self.e1 * eps + self.e2 * eps * eps)
+        return (self.stiffness_factor / self.installation_factor
+                * (self.e1 * eps + self.e2 * eps * eps))
 
     @property
     def installed_strain(self) -> float:

@@ -28,9 +28,11 @@ from ..errors import require, require_positive
 @dc.dataclass
 class RigidConnection:
     """Rod without clearance (the thesis' rigid push-pull rods, made continuous)."""
-    stiffness_N_per_m: float = 2.0e7   # assumed: axial stiffness of a ~1 m Al push-pull tube with its rod ends
-    damping_N_s_per_m: float = 2.0e3   # assumed: 0.1-0.3 of critical for the linkage bodies; more would
-                                       # make a fast overdamped pole (-c/m) on the light input link
+    stiffness_N_per_m: float = 2.0e7   # assumed: axial stiffness of a ~1 m Al push-pull tube with
+                                       # its rod ends
+    damping_N_s_per_m: float = 2.0e3   # assumed: 0.1-0.3 of critical for the linkage bodies;
+                                       # more would make a fast overdamped pole
+                                       # (-c/m) on the light input link
 
     def check(self, path):
         require_positive(self, path, "stiffness_N_per_m")
@@ -40,14 +42,17 @@ class RigidConnection:
 @dc.dataclass
 class RodEndClearance:
     """Rod end with diametric clearance; contact law of thesis Table 4.7 / App. B."""
-    clearance_m: float = 6.6e-5          # diametric; thesis sec. 4.3.3.1: 0.0002-0.0026 in (this: 0.0026 in)
-    stiffness_N_per_m: float = 1.397e8   # Table 4.7: 7.0e4 N/mm^e with e = 1.1, converted: 7e4 * 1000^1.1 N/m^1.1
+    clearance_m: float = 6.6e-5          # diametric; thesis sec. 4.3.3.1:
+                                         # 0.0002-0.0026 in (this: 0.0026 in)
+    stiffness_N_per_m: float = 1.397e8   # Table 4.7: 7.0e4 N/mm^e with e = 1.1, converted:
+                                         # 7e4 * 1000^1.1 N/m^1.1
     exponent: float = 1.1                # Table 4.7 force exponent
     damping_N_s_per_m: float = 1.0e4     # Table 4.7: 10 N*s/mm
-    penetration_m: float = 1.0e-9        # depth at full damping: Table 4.7's 1e-9 mm is below any motion
-                                         # resolved here; 1e-9 m keeps it "at contact". Measured on the 60 s
-                                         # kick_and_rest: 1e-6 m lets the gaps rattle (0.0085 deg off the
-                                         # tight reference, 13.5k steps); 1e-9 m: 0.0016 deg, 11.1k steps
+    penetration_m: float = 1.0e-9        # depth at full damping: Table 4.7's 1e-9 mm is below any
+                                         # motion resolved here; 1e-9 m keeps it "at contact".
+                                         # Measured on the 60 s kick_and_rest: 1e-6 m lets the gaps
+                                         # rattle (0.0085 deg off the tight reference, 13.5k steps);
+                                         # 1e-9 m: 0.0016 deg, 11.1k steps
 
     def check(self, path):
         require_positive(self, path, "clearance_m", allow_zero=True)
@@ -99,7 +104,8 @@ class Bistop:
     stiffness: float = 1.397e8    # N/m^e (N*m/rad^e); Table 4.7 contact, as RodEndClearance
     exponent: float = 1.1         # Table 4.7
     damping: float = 1.0e4        # N*s/m (N*m*s/rad); Table 4.7
-    penetration: float = 1.0e-6   # m (rad); depth at full damping, raised from Table 4.7 as in RodEndClearance
+    penetration: float = 1.0e-6   # m (rad); depth at full damping,
+                                  # raised from Table 4.7 as in RodEndClearance
 
     def check(self, path):
         require(self.upper > self.lower, f"{path}.upper",
@@ -113,7 +119,8 @@ Stop = typing.Union[NoStop, Bistop]
 
 
 def bistop_force(p, x, xdot):
-    """BISTOP force (N or N*m) pushing x back into [lower, upper]: > 0 below, < 0 above, 0 inside."""
+    """BISTOP force (N or N*m) pushing x back into [lower, upper]: > 0 below, < 0 above,
+    0 inside."""
     if isinstance(p, NoStop):
         return 0.0 * x
     args = (p.stiffness, p.exponent, p.damping, p.penetration)
@@ -122,7 +129,8 @@ def bistop_force(p, x, xdot):
 
 
 class StopForce(Block):
-    """End stops on one joint. Input ``motion``: [x, xdot]; output ``force``: [push into the slot]."""
+    """End stops on one joint. Input ``motion``: [x, xdot]; output ``force``:
+    [push into the slot]."""
 
     def __init__(self, params: Stop):
         super().__init__(inputs={"motion": 2}, outputs={"force": (1, True)})

@@ -1,4 +1,5 @@
-"""Backlash of the simplified plant (thesis App. E): dead bands at the position outputs of its masses.
+"""Backlash of the simplified plant (thesis App. E):
+dead bands at the position outputs of its masses.
 
 App. E: "Not included in Figure E.1 are two Simulink deadband blocks at the position output of
 each mass, figuring the backlash in the system" (Table E.1: front 0.000866667 m, aft

@@ -23,20 +23,25 @@ from ..units import INCH, LBF
 
 @dc.dataclass
 class FeelParams:
-    breakout_N: float = 8.0 * LBF             # assumed: total breakout at the pedal (typical 5-10 lbf)
+    breakout_N: float = 8.0 * LBF             # assumed: total breakout at the pedal
+                                              # (typical 5-10 lbf)
     push_gradient_N_per_m: float = 1000.0     # assumed: push gradient at the pedal (5.7 lbf/in)
     pull_gradient_N_per_m: float = 900.0      # assumed: pull gradient (Table 4.10 lists both)
-    breakout_width_m: float = 0.2 * INCH      # assumed: pedal travel over which the cam's steep part acts
-    damping_N_s_per_m: float = 220.0          # assumed: viscous damping of the feel units at the pedal.
-                                              # The thesis gives none, but reports an overdamped pedal
-                                              # release (4.4.6); with friction alone the 1/3 release
-                                              # overshoots 2.3 deg. 220 N*s/m is 0.3 of critical for
-                                              # the 17 kg front mechanism on the steep breakout cam
-    primary_share: float = 0.95               # assumed: fraction carried by the primary (front) unit; the
-                                              # secondary (aft) unit carries the rest. A large aft share
-                                              # loads the cables near neutral and stretches them: with 0.7
-                                              # the near-neutral gradient drops 14 % below the 6.3 deg/in
-                                              # test, so the aft unit is taken as the weaker one
+    breakout_width_m: float = 0.2 * INCH      # assumed: pedal travel over which the cam's steep
+                                              # part acts
+    damping_N_s_per_m: float = 220.0          # assumed: viscous damping of the feel units at the
+                                              # pedal. The thesis gives none, but reports an
+                                              # overdamped pedal release (4.4.6); with friction
+                                              # alone the 1/3 release overshoots 2.3 deg.
+                                              # 220 N*s/m is 0.3 of critical for the 17 kg front
+                                              # mechanism on the steep breakout cam
+    primary_share: float = 0.95               # assumed: fraction carried by the primary
+                                              # (front) unit; the secondary (aft) unit carries the
+                                              # rest. A large aft share loads the cables near
+                                              # neutral and stretches them: with 0.7 the
+                                              # near-neutral gradient drops 14 % below the
+                                              # 6.3 deg/in test,
+                                              # so the aft unit is taken as the weaker one
 
     def check(self, path):
         require_positive(self, path, "breakout_width_m")
@@ -51,7 +56,8 @@ class FeelParams:
         s = m.tanh(x / self.breakout_width_m)
         k_mean = 0.5 * (self.push_gradient_N_per_m + self.pull_gradient_N_per_m)
         k_half = 0.5 * (self.push_gradient_N_per_m - self.pull_gradient_N_per_m)
-        return share * (self.breakout_N * s + (k_mean + k_half * s) * x + self.damping_N_s_per_m * v)
+        return share * (self.breakout_N * s + (k_mean + k_half * s) * x
+                        + self.damping_N_s_per_m * v)
 
 
     def stored_energy(self, x, share=1.0, points: int = 4001):

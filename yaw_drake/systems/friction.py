@@ -78,20 +78,27 @@ class AdamsFriction:
     """ADAMS-style friction (thesis sec. 4.3.4.2); defaults: the sec. 4.4.2 rig."""
     mu_static: float = 1.0                    # -; sec. 4.4.2: static friction 1 N on a 1 N preload
     mu_dynamic: float = 0.9                   # -; sec. 4.4.2: dynamic friction 0.9 N
-    preload: float = 1.0                      # N (N*m on a revolute joint: normal load times friction arm);
-                                              # constant normal load, sec. 4.2.5.6 (cable friction as preload)
+    preload: float = 1.0                      # N (N*m on a revolute joint: normal load times
+                                              # friction arm); constant normal load, sec. 4.2.5.6
+                                              # (cable friction as preload)
     transition_velocity: float = 1.0e-4       # m/s (rad/s); sec. 4.4.2: 0.1 mm/s
-    max_stiction_deformation: float = 1.0e-5  # m (rad); sec. 4.4.2: 0.01 mm, the pre-sliding displacement
-    stiction_damping: float = 200.0           # N*s/m (N*m*s/rad); assumed: about critical for the sec. 4.4.2
-                                              # rig (0.102 kg on k_b = 1e5 N/m); for another joint use
+    max_stiction_deformation: float = 1.0e-5  # m (rad); sec. 4.4.2: 0.01 mm,
+                                              # the pre-sliding displacement
+    stiction_damping: float = 200.0           # N*s/m (N*m*s/rad); assumed: about critical for the
+                                              # sec. 4.4.2 rig (0.102 kg on k_b = 1e5 N/m);
+                                              # for another joint use
                                               # critical_stiction_damping(params, inertia)
-    elastic_fraction: float = 0.5             # -; assumed (Dupont 2002): share of z_sat that is purely elastic
-    viscous: float = 0.0                      # N*s/m (N*m*s/rad); e.g. PCU valve 25.2 lbf*s/in (sec. 4.2.5.6)
-    stiction_damping_ratio: float = 0.0       # -; > 0 (in the linkage): stiction_damping is set to this
-                                              # fraction of critical for the joint's body referred to the
-                                              # location (build.py), following the bristle stiffness
-    effect: str = "all"                       # ADAMS EFFECT: "all" (stiction and sliding) or "sliding"
-                                              # (stiction excluded: Coulomb mu_d N sat(v / v_s), no state)
+    elastic_fraction: float = 0.5             # -; assumed (Dupont 2002):
+                                              # share of z_sat that is purely elastic
+    viscous: float = 0.0                      # N*s/m (N*m*s/rad); e.g.
+                                              # PCU valve 25.2 lbf*s/in (sec. 4.2.5.6)
+    stiction_damping_ratio: float = 0.0       # -; > 0 (in the linkage): stiction_damping is set to
+                                              # this fraction of critical for the joint's body
+                                              # referred to the location (build.py),
+                                              # following the bristle stiffness
+    effect: str = "all"                       # ADAMS EFFECT: "all" (stiction and sliding) or
+                                              # "sliding" (stiction excluded: Coulomb mu_d N
+                                              # sat(v / v_s), no state)
 
     def check(self, path):
         require_positive(self, path, "mu_static", "mu_dynamic", "preload", "transition_velocity",
