@@ -55,7 +55,8 @@ class AircraftAccelerations:
     """Station accelerations from the aircraft's motion (thesis gravity option 3, 'test data')."""
     flight_case: str = "yaw_kick"   # the flight case whose A, B give p_dot, r_dot
     stations_m: typing.List[typing.List[float]] = dc.field(default_factory=list)
-    # ^ body-axes stations (m) of each linkage body relative to the c.g.; the integrator supplies them
+    # ^ body-axes stations (m) of each linkage body relative to the c.g.;
+    # the integrator supplies them
 
     def check(self, path):
         _check_stations(self, path)
