@@ -62,6 +62,8 @@ import logging
 
 import numpy as np
 
+from ..systems.aircraft import dimensional_matrices, flight_case
+from .build_simplified import two_mass_index
 from .config import KickConfig, Scenario
 from ..errors import InputError
 from .linkage import joint_inertias
@@ -266,7 +268,6 @@ def feel_energy(res: Result, sc: Scenario, unit: str = "primary") -> np.ndarray:
     primary = unit == "primary"
     share = sc.feel.primary_share if primary else 1.0 - sc.feel.primary_share
     if "q:front_mass" in res.signals:      # the simplified plant: the units on its two masses
-        from .build_simplified import two_mass_index
         x = (np.asarray(res["q:front_mass"]) if primary else
              np.asarray(res["q:aft_mass"]) / two_mass_index(sc).kin.aft_per_pedal)
         return sc.feel.stored_energy(x, share)
@@ -279,7 +280,6 @@ def kick_lateral_acceleration(case_name: str, t, e_deg) -> dict:
     """Peak |ay| (g) at the c.g. and at the pilot's seat of the flight case's aircraft alone, from
     rest, with the rudder input e (deg) over t (resampled at 10 ms, linear)."""
     from scipy.signal import lsim
-    from ..systems.aircraft import dimensional_matrices, flight_case
     A, B, C, D = dimensional_matrices(flight_case(case_name))
     tt = np.arange(t[0], t[-1] + 1e-9, 0.01)
     if len(tt) < 2:

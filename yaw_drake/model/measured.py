@@ -37,7 +37,11 @@ import numpy as np
 
 from ..errors import InputError
 from ..runtime import outputs
+from ..systems.aircraft import known_cases
+from ..systems.turbulence import NoTurbulence
+from ..systems.yaw_damper import NoYawDamper
 from ..units import DEG, FOOT, G0, INCH, LBF, PSI
+from .config import scenario_names
 
 log = logging.getLogger(__name__)
 
@@ -95,7 +99,6 @@ def split_column(name: str):
 def known_maneuvers() -> list:
     """Maneuver names a record may carry: every scenario of the package and the aliases of
     ``MANEUVER_ALIASES`` (a maneuver is a named scenario: it says what the inputs were)."""
-    from .config import scenario_names
     return sorted(set(scenario_names()) | set(MANEUVER_ALIASES))
 
 
@@ -120,7 +123,6 @@ def _check_metadata(where, key, value, meta):
         raise InputError(where, f"unknown maneuver '{value}' (known: "
                                 f"{', '.join(known_maneuvers())})")
     if key == "flight_case" and value != "ground":
-        from ..systems.aircraft import known_cases
         if value not in known_cases():
             raise InputError(where, f"unknown flight_case '{value}' (known: ground, "
                                     f"{', '.join(known_cases())})")
@@ -425,8 +427,6 @@ def _vector_columns(key, v):
 
 def result_metadata(sc, maneuver: str, source: str = "yaw-drake simulate") -> dict:
     """The test conditions of scenario ``sc`` run as ``maneuver``, as metadata."""
-    from ..systems.turbulence import NoTurbulence
-    from ..systems.yaw_damper import NoYawDamper
     yd = sc.yaw_damper
     yd_on = not isinstance(yd, NoYawDamper) and getattr(yd, "enabled", True)
     tb = sc.turbulence

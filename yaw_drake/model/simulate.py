@@ -7,6 +7,10 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
 from ..engine.blocks import set_fused_default_state
+from ..engine.compiled import CompiledVectorSystem
+from ..engine.cvode import IntegrationFailed, make_integrator
+from ..engine.flatten import NotFlattenable, flatten
+from ..engine.ode import CompiledOde
 from .build import Model, Recording, build
 from .config import Scenario
 from ..errors import RunError
@@ -71,7 +75,6 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
     model = build(sc, fused=fused, replay=replay, prescribe_yaw_damper=prescribe_yaw_damper)
     sim = make_simulator(model)
     if sc.simulation.backend == "cvode":
-        from ..engine.flatten import NotFlattenable
         try:
             ode = compiled_ode(model, sim.get_context())
         except NotFlattenable as e:
@@ -102,7 +105,6 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
 
 def warm_up(diagram):
     """Compile (or load) every compiled system's code now, not inside the timed run."""
-    from ..engine.compiled import CompiledVectorSystem
     for s in diagram.GetSystems():
         if isinstance(s, CompiledVectorSystem):
             s.warm_up()
@@ -111,8 +113,6 @@ def warm_up(diagram):
 def compiled_ode(model: Model, root_context):
     """The model's diagram flattened and compiled (``yaw_drake.engine.ode``); raises
     ``NotFlattenable`` when it cannot be."""
-    from ..engine.flatten import flatten
-    from ..engine.ode import CompiledOde
     ode = CompiledOde(flatten(model.diagram), root_context)
     x0 = root_context.get_continuous_state_vector().CopyToVector()
     ode.rhs(root_context.get_time(), x0, np.zeros(len(x0)))     # compile or load now
@@ -125,7 +125,6 @@ def run_cvode(model: Model, ctx, ode, progress: bool = False, build_s: float = 0
     """Integrate the model from the state in ``ctx`` with CVODE (``simulation.cvode``) to the
     scenario's duration; the same Result as Drake's Simulator gives (every step logged, or
     every ``log_period_s``), failures as ``RunError`` with the time and the linkage state."""
-    from ..engine.cvode import IntegrationFailed, make_integrator
     sim = model.scenario.simulation
     ig = sim.integrator
     rtol, atol = sim.cvode.tolerances(ig.accuracy)
