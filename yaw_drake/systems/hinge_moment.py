@@ -32,29 +32,35 @@ class NullHingeMoment:
 @dc.dataclass
 class LinearHingeMoment:
     """Linear (or tabulated) rudder hinge moment. Coefficients assumed: typical plain rudder with
-    a set-back hinge (Roskam Part VI ranges); the thesis' curves (from Flight Sciences) are illegible."""
+    a set-back hinge (Roskam Part VI ranges); the thesis' curves
+    (from Flight Sciences) are illegible."""
     C_h_delta_per_rad: float = -0.50    # assumed
     C_h_beta_per_rad: float = 0.25      # assumed (= -C_h_alpha, fin angle of attack -beta)
-    C_h_rate: float = 0.0               # per (delta_dot c_r / 2V); assumed 0 (aerodynamic damping neglected)
+    C_h_rate: float = 0.0               # per (delta_dot c_r / 2V); assumed 0
+                                        # (aerodynamic damping neglected)
     rudder_area_m2: float = 2.6         # assumed: ~30 % of a 8.6 m^2 fin (Challenger-class)
     rudder_chord_m: float = 0.75        # assumed: mean rudder chord aft of the hinge line
-    flight_case: str = ""               # '' : use dynamic_pressure_Pa; else q and V of this flight case
+    flight_case: str = ""               # '' : use dynamic_pressure_Pa;
+                                        # else q and V of this flight case
     dynamic_pressure_Pa: float = 0.0    # used when flight_case is ''; 0 on the ground
     airspeed_m_per_s: float = 100.0     # for the rate term when flight_case is ''
-    rudder_table_rad: typing.List[float] = dc.field(default_factory=list)  # optional spline abscissae
-    C_h_table: typing.List[float] = dc.field(default_factory=list)         # C_h(delta) at those angles
+    # optional spline: its abscissae, and C_h(delta) at those angles
+    rudder_table_rad: typing.List[float] = dc.field(default_factory=list)
+    C_h_table: typing.List[float] = dc.field(default_factory=list)
 
     def check(self, path):
         require_positive(self, path, "rudder_area_m2", "rudder_chord_m", "airspeed_m_per_s")
         require_positive(self, path, "dynamic_pressure_Pa", allow_zero=True)
         require(self.C_h_delta_per_rad <= 0, f"{path}.C_h_delta_per_rad",
-                f"must be <= 0 (a positive value drives the rudder hard over), got {self.C_h_delta_per_rad}")
+                f"must be <= 0 (a positive value drives the rudder hard over), "
+                f"got {self.C_h_delta_per_rad}")
         require(len(self.rudder_table_rad) == len(self.C_h_table), f"{path}.C_h_table",
                 "needs as many values as rudder_table_rad")
         if self.flight_case:
             flight_case(self.flight_case)      # unknown names raise, listing the known ones
         if self.rudder_table_rad:
-            require(len(self.rudder_table_rad) >= 3, f"{path}.rudder_table_rad", "needs >= 3 points")
+            require(len(self.rudder_table_rad) >= 3, f"{path}.rudder_table_rad",
+                    "needs >= 3 points")
             require(bool(np.all(np.diff(self.rudder_table_rad) > 0)), f"{path}.rudder_table_rad",
                     "must be strictly increasing")
 
@@ -92,8 +98,9 @@ def spline_eval(xs, ys, M, x):
     val = ys[-1] + sn * (x - xs[-1])                 # right extrapolation
     for i in range(n - 2, -1, -1):                   # segments, evaluated from the right
         a, b = xs[i + 1] - x, x - xs[i]
-        seg = (M[i] * a ** 3 + M[i + 1] * b ** 3) / (6 * h[i]) + (ys[i] / h[i] - M[i] * h[i] / 6) * a \
-            + (ys[i + 1] / h[i] - M[i + 1] * h[i] / 6) * b
+        seg = ((M[i] * a ** 3 + M[i + 1] * b ** 3) / (6 * h[i])
+               + (ys[i] / h[i] - M[i] * h[i] / 6) * a
+               + (ys[i + 1] / h[i] - M[i + 1] * h[i] / 6) * b)
         val = m.where(x < xs[i + 1], seg, val)
     return m.where(x < xs[0], ys[0] + s0 * (x - xs[0]), val)
 

@@ -47,8 +47,9 @@ from .servo import IdealServo, IdealServoBlock
 @dc.dataclass
 class LoadLimiter:
     """Preloaded bungee at each PCU input (sec. 3.2.2.5); values assumed (the thesis gives none)."""
-    preload_N: float = 40.0 * LBF                     # assumed: well above spool friction (0.9 lbf),
-                                                      # well below pilot effort referred to the PCU input
+    preload_N: float = 40.0 * LBF                     # assumed: well above spool friction
+                                                      # (0.9 lbf), well below pilot effort referred
+                                                      # to the PCU input
     stiffness_N_per_m: float = 20.0 * LBF_PER_IN      # assumed: bungee rate beyond breakout
     initial_stiffness_N_per_m: float = 1.0e6          # assumed: nearly rigid below the preload
 
@@ -58,7 +59,8 @@ class LoadLimiter:
 
 
 def load_limiter_force(ll: LoadLimiter, d):
-    """Force (N) through a load limiter deflected by d (m): stiff to the preload, then soft (smooth)."""
+    """Force (N) through a load limiter deflected by d (m): stiff to the preload,
+    then soft (smooth)."""
     return ll.stiffness_N_per_m * d + ll.preload_N * m.tanh(
         ll.initial_stiffness_N_per_m * d / ll.preload_N)
 
@@ -66,7 +68,8 @@ def load_limiter_force(ll: LoadLimiter, d):
 @dc.dataclass
 class HydraulicPcu:
     """One PCU's hydraulics with its force times ``count``: the thesis' lumped "tripled force"."""
-    count: int = 3                                    # sec. 3.3 / 4.3.2: three identical PCUs lumped
+    count: int = 3                                    # sec. 3.3 / 4.3.2:
+                                                      # three identical PCUs lumped
     hydraulics: PcuHydraulics = dc.field(default_factory=PcuHydraulics)
     friction: ValveFrictionModel = dc.field(default_factory=ValveFriction)
     # THE control-valve friction switch: !ValveFriction (Coulomb, no stick state), !ValveStiction
@@ -88,9 +91,11 @@ class PcuUnit:
 @dc.dataclass
 class ThreeHydraulicPcus:
     """Three independent PCUs with input load limiters (sec. 3.2.2.5, 3.3)."""
-    units: typing.List[PcuUnit] = dc.field(default_factory=lambda: [PcuUnit(), PcuUnit(), PcuUnit()])
+    units: typing.List[PcuUnit] = dc.field(
+        default_factory=lambda: [PcuUnit(), PcuUnit(), PcuUnit()])
     hydraulics: PcuHydraulics = dc.field(default_factory=PcuHydraulics)
-    friction: ValveFrictionModel = dc.field(default_factory=ValveFriction)   # as HydraulicPcu.friction
+    # as HydraulicPcu.friction
+    friction: ValveFrictionModel = dc.field(default_factory=ValveFriction)
     load_limiter: LoadLimiter = dc.field(default_factory=LoadLimiter)
 
     def check(self, path):
@@ -138,7 +143,8 @@ def unit_terms(h: PcuHydraulics, f: ValveFrictionModel, ll: LoadLimiter, unit: P
     else:
         x_v = unit.valve_jammed_at_m
         dw = 0.0 if len(s) > 2 else None      # a jammed spool does not slide: its bristle rests
-        d = x_cmd - (x_a + x_v / k)           # load-limiter deflection: input link moves with the piston
+        d = x_cmd - (x_a + x_v / k)           # load-limiter deflection:
+                                              # input link moves with the piston
         f_ll = load_limiter_force(ll, d)
         reaction, force = -f_ll, f_ll
     force = force - h.piston_damping_N_s_per_m * v_a
@@ -223,8 +229,8 @@ class ThreeHydraulicPcusBlock(Block):
 
     def _terms(self, x, u):
         p, n = self.params, self.n
-        return [unit_terms(p.hydraulics, p.friction, p.load_limiter, unit, u["command"], u["piston"],
-                           x[n * i:n * i + n]) for i, unit in enumerate(p.units)]
+        return [unit_terms(p.hydraulics, p.friction, p.load_limiter, unit, u["command"],
+                           u["piston"], x[n * i:n * i + n]) for i, unit in enumerate(p.units)]
 
     def derivatives(self, t, x, u):
         return m.vector(*[d for term in self._terms(x, u) for d in term[2]])
@@ -239,7 +245,8 @@ class ThreeHydraulicPcusBlock(Block):
 
 
 def make_actuator_block(params: Actuator, path: str = "actuator") -> Block:
-    """The Block of an actuator variant, after checking its parameters (InputError names ``path``)."""
+    """The Block of an actuator variant, after checking its parameters
+    (InputError names ``path``)."""
     if isinstance(params, IdealServo):
         params.check(path)
         return IdealServoBlock(params)

@@ -42,45 +42,54 @@ class PcuHydraulics:
     """
     supply_pressure_Pa: float = 3000.0 * PSI      # sec. 3.3.1: constant-pressure system, 3000 psi
     return_pressure_Pa: float = 100.0 * PSI       # sec. 3.3.2: return 75-160 psi; assumed 100 psi
-    bulk_modulus_Pa: float = 1.0e9                # assumed effective: MIL-PRF-5606 ~1.5e9, less with hoses/air
+    bulk_modulus_Pa: float = 1.0e9                # assumed effective:
+                                                  # MIL-PRF-5606 ~1.5e9, less with hoses/air
     density_kg_per_m3: float = 850.0              # assumed: MIL-PRF-5606 hydraulic fluid
-    discharge_coefficient: float = 0.61           # assumed: sharp-edged orifice, turbulent (sec. 4.3.2.1)
-    piston_area_m2: float = 1.0 * INCH ** 2       # assumed, balanced piston: stall 2900 lbf per PCU,
-                                                  # three PCUs ~4 kN*m at the 0.104 m horn
-    stroke_m: float = 4.4 * INCH                  # assumed: +-30 deg rudder at 13.94 deg/in (App. E ratio3)
+    discharge_coefficient: float = 0.61           # assumed: sharp-edged orifice,
+                                                  # turbulent (sec. 4.3.2.1)
+    piston_area_m2: float = 1.0 * INCH ** 2       # assumed, balanced piston: stall 2900 lbf per
+                                                  # PCU, three PCUs ~4 kN*m at the 0.104 m horn
+    stroke_m: float = 4.4 * INCH                  # assumed: +-30 deg rudder at 13.94 deg/in
+                                                  # (App. E ratio3)
     dead_volume_m3: float = 0.5 * IN3             # assumed: per chamber, ports and passages
-    feedback_gain: float = 0.14                   # assumed: spool m per m of error (input-link lever
-                                                  # ratio), gives a ~0.04 s small-signal time constant
+    feedback_gain: float = 0.14                   # assumed: spool m per m of error
+                                                  # (input-link lever ratio), gives a ~0.04 s
+                                                  # small-signal time constant
     valve_travel_m: float = 0.02 * INCH           # assumed: rate-stop spool travel (sec. 3.3.2)
     port_width_m: float = 1.2e-3                  # assumed: area gradient dA/dx_v, gives ~0.09 m/s
                                                   # (~50 deg/s rudder) no-load rate
-    overlap_m: float = 0.0005 * INCH              # assumed: spool/sleeve overlap each side (dead band)
+    overlap_m: float = 0.0005 * INCH              # assumed: spool/sleeve overlap each side
+                                                  # (dead band)
     null_leak_area_m2: float = 7.0e-9             # assumed: radial-clearance leak area per orifice,
                                                   # ~0.01 gpm null leakage
-    piston_leakage_m3_per_s_Pa: float = 1.3e-14   # assumed: ~1 in^3/min across the piston at 3000 psi
+    piston_leakage_m3_per_s_Pa: float = 1.3e-14   # assumed: ~1 in^3/min across the piston at
+                                                  # 3000 psi
     anti_cavitation_area_m2: float = 1.0e-5       # assumed: check valve from return to each chamber
-    relief_pressure_Pa: float = 3650.0 * PSI      # assumed: thermal/overload relief at ~1.2 x supply
+    relief_pressure_Pa: float = 3650.0 * PSI      # assumed: thermal/overload relief at ~1.2 x
+                                                  # supply
     relief_area_m2: float = 1.0e-5                # assumed
-    bypass_area_m2: float = 2.0e-5                # assumed: bypass valve (sec. 3.3.2), open when the
-                                                  # system is lost
-    piston_damping_N_s_per_m: float = 1.0e4       # assumed: seal friction + support/structure damping.
-                                                  # Needed: near null the bridge gives almost no damping
-                                                  # (K_c ~ 1e-13 m^3/s/Pa), and the position loop
-                                                  # (~25 1/s) around the ~400 rad/s oil-column mode
-                                                  # is unstable without zeta_h >~ 0.03 (measured: 20 Hz
-                                                  # +-0.4 deg limit cycle); this gives zeta_h ~ 0.1
-    rate_stop_stiffness_N_per_m: float = 5.0e5    # assumed: input-link rate stop (BISTOP, sec. 4.3.2.2),
-                                                  # at the spool
+    bypass_area_m2: float = 2.0e-5                # assumed: bypass valve (sec. 3.3.2),
+                                                  # open when the system is lost
+    piston_damping_N_s_per_m: float = 1.0e4       # assumed: seal friction + support/structure
+                                                  # damping. Needed: near null the bridge gives
+                                                  # almost no damping (K_c ~ 1e-13 m^3/s/Pa),
+                                                  # and the position loop (~25 1/s) around the
+                                                  # ~400 rad/s oil-column mode is unstable without
+                                                  # zeta_h >~ 0.03 (measured: 20 Hz +-0.4 deg limit
+                                                  # cycle); this gives zeta_h ~ 0.1
+    rate_stop_stiffness_N_per_m: float = 5.0e5    # assumed: input-link rate stop
+                                                  # (BISTOP, sec. 4.3.2.2), at the spool
     flow_linear_dp_Pa: float = 1.0e4              # numerical: signed_sqrt linear below ~1.5 psi
-    opening_width_m: float = 1.0e-6               # numerical: smoothing of the orifice opening ramps
+    opening_width_m: float = 1.0e-6               # numerical: smoothing of the orifice opening
+                                                  # ramps
     valve_relax_time_s: float = 0.01              # numerical: pressure relaxation of a lost unit
 
     def check(self, path):
         require_positive(self, path, "supply_pressure_Pa", "bulk_modulus_Pa", "density_kg_per_m3",
                          "discharge_coefficient", "piston_area_m2", "stroke_m", "dead_volume_m3",
-                         "feedback_gain", "valve_travel_m", "port_width_m", "anti_cavitation_area_m2",
-                         "relief_area_m2", "bypass_area_m2", "flow_linear_dp_Pa", "opening_width_m",
-                         "valve_relax_time_s")
+                         "feedback_gain", "valve_travel_m", "port_width_m",
+                         "anti_cavitation_area_m2", "relief_area_m2", "bypass_area_m2",
+                         "flow_linear_dp_Pa", "opening_width_m", "valve_relax_time_s")
         require_positive(self, path, "return_pressure_Pa", "overlap_m", "null_leak_area_m2",
                          "piston_leakage_m3_per_s_Pa", "rate_stop_stiffness_N_per_m",
                          "piston_damping_N_s_per_m",
@@ -110,7 +119,8 @@ class PcuHydraulics:
         v0 = self.discharge_coefficient * a * (
             (self.supply_pressure_Pa - self.return_pressure_Pa) / self.density_kg_per_m3) ** 0.5 \
             / self.piston_area_m2
-        b = v0 * v0 * (self.piston_damping_N_s_per_m + extra_damping_N_s_per_m) / self.stall_force_N()
+        b = (v0 * v0 * (self.piston_damping_N_s_per_m + extra_damping_N_s_per_m)
+             / self.stall_force_N())
         return 0.5 * (-b + (b * b + 4.0 * v0 * v0) ** 0.5)
 
 
@@ -189,8 +199,9 @@ class ValveStiction:
     viscous_N_s_per_m: float = 25.2 * LBF_S_PER_IN   # sec. 4.2.5.6: 25.2 lbf*s/in
     transition_velocity_m_per_s: float = 0.4 * INCH  # sec. 5.3.2.1: 0.4 in/s, local (at the spool)
     max_stiction_deformation_m: float = 0.0002 * INCH  # sec. 5.3.2.1: 0.0002 in, local
-    stiction_damping_N_s_per_m: float = 0.0        # assumed 0: the viscous term damps the bristle
-                                                   # (~0.2 of critical for the input link seen there)
+    stiction_damping_N_s_per_m: float = 0.0        # assumed 0: the viscous term damps the
+                                                   # bristle (~0.2 of critical for the input link
+                                                   # seen there)
     effect: str = "all"                            # "all" or "sliding" (stiction off: Coulomb only)
 
     def check(self, path):
@@ -266,7 +277,8 @@ def orifice_areas(h: PcuHydraulics, x_v):
 
 
 def orifice_flow(h: PcuHydraulics, area, dp):
-    """Turbulent flow (m^3/s) through an orifice of ``area`` under dp = p_upstream - p_downstream."""
+    """Turbulent flow (m^3/s) through an orifice of ``area`` under
+    dp = p_upstream - p_downstream."""
     # Q = Cd A sqrt(2 dp / rho) = Cd A sqrt(2 / rho) * signed_sqrt(dp)
     k = h.discharge_coefficient * area * (2.0 / h.density_kg_per_m3) ** 0.5
     return k * m.signed_sqrt(dp, h.flow_linear_dp_Pa)

@@ -31,7 +31,8 @@ def _check_knots(path, times, values, what):
 class PedalPositionProfile:
     times_s: typing.List[float] = dc.field(default_factory=lambda: [0.0])
     positions_m: typing.List[float] = dc.field(default_factory=lambda: [0.0])
-    leg_stiffness_N_per_m: float = 2.0e5   # assumed: a test-rig actuator, stiff against the feel (~1e3 N/m)
+    leg_stiffness_N_per_m: float = 2.0e5   # assumed: a test-rig actuator,
+                                           # stiff against the feel (~1e3 N/m)
     leg_damping_N_s_per_m: float = 2.5e3   # assumed: ~0.7 critical with the 17 kg front mechanism
     release_time_s: float = math.inf       # force released from then on (inf: never)
     release_ramp_s: float = 0.005          # assumed: how fast the force drops at release

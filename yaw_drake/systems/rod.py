@@ -61,7 +61,8 @@ class JointSpring(Block):
 
 
 class Scale(Block):
-    """[q, qdot] times a constant: joint motion to a displacement (input ``motion``, output ``scaled``)."""
+    """[q, qdot] times a constant: joint motion to a displacement
+    (input ``motion``, output ``scaled``)."""
 
     def __init__(self, gain: float):
         super().__init__(inputs={"motion": 2}, outputs={"scaled": (2, True)})
@@ -84,7 +85,8 @@ class Lever(Block):
 
 
 class Difference(Block):
-    """Relative motion of two points: inputs ``a``, ``b`` (2 each), output ``difference`` = a - b."""
+    """Relative motion of two points: inputs ``a``, ``b`` (2 each), output
+    ``difference`` = a - b."""
 
     def __init__(self):
         super().__init__(inputs={"a": 2, "b": 2}, outputs={"difference": (2, True)})

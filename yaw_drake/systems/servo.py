@@ -28,9 +28,11 @@ PRESSURE_LOG_SIZE = 2   # chamber pressures logged by the lumped hydraulic PCU (
 @dc.dataclass
 class IdealServo:
     """Velocity servo with a first-order lag (null variant of the PCU hydraulics)."""
-    time_constant_s: float = 0.04         # assumed: typical rudder PCU bandwidth ~25 rad/s (0.03-0.05 s)
-    servo_damping_N_s_per_m: float = 2.0e5  # assumed: large against ~375 kg at the piston (fast pole
-                                            # ~530 1/s, static stiffness c/tau = 5e6 N/m vs hinge ~3e5 N/m)
+    time_constant_s: float = 0.04         # assumed: typical rudder PCU bandwidth ~25 rad/s
+                                          # (0.03-0.05 s)
+    servo_damping_N_s_per_m: float = 2.0e5  # assumed: large against ~375 kg at the piston
+                                            # (fast pole ~530 1/s, static stiffness c/tau = 5e6 N/m
+                                            # vs hinge ~3e5 N/m)
 
     def check(self, path):
         require_positive(self, path, "time_constant_s", "servo_damping_N_s_per_m")

@@ -14,10 +14,12 @@ from ..units import INCH
 @dc.dataclass
 class StopParams:
     """Limits in the joint's own unit (rad, or m for a slide), referred to the pedal in the YAML."""
-    pedal_travel_m: float = 3.6 * INCH        # assumed: pedal stops at +-3.6 in (rudder about +-23 deg)
-    torque_tube_travel_m: float = 3.75 * INCH # assumed: torque-tube stops just beyond the pedal stops,
-                                              # in pedal-equivalent travel
-    stiffness_N_per_m: float = 2.0e6          # assumed: stop stiffness at the pedal-equivalent point
+    pedal_travel_m: float = 3.6 * INCH        # assumed: pedal stops at +-3.6 in
+                                              # (rudder about +-23 deg)
+    torque_tube_travel_m: float = 3.75 * INCH # assumed: torque-tube stops just beyond the pedal
+                                              # stops, in pedal-equivalent travel
+    stiffness_N_per_m: float = 2.0e6          # assumed: stop stiffness at the pedal-equivalent
+                                              # point
     exponent: float = 1.0
     damping_N_s_per_m: float = 2.0e3          # assumed
     penetration_m: float = 1.0e-4             # depth at full damping (App. B STEP)

@@ -41,7 +41,8 @@ import typing
 import numpy as np
 from pydrake.common import RandomDistribution, RandomGenerator
 from pydrake.trajectories import PiecewisePolynomial
-from pydrake.systems.primitives import ConstantVectorSource, LinearSystem, RandomSource, TrajectorySource
+from pydrake.systems.primitives import (ConstantVectorSource, LinearSystem, RandomSource,
+                                        TrajectorySource)
 from scipy.linalg import expm
 
 from ..errors import require, require_positive
@@ -65,10 +66,13 @@ class NoTurbulence:
 @dc.dataclass
 class VonKarmanLateral:
     """Lateral Von Karman gust v_g (m/s, along body +y)."""
-    sigma_m_per_s: float = 1.0        # assumed: light turbulence (MIL-F-8785C light ~ 1-1.5 m/s at 15,000 ft)
+    sigma_m_per_s: float = 1.0        # assumed: light turbulence
+                                      # (MIL-F-8785C light ~ 1-1.5 m/s at 15,000 ft)
     scale_m: float = 2500.0 * FOOT    # App. A: L = 2500 ft
-    seed: int = 1                     # noise seed (numpy generator, or RandomSource via seed_turbulence)
-    sample_period_s: float = 0.01     # white-noise hold period; thesis flight model ran at 100 Hz (sec. 2.2.4)
+    seed: int = 1                     # noise seed (numpy generator, or RandomSource via
+                                      # seed_turbulence)
+    sample_period_s: float = 0.01     # white-noise hold period;
+                                      # thesis flight model ran at 100 Hz (sec. 2.2.4)
     filter_order: int = 5             # 5: fitted filter; 3: MIL-HDBK-1797 approximation
     realization: str = "smooth"       # smooth: precomputed samples, C2 spline, no events;
                                       # held_noise: RandomSource events into the filter (module doc)
@@ -76,7 +80,8 @@ class VonKarmanLateral:
     def check(self, path):
         require_positive(self, path, "sigma_m_per_s", allow_zero=True)
         require_positive(self, path, "scale_m", "sample_period_s")
-        require(self.filter_order in (3, 5), f"{path}.filter_order", f"must be 3 or 5, got {self.filter_order}")
+        require(self.filter_order in (3, 5), f"{path}.filter_order",
+                f"must be 3 or 5, got {self.filter_order}")
         require(self.realization in REALIZATIONS, f"{path}.realization",
                 f"must be one of {', '.join(REALIZATIONS)}, got {self.realization!r}")
 
@@ -90,7 +95,8 @@ Turbulence = typing.Union[NoTurbulence, VonKarmanLateral]
 def von_karman_lateral_psd(omega, sigma, scale_m, airspeed):
     """Exact one-sided temporal PSD (m^2/s^2 per rad/s) at omega (rad/s)."""
     a = 1.339 * scale_m * np.asarray(omega, float) / airspeed
-    return sigma ** 2 * scale_m / (np.pi * airspeed) * (1 + 8.0 / 3.0 * a * a) / (1 + a * a) ** (11.0 / 6.0)
+    return (sigma ** 2 * scale_m / (np.pi * airspeed) * (1 + 8.0 / 3.0 * a * a)
+            / (1 + a * a) ** (11.0 / 6.0))
 
 
 def _normalized_polys(order):
@@ -165,7 +171,8 @@ def add_turbulence(builder, params: Turbulence, airspeed_m_per_s: float, name: s
     params.check("turbulence")
     if isinstance(params, NoTurbulence):
         return builder.AddNamedSystem(f"{name}_zero", ConstantVectorSource([0.0])).get_output_port()
-    require(airspeed_m_per_s > 0, "turbulence.airspeed_m_per_s", f"must be > 0, got {airspeed_m_per_s}")
+    require(airspeed_m_per_s > 0, "turbulence.airspeed_m_per_s",
+            f"must be > 0, got {airspeed_m_per_s}")
     if params.realization == "smooth":
         require(duration_s is not None and duration_s > 0, "turbulence.realization",
                 "smooth needs the run's duration (add_turbulence(..., duration_s=...))")

@@ -58,11 +58,12 @@ class TwoMassLinkage:
     ratio2, ratio4, ratio3 as the horn radius), the cable law (``cables``), the feel units
     (``feel``), the stops (``stops``), the friction at the Fig. 4.11 locations (``friction``:
     forward_cable and pedal on M1, aft_cable, summing and input_link on M2; the control valve's
-    friction is the actuator's, ``actuator.friction``), the PCU centering spring (``pcu_centering``, at the command point), the
-    actuator, the pilot, hinge moment, yaw damper, turbulence, accelerations and aircraft.
-    What it does not have: the rod compliance (``rods`` only give ``ClearanceLaw`` its
-    clearances), the PCU attachment compliance (``rods.pcu_attachment``: piston and rudder are
-    one body), the input link's inertia, ``simulation.state_scales``.
+    friction is the actuator's, ``actuator.friction``), the PCU centering spring
+    (``pcu_centering``, at the command point), the actuator, the pilot, hinge moment, yaw damper,
+    turbulence, accelerations and aircraft. What it does not have: the rod compliance
+    (``rods`` only give ``ClearanceLaw`` its clearances), the PCU attachment compliance
+    (``rods.pcu_attachment``: piston and rudder are one body), the input link's inertia,
+    ``simulation.state_scales``.
     """
     front_mass_kg: float = 16.9    # M1, Table E.1: pedal and front mechanism lumped at the pedal
     aft_mass_kg: float = 17.6      # M2, Table E.1: aft quadrant and summing mechanism at the aft
@@ -72,7 +73,8 @@ class TwoMassLinkage:
     gearing: str = "full_model"    # G2 = dx_cmd/dx2. "full_model": ratio2 / summing_lever_m, the
                                    # full model's summing lever, set so the rigid gearing is the
                                    # 6.3 deg/in of the kinematic test (sec. 4.4.4); "table_e1":
-                                   # ratio2 / R3 (x_cmd = ratio2 theta2, Table E.1 alone: 4.33 deg/in)
+                                   # ratio2 / R3 (x_cmd = ratio2 theta2, Table E.1 alone:
+                                   # 4.33 deg/in)
 
     def check(self, path):
         require_positive(self, path, "front_mass_kg", "aft_mass_kg")

@@ -40,12 +40,15 @@ from ..errors import require, require_positive
 
 @dc.dataclass
 class YawDamperChannel:
-    """One yaw-damper channel (the supplier's law is unknown, sec. 1.2: values are designed/assumed)."""
+    """One yaw-damper channel (the supplier's law is unknown, sec. 1.2: values are
+    designed/assumed)."""
     gyro_time_constant_s: float = 0.02      # assumed: rate gyro bandwidth ~50 rad/s
     washout_time_constant_s: float = 2.5    # designed: see module docstring
-    gain_m_per_rad_s: float = 0.045         # designed: m of YD actuator per rad/s of yaw rate (two channels
-                                            # give rudder/r = 2 * 5.105 * 0.045 = 0.46 rad per rad/s)
-    authority_m: float = 0.00855            # assumed: +-2.5 deg of rudder per channel (0.0436 rad / 5.105 rad/m)
+    gain_m_per_rad_s: float = 0.045         # designed: m of YD actuator per rad/s of yaw rate
+                                            # (two channels give rudder/r = 2 * 5.105 * 0.045
+                                            # = 0.46 rad per rad/s)
+    authority_m: float = 0.00855            # assumed: +-2.5 deg of rudder per channel
+                                            # (0.0436 rad / 5.105 rad/m)
     rate_limit_m_per_s: float = 0.0684      # assumed: 20 deg/s of rudder per channel
     actuator_time_constant_s: float = 0.05  # assumed: YD servo bandwidth 20 rad/s
     enabled: bool = True                    # channel switch
@@ -53,10 +56,12 @@ class YawDamperChannel:
     engage_ramp_s: float = 0.1              # assumed: smooth engagement (ADAMS STEP) over this time
 
     def check(self, path):
-        require_positive(self, path, "gyro_time_constant_s", "washout_time_constant_s", "authority_m",
-                         "rate_limit_m_per_s", "actuator_time_constant_s", "engage_ramp_s")
+        require_positive(self, path, "gyro_time_constant_s", "washout_time_constant_s",
+                         "authority_m", "rate_limit_m_per_s", "actuator_time_constant_s",
+                         "engage_ramp_s")
         require(self.gain_m_per_rad_s >= 0, f"{path}.gain_m_per_rad_s",
-                f"must be >= 0 (a negative gain drives the Dutch roll), got {self.gain_m_per_rad_s}")
+                f"must be >= 0 (a negative gain drives the Dutch roll), "
+                f"got {self.gain_m_per_rad_s}")
 
 
 @dc.dataclass
@@ -147,7 +152,8 @@ class YawDamperBlock(Block):
 
 
 def linearize_yaw_damper(params: YawDamperParams, engaged_override: typing.Optional[bool] = None):
-    """Small-signal (Ay, By, Cy) of the engaged yaw damper (limits unsaturated, t after engagement)."""
+    """Small-signal (Ay, By, Cy) of the engaged yaw damper
+    (limits unsaturated, t after engagement)."""
     blocks = []
     for c, on in _active_channels(params):
         on = on if engaged_override is None else engaged_override
