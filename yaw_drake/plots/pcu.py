@@ -11,11 +11,11 @@ Each writer takes the rig runs it draws (``studies.pcu_bench.write_plots`` makes
 import numpy as np
 
 from ..units import DEG, PSI
+from .common import plt
 from .friction import _save
 
 def plot_force_vs_rudder(out_dir, runs, stall_kN, hinge_N_m_per_rad):
     """``runs``: [(label, rig result, line style)]; ``stall_kN``: the three units' stall force."""
-    from .common import plt
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for label, r, style in runs:
         ax.plot(r["rudder_deg"][0], r["piston_force"][0] / 1e3, style, label=label)
@@ -31,7 +31,6 @@ def plot_force_vs_rudder(out_dir, runs, stall_kN, hinge_N_m_per_rad):
 
 def plot_steps(out_dir, runs, rad_per_m):
     """``runs``: [(step deg, rig result)], two of them (small and large)."""
-    from .common import plt
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True)
     for col, (deg, r) in enumerate(runs):
         axes[0, col].plot(r["t"], r["rudder_deg"][0], label="rudder")
@@ -51,7 +50,6 @@ def plot_steps(out_dir, runs, rad_per_m):
 
 def plot_failures(out_dir, runs):
     """``runs``: [(label, rig result)] of the 5 deg step, healthy and failed units."""
-    from .common import plt
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for label, r in runs:
         a1.plot(r["t"], r["rudder_deg"][0], label=label)
@@ -67,7 +65,6 @@ def plot_failures(out_dir, runs):
 
 def plot_integrators(out_dir, rows):
     """``rows``: ``studies.pcu_bench.integrator_table`` rows."""
-    from .common import plt
     labels = [f"{r['scheme']}\n{'fix ' + str(r['fixed_step_s']) if r['fixed_step_s'] else r['accuracy']}"
               f"{'' if r['fused'] else ' py'}{' Pa' if r['pressure_states'] == 'Pa' else ''}" for r in rows]
     fig, ax = plt.subplots(figsize=(9, 4))

@@ -33,6 +33,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from ..model.linkage import JOINTS, LinkageGeometry, add_linkage_plant
 from ..runtime import outputs
+from .replay_bodies import add_aircraft, with_linkage_joints
 
 FPS = 30.0                             # frames per simulated second in the recording
 CAMERA_M = (8.0, -15.5, 5.5)           # camera position (world, m): left of the linkage, above
@@ -104,7 +105,6 @@ def write_replay(res, html_path, fps: float = FPS) -> dict:
     """Write the replay of ``res`` (a ``simulate.Result``) to ``html_path``; return what was
     written: path, bytes, frames, the indicator's gain. The simplified plant is shown on the
     linkage (``replay_bodies``); in flight the aircraft is drawn beside it."""
-    from .replay_bodies import add_aircraft, with_linkage_joints
     res = with_linkage_joints(res)
     g = res.scenario.linkage
     meshcat = Meshcat()
