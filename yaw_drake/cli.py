@@ -107,7 +107,7 @@ def cmd_diagram(args):
 
 
 def cmd_doe(args):
-    from .doe import command
+    from .doe.command import command
     return command(args)
 
 

@@ -80,7 +80,7 @@ def run_all(out_dir, overrides=()) -> dict:
     files["replay"] = [replay["path"]]
     done()
 
-    from ..doe import run_for_make
+    from ..doe.command import run_for_make
     stage("design of experiments: the demo study (summing x input clearance, closed loop) on a "
           "two-worker LocalCluster", 6)
     doe = run_for_make(out)
