@@ -1,4 +1,5 @@
-"""Imperial-to-SI conversions, used only at the edges (parameters quoted from the thesis, reports)."""
+"""Imperial-to-SI conversions, used only at the edges
+(parameters quoted from the thesis, reports)."""
 import math
 
 INCH = 0.0254                  # m

@@ -75,7 +75,8 @@ def _plant_us(model, ctx, n) -> float:
     simplified plant has no MultibodyPlant: its two masses are a Block of the fused system)."""
     plant = model.plant
     pctx = plant.CreateDefaultContext()
-    plant.get_applied_generalized_force_input_port().FixValue(pctx, np.zeros(plant.num_velocities()))
+    plant.get_applied_generalized_force_input_port().FixValue(
+        pctx, np.zeros(plant.num_velocities()))
     pder = plant.AllocateTimeDerivatives()
     xp = model.linkage_state(ctx)
 
@@ -118,7 +119,8 @@ def _fused_costs(d, ctx, n) -> list:
             nudge(i)
             s.get_output_port().Eval(sctx)
         fused.append({"name": s.get_name(), "states": s.num_continuous_states(),
-                      "derivatives_us": _per_call_us(s_der, n) if s.num_continuous_states() else 0.0,
+                      "derivatives_us": (_per_call_us(s_der, n) if s.num_continuous_states()
+                                         else 0.0),
                       "output_us": _per_call_us(s_out, n)})
     return fused
 

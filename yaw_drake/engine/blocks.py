@@ -279,12 +279,13 @@ class Wiring:
 
         ``cse=False``: ONE SymbolicVectorSystem holding the states, every derivative and output
         a separate expression tree. ``cse=True`` (default, faster): every subexpression shared
-        by several trees is evaluated once (``yaw_drake.engine.cse``): the states in an ``Integrator``
-        (the returned system) and the expressions in ``stages`` (default ``CSE_STAGES``)
-        stateless SymbolicVectorSystems, each fed by the states, the exported inputs and the
-        earlier stages' temporaries, each with one constant placeholder state (Drake's Diagram
-        asks every subsystem for derivatives). Either way the returned system holds the
-        states and carries ``_yaw_default_state`` / ``_yaw_state_names`` (stages carry theirs).
+        by several trees is evaluated once (``yaw_drake.engine.cse``): the states in an
+        ``Integrator`` (the returned system) and the expressions in ``stages``
+        (default ``CSE_STAGES``) stateless SymbolicVectorSystems, each fed by the states,
+        the exported inputs and the earlier stages' temporaries, each with one constant placeholder
+        state (Drake's Diagram asks every subsystem for derivatives). Either way the returned system
+        holds the states and carries ``_yaw_default_state`` / ``_yaw_state_names``
+        (stages carry theirs).
 
         Measured (full-effects linkage / kick_and_rest closed loop, us per diagram evaluation,
         perf.eval_costs, best of 5): plain 65 / 63, 2 stages 46 / 50, 3 stages 46 / 52, 4 stages
@@ -308,7 +309,8 @@ class Wiring:
         kwargs = dict(time=t, input=u_all, output=y_all, state=states, dynamics=xdot)
         svs = builder.AddNamedSystem(name, SymbolicVectorSystem(**kwargs))
         svs._yaw_default_state = x0
-        svs._yaw_state_names = [v.get_name() for v in states]   # for profiling (yaw_drake.bench.perf)
+        svs._yaw_state_names = [v.get_name() for v in states]   # for profiling
+                                                                # (yaw_drake.bench.perf)
         inputs = {}
         if in_names:
             mux = builder.AddNamedSystem(f"{name}_inputs", Multiplexer(

@@ -264,7 +264,8 @@ def _largest_change(t, e, span_s):
 
 def feel_energy(res: Result, sc: Scenario, unit: str = "primary") -> np.ndarray:
     """A feel unit's stored energy (J) along a run: its share of the centering force over its
-    joint's pedal-equivalent travel (primary: forward quadrant; secondary: torque tube, build.py)."""
+    joint's pedal-equivalent travel
+    (primary: forward quadrant; secondary: torque tube, build.py)."""
     primary = unit == "primary"
     share = sc.feel.primary_share if primary else 1.0 - sc.feel.primary_share
     if "q:front_mass" in res.signals:      # the simplified plant: the units on its two masses

@@ -43,20 +43,26 @@ SDF_DIR = Path(os.environ.get("YAW_DRAKE_SDF_DIR") or resources.files("yaw_drake
 class LinkageGeometry:
     """Lever arms of the linkage (SI). Sources: thesis App. E Table E.1 unless noted."""
     pedal_arm_m: float = 16 * INCH              # pedal displacement measured at 16 in (Table 4.4)
-    ratio1_rad_per_m: float = 4.122047          # forward quadrant angle per pedal displacement (Table E.1)
+    ratio1_rad_per_m: float = 4.122047          # forward quadrant angle per pedal displacement
+                                                # (Table E.1)
     forward_groove_radius_m: float = 0.1524     # R1, forward quadrant cable groove (Table E.1)
     forward_rod_radius_m: float = 0.1397        # R2, forward quadrant rod attachment (Table E.1)
     aft_groove_radius_m: float = 0.161544       # R4, aft quadrant cable groove (Table E.1)
     aft_rod_radius_m: float = 0.1016            # R3, aft quadrant rod attachment (Table E.1)
-    summing_lever_m: float = 0.069792           # assumed: summing-mechanism lever to the aft-quadrant rod. Not in
-                                                # the thesis; App. E's ratios alone give 4.33 deg/in, so this
-                                                # lever is set to the 6.3 deg/in of the kinematic test (sec. 4.4.4)
+    summing_lever_m: float = 0.069792           # assumed: summing-mechanism lever to the
+                                                # aft-quadrant rod. Not in the thesis;
+                                                # App. E's ratios alone give 4.33 deg/in, so this
+                                                # lever is set to the 6.3 deg/in of the kinematic
+                                                # test (sec. 4.4.4)
     ratio2_m_per_rad: float = 0.079813          # PCU command per torque-tube rotation (Table E.1)
-    ratio4: float = 0.532855                    # PCU command per yaw-damper actuator displacement, m/m (Table E.1)
+    ratio4: float = 0.532855                    # PCU command per yaw-damper actuator displacement,
+                                                # m/m (Table E.1)
     input_link_arm_m: float = 0.05              # assumed: PCU input-link arm at the command rod
-    horn_radius_m: float = 1.0 / (13.94451 * DEG / INCH)  # from ratio3 = 13.94451 deg of rudder per in of piston
+    horn_radius_m: float = 1.0 / (13.94451 * DEG / INCH)  # from ratio3 = 13.94451 deg of rudder per
+                                                          # in of piston
     inertia_overrides_kg_m2: typing.Dict[str, float] = dc.field(default_factory=dict)
-    # body name -> rotational inertia about its joint (kg m^2; the piston: mass in kg), replacing the SDF value
+    # body name -> rotational inertia about its joint (kg m^2; the piston: mass in kg),
+    # replacing the SDF value
 
     def check(self, path):
         require_positive(self, path, *[f.name for f in dc.fields(self)

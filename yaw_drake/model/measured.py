@@ -113,7 +113,8 @@ def maneuver_scenario(maneuver: str) -> str:
 
 def _check_metadata(where, key, value, meta):
     if key not in METADATA_KEYS:
-        raise InputError(where, f"unknown metadata key '{key}' (allowed: {', '.join(METADATA_KEYS)};"
+        raise InputError(where, f"unknown metadata key '{key}' "
+                                f"(allowed: {', '.join(METADATA_KEYS)};"
                                 f" a record states test conditions only)")
     if key in meta:
         raise InputError(where, f"metadata key '{key}' given twice")
@@ -168,8 +169,8 @@ def _csv_table(path) -> _Table:
                 raise InputError(f"{path}: row {lineno}", "metadata line after the header")
             key, sep, value = line[1:].partition(":")
             if not sep:
-                raise InputError(f"{path}: row {lineno}", f"metadata line must read '# key: value', "
-                                                          f"got {line!r}")
+                raise InputError(f"{path}: row {lineno}",
+                                 f"metadata line must read '# key: value', got {line!r}")
             key, value = key.strip(), value.strip()
             _check_metadata(f"{path}: row {lineno}", key, value, meta)
             meta[key] = value
@@ -346,7 +347,8 @@ def write(path, t, columns: dict, metadata: dict = None) -> Path:
             raise InputError(str(path), f"metadata key '{k}' is not a test condition "
                                         f"(allowed: {', '.join(METADATA_KEYS)})")
     names = _column_names(path, columns)
-    arr = np.column_stack([np.asarray(t, float)] + [np.asarray(columns[c], float) for c in names[1:]])
+    arr = np.column_stack([np.asarray(t, float)]
+                          + [np.asarray(columns[c], float) for c in names[1:]])
     with outputs.target(path) as tmp, open(tmp, "w") as f:
         for k, v in meta.items():
             f.write(f"# {k}: {v}\n")

@@ -1,4 +1,5 @@
-"""Run a scenario: build, integrate with the scenario's error-controlled integrator, collect signals."""
+"""Run a scenario: build, integrate with the scenario's error-controlled integrator,
+collect signals."""
 import dataclasses as dc
 import logging
 import time
@@ -30,7 +31,8 @@ class Result:
     derivative_evals: int
     wall_s: float
     scenario: Scenario
-    statistics: dict = dc.field(default_factory=dict)   # integrator statistics (yaw_drake.engine.stepping)
+    statistics: dict = dc.field(default_factory=dict)   # integrator statistics
+                                                        # (yaw_drake.engine.stepping)
     build_s: float = 0.0          # s wall, building the diagram (numba compile on a cold cache)
 
     def __getitem__(self, name):

@@ -40,7 +40,8 @@ def plot_yaw_damper_locus(out_dir, sweeps: dict):
         ev = np.concatenate([r["eigenvalues"] for r in rows])
         ax.plot(ev.real, ev.imag, mk, ms=2, label=f"{case} (gain x 0..2)")
         z1 = [r for r in rows if abs(r["factor"] - 1) < 1e-9][0]
-        ax.annotate(f"design: zeta {z1['zeta']:.2f}, wn {z1['wn']:.2f}", (-3.9, 3.3 if case == "cruise" else 3.0))
+        ax.annotate(f"design: zeta {z1['zeta']:.2f}, wn {z1['wn']:.2f}",
+                    (-3.9, 3.3 if case == "cruise" else 3.0))
     ax.set_xlim(-4, 0.5)
     ax.set_ylim(-0.2, 3.5)
     ax.set_xlabel("Re (1/s)")

@@ -12,7 +12,8 @@ def _save(fig, out_dir, name):
     return str(save(fig, Path(out_dir) / name))
 
 
-def plot_stick_slip(res, out_dir, name="stick_slip.png", title="Stick-slip (sec. 4.4.2, Fig. 4.33)"):
+def plot_stick_slip(res, out_dir, name="stick_slip.png",
+                    title="Stick-slip (sec. 4.4.2, Fig. 4.33)"):
     """Velocity, spring force and friction force against time."""
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     ax[0].plot(res["t"], res["v"] * 1e3)

@@ -65,8 +65,10 @@ def plot_failures(out_dir, runs):
 
 def plot_integrators(out_dir, rows):
     """``rows``: ``studies.pcu_bench.integrator_table`` rows."""
-    labels = [f"{r['scheme']}\n{'fix ' + str(r['fixed_step_s']) if r['fixed_step_s'] else r['accuracy']}"
-              f"{'' if r['fused'] else ' py'}{' Pa' if r['pressure_states'] == 'Pa' else ''}" for r in rows]
+    labels = [f"{r['scheme']}\n"
+              f"{'fix ' + str(r['fixed_step_s']) if r['fixed_step_s'] else r['accuracy']}"
+              f"{'' if r['fused'] else ' py'}{' Pa' if r['pressure_states'] == 'Pa' else ''}"
+              for r in rows]
     fig, ax = plt.subplots(figsize=(9, 4))
     ax.bar(np.arange(len(rows)), [r["derivative_evals"] for r in rows])
     ax.set_xticks(np.arange(len(rows)), labels, fontsize=7)

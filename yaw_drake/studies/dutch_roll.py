@@ -1,4 +1,5 @@
-"""Dutch-roll analysis helpers: modes of a linear(ized) system, log decrement, yaw-damper gain sweep.
+"""Dutch-roll analysis helpers: modes of a linear(ized) system, log decrement,
+yaw-damper gain sweep.
 
 * ``lateral_modes(A)`` (from ``systems.aircraft``): heading, spiral, roll and Dutch-roll
   eigenvalues of the 5-state aircraft matrix.
@@ -94,7 +95,8 @@ def gain_sweep(case_name: str, yaw_damper, gain_factors):
     import dataclasses as dc
     rows = []
     for f in gain_factors:
-        chans = [dc.replace(c, gain_m_per_rad_s=c.gain_m_per_rad_s * f) for c in yaw_damper.channels]
+        chans = [dc.replace(c, gain_m_per_rad_s=c.gain_m_per_rad_s * f)
+                 for c in yaw_damper.channels]
         yd = dc.replace(yaw_damper, channels=chans)
         z, w, ev = closed_loop_dutch_roll(case_name, yd)
         rows.append({"factor": float(f), "zeta": z, "wn": w, "eigenvalues": ev})
@@ -104,7 +106,8 @@ def gain_sweep(case_name: str, yaw_damper, gain_factors):
 
 def simulate_rudder_step(case_name: str, step_rad: float, t_final: float, yaw_damper=None,
                          dt_log: float = 0.01):
-    """Aircraft (+ optional YawDamperBlock, ideal rudder actuator) after a pilot rudder step at t = 0.
+    """Aircraft (+ optional YawDamperBlock, ideal rudder actuator) after a pilot rudder step at
+    t = 0.
 
     Rudder = step_rad + RUDDER_PER_YD * yd_command. Returns (t, y, yd): y the aircraft
     outputs (7 x N), yd the yaw-damper command (m, N; zeros without a yaw damper).

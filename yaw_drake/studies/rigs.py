@@ -201,7 +201,8 @@ def coulomb_stick_slip(f_static, f_dynamic, mass, stiffness, pull_speed, duratio
     w = math.sqrt(stiffness / mass)
     a = (f_static - f_dynamic) * w / stiffness
     th = 2.0 * math.pi - 2.0 * math.atan(a / pull_speed)
-    f_end = f_dynamic + (f_static - f_dynamic) * math.cos(th) + stiffness * pull_speed / w * math.sin(th)
+    f_end = (f_dynamic + (f_static - f_dynamic) * math.cos(th)
+             + stiffness * pull_speed / w * math.sin(th))
     period = th / w + (f_static - f_end) / (stiffness * pull_speed)
     t0 = f_static / (stiffness * pull_speed)
     n = 0 if duration < t0 else int((duration - t0) // period) + 1
@@ -328,7 +329,8 @@ def _loop_width(t, th_in, th_out, period):
 
 
 TABLE_5_2_THESIS = [  # (pre-sliding m, static ratio, transition m/s, max KE N*mm); Table 5.2,
-    # displacement and velocity columns read as inches and in/s (1 um = 3.94e-5 in, 1e-5 m/s = 4e-4 in/s)
+    # displacement and velocity columns read as inches and in/s
+    # (1 um = 3.94e-5 in, 1e-5 m/s = 4e-4 in/s)
     (1e-6, 1.1, 1e-5, 1.3928e-4), (1e-6, 1.1, 1e-2, 5.4362e-6), (1e-6, 1.5, 1e-5, 1e-5),
     (1e-6, 1.5, 1e-2, 1.4256e-3), (5e-6, 1.1, 1e-5, 1.386e-4), (5e-6, 1.1, 1e-2, 3.0187e-5),
     (5e-6, 1.5, 1e-5, 1e-5), (5e-6, 1.5, 1e-2, 1.4247e-3)]
@@ -362,7 +364,8 @@ def table_5_2_factorial(f_dynamic=0.9, ratios=(1.1, 1.5), presliding=(1e-6, 5e-6
                                 fused=fused, integrator=integrator)
         rows.append({"presliding_m": d, "static_ratio": r, "transition_m_per_s": vs,
                      "ke_max_Nmm": res["kinetic_energy_max"] * 1e3, "cycles": res["cycles"],
-                     "steps": res["steps"], "derivative_evaluations": res["derivative_evaluations"]})
+                     "steps": res["steps"],
+                     "derivative_evaluations": res["derivative_evaluations"]})
         steps += res["steps"]
         evals += res["derivative_evaluations"]
     factors = ["static_ratio", "transition_m_per_s", "presliding_m"]
