@@ -14,15 +14,16 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
+from ..model.config import apply_override, scenario_from_mapping, scenario_mapping
 
 from .plan import make_plan
+from .runner import run_study
 from .study import load_study
 
 
 def stand_in(raw: dict, scenario: str, after_s: float = 4.0) -> dict:
     """A study's raw mapping moved to ``scenario``: factors and reference overrides that
     scenario cannot hold dropped (listed in the description), the kick responses replaced."""
-    from ..model.config import apply_override, scenario_from_mapping, scenario_mapping
     raw = dict(raw)
     base, _ = scenario_mapping(scenario, overrides=list(raw.get("set", [])))
 
@@ -65,7 +66,6 @@ def stand_in(raw: dict, scenario: str, after_s: float = 4.0) -> dict:
 
 def bench(study="monte_carlo", samples=None, workers=2, out_dir="out/doe_bench",
           stand_in_scenario=None, duration_s=None, scheduler=None, progress=True) -> dict:
-    from .runner import run_study
     s = load_study(study, (lambda raw: stand_in(raw, stand_in_scenario)) if stand_in_scenario
                    else None)
     if samples:

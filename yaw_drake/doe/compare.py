@@ -14,6 +14,7 @@ import pyarrow.parquet as pq
 
 from ..errors import InputError
 from ..jsonable import jsonable
+from ..plots import doe as pd
 from ..runtime import outputs
 from . import analysis as an
 
@@ -32,7 +33,6 @@ def _load(d: Path):
 
 
 def compare(dir_a, dir_b, out_dir, labels=None) -> dict:
-    from ..plots import doe as pd
     dir_a, dir_b, out = Path(dir_a), Path(dir_b), Path(out_dir)
     sa, ra = _load(dir_a)
     sb, rb = _load(dir_b)

@@ -18,8 +18,10 @@ quadrant angles its kinematics give (``plots.replay_bodies.with_linkage_joints``
 """
 import numpy as np
 
+from ..model.build_simplified import lumped_rudder_inertia, two_mass_index
 from ..model.linkage import BODIES, JOINTS
 from ..model.linkage import joint_inertias as linkage_joint_inertias
+from ..plots.replay_bodies import with_linkage_joints
 
 
 def joint_inertias(scenario) -> dict:
@@ -35,7 +37,6 @@ def _two_mass(res) -> bool:
 def kinetic_energies(res, inertias=None) -> dict:
     """Kinetic energy (J) of each body against time: name ``kinetic:<body>``."""
     if _two_mass(res):
-        from ..model.build_simplified import lumped_rudder_inertia
         p = res.scenario.plant
         masses = {"front_mass": p.front_mass_kg, "aft_mass": p.aft_mass_kg,
                   "rudder": lumped_rudder_inertia(res.scenario)}
@@ -78,7 +79,6 @@ def _feel_travel(res, unit: str):
     if _two_mass(res):
         if unit == "primary":
             return np.asarray(res["q:front_mass"])
-        from ..model.build_simplified import two_mass_index
         return np.asarray(res["q:aft_mass"]) / two_mass_index(sc).kin.aft_per_pedal
     joint = "forward_quadrant_pivot" if unit == "primary" else "torque_tube_pivot"
     return np.asarray(res[f"q:{joint}"]) / sc.linkage.gains_per_pedal_m()[joint]
@@ -87,7 +87,6 @@ def _feel_travel(res, unit: str):
 def cable_energies(res) -> dict:
     """Potential energy (J) of the two cable runs' stretch, relative to the rigged rest."""
     if _two_mass(res):
-        from ..plots.replay_bodies import with_linkage_joints
         res = with_linkage_joints(res)
     sc, g = res.scenario, res.scenario.linkage
     p = sc.cables

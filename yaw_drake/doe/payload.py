@@ -5,6 +5,7 @@ import numpy as np
 
 from ..model.config import scenario_from_yaml
 from ..errors import RunError
+from ..model.simulate import Result
 from .responses import import_function
 
 
@@ -29,7 +30,6 @@ def payload_of(res, task: dict) -> dict:
 
 def result_of(payload: dict):
     """A ``simulate.Result`` again, its scenario loaded from the payload's YAML."""
-    from ..model.simulate import Result
     sc = scenario_of(payload["scenario_yaml"], payload.get("transform", ""))
     return Result(payload["t"], dict(payload["signals"]), payload["steps"],
                   payload["derivative_evals"], payload["wall_s"], sc,

@@ -11,7 +11,8 @@ import dataclasses as dc
 import hashlib
 import json
 
-from ..model.config import dump_mapping, scenario_from_mapping, scenario_mapping, set_path
+from ..model.config import (dump_mapping, scenario_from_mapping, scenario_mapping, set_path,
+                            apply_override, parse_yaml)
 from ..errors import InputError
 from .designs import DesignMatrix, generate
 from .responses import import_function
@@ -74,7 +75,6 @@ def _digest(obj) -> str:
 
 
 def _reference_yaml(run_yaml: str, overrides):
-    from ..model.config import apply_override, parse_yaml
     data = parse_yaml(run_yaml, "reference")
     for ov in overrides:
         data = apply_override(data, ov, "reference.set")
@@ -139,7 +139,6 @@ def make_plan(study: Study, overrides=()) -> Plan:
 
 def _reference(study, base) -> ReferenceSpec:
     ref = study.reference
-    from ..model.config import apply_override
     data = base
     for ov in ref.set:
         data = apply_override(data, ov, f"{study.where}: reference.set")

@@ -21,19 +21,21 @@ clearances (made rigid in the twin) and static friction (off in the twin).
 """
 import dataclasses as dc
 
+from ..model.build import Recording
+from ..model.kick import kick_config, run_reference
+from ..model.simulate import run
+from .payload import check_finite, payload_of, result_of, scenario_of
+
 PROTOCOLS = ("simulate", "kick")
 TWIN_TRANSFORM = "yaw_drake.model.kick:without_twin"
 
 
 def _payload(res, scenario_yaml, transform=""):
-    from .payload import payload_of
     return payload_of(res, {"scenario_yaml": scenario_yaml, "transform": transform})
 
 
 # --- simulate ---------------------------------------------------------------------------
 def simulate_reference(task: dict) -> dict:
-    from ..model.simulate import run
-    from .payload import check_finite, scenario_of
     sc = scenario_of(task["scenario_yaml"], task.get("transform", ""), task.get("where", "run"))
     res = run(sc)
     check_finite(res)
@@ -42,20 +44,15 @@ def simulate_reference(task: dict) -> dict:
 
 
 def simulate_run(sc, reference: dict = None):
-    from ..model.simulate import run
-    from .payload import result_of
     return run(sc), (result_of(reference["run"]) if reference else None)
 
 
 # --- kick (thesis ch. 5) --------------------------------------------------------------------
 def _kick_config(sc):
-    from ..model.kick import kick_config
     return kick_config(sc)
 
 
 def kick_reference(task: dict) -> dict:
-    from ..model.kick import run_reference
-    from .payload import check_finite, scenario_of
     sc = scenario_of(task["scenario_yaml"], task.get("transform", ""), task.get("where", "run"))
     ref = run_reference(sc)
     check_finite(ref.without_run)
@@ -78,7 +75,6 @@ _REFERENCE_RESULTS: dict = {}
 
 
 def _reference_result(payload: dict):
-    from .payload import result_of
     hit = _REFERENCE_RESULTS.get(id(payload))
     if hit is None or hit[0] is not payload:
         if len(_REFERENCE_RESULTS) >= 4:
@@ -89,8 +85,6 @@ def _reference_result(payload: dict):
 
 
 def kick_run(sc, reference: dict):
-    from ..model.build import Recording
-    from ..model.simulate import run
     kc = _kick_config(sc)
     if kc.loop == "closed" or reference.get("recording") is None:
         res = run(sc)

@@ -10,10 +10,12 @@ import math
 import numpy as np
 
 from ..jsonable import jsonable
+from ..plots import doe as pd
 from ..runtime import outputs
 from ..units import INCH, LBF_IN
 from . import analysis as an
 from .study import TWO_LEVEL
+from .task import history_task
 
 # the thesis' printed units -> SI (the study file says which it printed)
 THESIS_UNITS = {"": 1.0, "deg": 1.0, "J": 1.0, "s": 1.0, "g": 1.0, "lbf_in": LBF_IN, "in": INCH}
@@ -92,7 +94,6 @@ def write_report(plan, store, rows, clients, progress=True) -> dict:
                                             for k, v in th.interactions.items()}}
     worst = _worst_history(plan, store, y, clients)
     if worst is not None:
-        from ..plots import doe as pd
         s["worst_run"] = {"run_id": worst["run_id"], obj: worst["value"],
                           "energy_peaks_J": {k: float(np.max(v)) for k, v in worst["energy"].items()}}
         plots += pd.history(worst, out / "worst_run_history.png", out / "worst_run_energy.png",
@@ -105,7 +106,6 @@ def write_report(plan, store, rows, clients, progress=True) -> dict:
 
 
 def _factorial(plan, y, kick, kick_col, coded, names, thesis_y, unit, out, plots) -> dict:
-    from ..plots import doe as pd
     study = plan.study
     res = {}
     fit = an.factorial_effects(coded, y, names)
@@ -164,7 +164,6 @@ def _level_labels(f):
 
 
 def _sampled(plan, y, coded, names, unit, out, plots) -> dict:
-    from ..plots import doe as pd
     study = plan.study
     res = {"distribution": an.distribution(y, study.threshold or None)}
     sens = an.sensitivity(study.design.type, coded, y, names, study.design.second_order)
@@ -214,7 +213,6 @@ def _worst_history(plan, store, y, clients):
     run = plan.runs[i]
     hist = store.load_history("worst_run", run.hash)
     if hist is None:
-        from .task import history_task
         ref = None
         if plan.reference is not None and not plan.reference.per_run:
             ref = store.load_reference(plan.reference.hash)

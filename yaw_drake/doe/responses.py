@@ -25,6 +25,8 @@ import math
 import numpy as np
 
 from ..errors import InputError
+from ..model.kick import kick_config, kick_responses
+from .energy import feel_energies, kinetic_energies
 
 # the chapter 5 kick responses (issue 11, yaw_drake.model.kick.kick_responses): agreed keys
 KICK_COLUMNS = ("kick_objective_deg", "kick_onset_s", "kick_rise_s", "rest_angle_change_deg",
@@ -95,7 +97,6 @@ def max_abs_difference(run, reference=None, signal="rudder_deg", after_s=0.0):
 def peak_kinetic_energy(run, reference=None, body="rudder", after_s=0.0):
     """Peak kinetic energy (J) of one linkage body over t >= after_s (thesis Table 5.3's
     objective is the rudder's)."""
-    from .energy import kinetic_energies
     keep = _window(run, after_s)
     key = f"kinetic:{body}"
     ke = kinetic_energies(run)
@@ -106,7 +107,6 @@ def peak_kinetic_energy(run, reference=None, body="rudder", after_s=0.0):
 
 def peak_feel_energy(run, reference=None, after_s=0.0):
     """Peak potential energy (J) stored in the primary feel unit (thesis Figs. 5.14-5.15)."""
-    from .energy import feel_energies
     keep = _window(run, after_s)
     return {"peak_primary_feel_energy_J":
             float(np.max(feel_energies(run)["potential:primary_feel"][keep]))}
@@ -116,7 +116,6 @@ def kick(run, reference=None, after_s=None, end_s=None):
     """The chapter 5 kick responses (``yaw_drake.model.kick.kick_responses``, issue 11) of a
     run against the study's "without" twin; ``after_s``/``end_s`` default to the scenario's
     ``kick:`` block."""
-    from ..model.kick import kick_config, kick_responses
     kc = kick_config(run.scenario)
     after = kc.after_s if after_s is None else after_s
     end = (kc.end_s if end_s is None else end_s) or None

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .execute import connect, execute
 from .plan import make_plan
+from .report import write_report
 from .store import Store
 from .study import load_study
 
@@ -67,7 +68,6 @@ def run_study(study, out_dir, workers=2, scheduler=None, overrides=(), progress=
                    "results_path": str(store.results_path), "out": str(store.dir),
                    "design": plan.design.info}
         if report:
-            from .report import write_report
             summary["summary"] = write_report(plan, store, rows, clients, progress=progress)
         return summary
     finally:

@@ -13,8 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..jsonable import jsonable
 from ..runtime import outputs
 from ..model.build_simplified import LIKE_FOR_LIKE as SIMPLIFIED_SET
+from .compare import compare
+from .runner import run_study
 
 
 def screening_error(res: dict, top: int = 2) -> dict:
@@ -48,9 +51,6 @@ def screen(study, out_dir, overrides=(), **common) -> dict:
     """Run ``study`` on both plants into ``out_dir/full`` and ``out_dir/simplified`` (resumable)
     and compare them into ``out_dir/screening``: {"studies", "compare", "screening_error"}."""
     import json
-    from ..jsonable import jsonable
-    from .compare import compare
-    from .runner import run_study
     out = Path(out_dir)
     sf = run_study(study, out / "full", overrides=list(overrides), **common)
     ss = run_study(study, out / "simplified", overrides=list(overrides) + [SIMPLIFIED_SET],

@@ -37,6 +37,8 @@ from pathlib import Path
 
 from ..model.config import DATA_DIR, check_keys, deep_merge, parse_yaml
 from ..errors import InputError
+from .protocols import PROTOCOLS
+from .responses import check_responses
 
 STUDIES_DIR = DATA_DIR / "studies"
 DESIGN_TYPES = ("full_factorial", "fractional_factorial", "plackett_burman", "latin_hypercube",
@@ -208,7 +210,6 @@ def check_study(s: Study):
     _strings(s.set, f"{w}: set", "set")
     if s.reference is not None:
         _strings(s.reference.set, f"{w}: reference.set", "reference.set")
-        from .protocols import PROTOCOLS
         if s.reference.protocol not in PROTOCOLS:
             raise InputError(f"{w}: reference.protocol", f"unknown protocol "
                              f"{s.reference.protocol!r} (known: {', '.join(PROTOCOLS)})")
@@ -257,7 +258,6 @@ def check_study(s: Study):
                 raise InputError(f"{where}.scale", f"expected linear or log, got {f.scale!r}")
             if f.scale == "log" and lo <= 0:
                 raise InputError(f"{where}.range", f"a log scale needs low > 0, got {lo}")
-    from .responses import check_responses
     s.responses = check_responses(s.responses, f"{w}: responses")
     columns = [c for r in s.responses for c in r.columns]
     clash = names & set(columns)

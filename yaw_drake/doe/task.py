@@ -14,14 +14,15 @@ import traceback
 import numpy as np
 
 from ..errors import InputError, RunError
+from .energy import energy_breakdown
 from .payload import check_finite, payload_of, scenario_of
+from .protocols import reference_function, run_function
 from .responses import ResponseSpec, compute
 
 
 def reference_task(task: dict) -> dict:
     """The study's shared reference (``protocols``: the twin's run, and for the two-step replay
     step 1's recording). Raises ``RunError`` if it fails."""
-    from .protocols import reference_function
     out = reference_function(task.get("protocol", "simulate"))(task)
     out["hash"] = task.get("hash", "")
     return out
@@ -33,7 +34,6 @@ def _worker_name():
 
 def _run(task, reference):
     """(run, reference run) of one task under its protocol; its own reference if it has one."""
-    from .protocols import run_function
     protocol = task.get("protocol", "simulate")
     own = task.get("own_reference")
     if own:
@@ -76,7 +76,6 @@ def run_task(task: dict, reference: dict = None) -> dict:
 def history_task(task: dict, reference: dict = None) -> dict:
     """A run again with everything for its plots: its payload, the reference's rudder on the same
     times, and the linkage energy breakdown (``doe.energy``)."""
-    from .energy import energy_breakdown
     res, ref = _run(task, reference)
     payload = payload_of(res, task)
     payload["energy"] = energy_breakdown(res)
