@@ -18,7 +18,8 @@ def main():
     for case, e in summary["cases"].items():
         for yd in ("off", "on"):
             lin = e[yd]["linearized"]
-            print(f"{case:9s} yaw damper {yd:3s}: zeta {lin['zeta']:.3f}, wn {lin['wn_radps']:.3f} rad/s")
+            print(f"{case:9s} yaw damper {yd:3s}: zeta {lin['zeta']:.3f}, "
+                  f"wn {lin['wn_radps']:.3f} rad/s")
     print(json.dumps({"out": args.out}))
 
 

@@ -292,7 +292,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--case", default="kick_and_rest",
                    help="kick_and_rest, linkage_kick or a scenario; add _simplified for the "
                         "two-mass plant")
-    p.add_argument("--duration", type=float, default=None, help="simulated seconds (default: the case's)")
+    p.add_argument("--duration", type=float, default=None,
+                   help="simulated seconds (default: the case's)")
     p.add_argument("--out", default=None, help="directory for bench_<case>.json and .png")
     p = add("diagram", cmd_diagram, "render the Drake diagrams (Graphviz)",
             "Render the linkage and the closed-loop Drake diagrams, readable (one system per "

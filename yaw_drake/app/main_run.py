@@ -22,7 +22,8 @@ log = logging.getLogger(__name__)
 REPLAY_CASE = "kick_and_rest"
 STAGES = 7
 BENCH_KEYS = ("realtime_factor_closed_loop", "steps", "derivative_evals", "wall_s",
-              "rudder_error_vs_reference_deg", "speedup_vs_default", "speedup_vs_lsoda", "simulated_s", "plot")
+              "rudder_error_vs_reference_deg", "speedup_vs_default", "speedup_vs_lsoda",
+              "simulated_s", "plot")
 
 
 def run_all(out_dir, overrides=()) -> dict:

@@ -101,12 +101,14 @@ def factorial_effects(coded: np.ndarray, y: np.ndarray, names, interactions=True
     cells = {}
     for a, b in itertools.combinations(range(k), 2):
         cells[f"{names[a]}:{names[b]}"] = {
-            f"{sa}{sb}": float(np.mean(y[(np.sign(coded[:, a]) == sa) & (np.sign(coded[:, b]) == sb)]))
-            if np.any((np.sign(coded[:, a]) == sa) & (np.sign(coded[:, b]) == sb)) else None
+            f"{sa}{sb}": (float(np.mean(y[(np.sign(coded[:, a]) == sa)
+                                          & (np.sign(coded[:, b]) == sb)]))
+                          if np.any((np.sign(coded[:, a]) == sa) & (np.sign(coded[:, b]) == sb))
+                          else None)
             for sa in (-1, 1) for sb in (-1, 1)}
     return {"mean": float(fit.params[0]), "terms": out, "df_resid": df, "se_method": method,
-            "t_critical": float(tq), "aliased_left_out": aliased, "not_estimable": missing, "level_means": means,
-            "cell_means": cells, "runs_used": int(len(y))}
+            "t_critical": float(tq), "aliased_left_out": aliased, "not_estimable": missing,
+            "level_means": means, "cell_means": cells, "runs_used": int(len(y))}
 
 
 def ranked(terms, key="effect"):
@@ -221,7 +223,8 @@ def tolerance_band(values: np.ndarray, y: np.ndarray, names, ranges, threshold: 
                 if keep.sum() in (0, inside.sum()):
                     continue
                 share = np.mean(y[keep] > threshold)
-                if best is None or share < best[0] or (share == best[0] and keep.sum() > best[3].sum()):
+                if (best is None or share < best[0]
+                        or (share == best[0] and keep.sum() > best[3].sum())):
                     best = (share, j, side, keep, cut)
         if best is None:
             break

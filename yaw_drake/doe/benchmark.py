@@ -51,7 +51,8 @@ def stand_in(raw: dict, scenario: str, after_s: float = 4.0) -> dict:
     for loc, fr in (base.get("friction") or {}).items():
         if getattr(fr, "tag", "") == "AdamsFriction":
             twin.append(f"friction.{loc}.mu_static={fr.get('mu_dynamic', 0.9)}")
-    set_rods = [ov for ov in raw.get("set", []) if ov.startswith("rods.") and "RodEndClearance" in ov]
+    set_rods = [ov for ov in raw.get("set", [])
+                if ov.startswith("rods.") and "RodEndClearance" in ov]
     twin += [ov.split("=")[0] + "=!RigidConnection {}" for ov in set_rods]
     raw["reference"] = {"set": twin}
     raw["scenario"] = scenario

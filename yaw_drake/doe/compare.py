@@ -116,9 +116,9 @@ def markdown(res) -> str:
     amp = res["amplitude"]
     lines = [f"# `{a}` vs `{b}`: {col}", "",
              f"Mean {amp[a]['mean']:.4g} vs {amp[b]['mean']:.4g} (ratio {b}/{a} per run: mean "
-             f"{amp['ratio_mean']:.3g}, {amp['ratio_range'][0]:.3g} .. {amp['ratio_range'][1]:.3g});"
-             f" range {amp[a]['min']:.4g}-{amp[a]['max']:.4g} vs {amp[b]['min']:.4g}-"
-             f"{amp[b]['max']:.4g}.", ""]
+             f"{amp['ratio_mean']:.3g}, {amp['ratio_range'][0]:.3g} .. "
+             f"{amp['ratio_range'][1]:.3g}); range {amp[a]['min']:.4g}-{amp[a]['max']:.4g} vs "
+             f"{amp[b]['min']:.4g}-{amp[b]['max']:.4g}.", ""]
     if res.get("rank_correlation_of_runs") is not None:
         lines.append(f"Rank correlation of the runs between the two: "
                      f"{res['rank_correlation_of_runs']:.2f}.")

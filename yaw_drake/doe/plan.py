@@ -154,7 +154,8 @@ def _reference(study, base) -> ReferenceSpec:
         import_function("yaw_drake.model.kick:run_reference", f"{study.where}: reference.protocol")
         if getattr(sc, "kick", None) is None:
             raise InputError(f"{study.where}: reference.protocol",
-                             f"kick needs a scenario with a kick: block; {study.scenario!r} has none")
+                             f"kick needs a scenario with a kick: block; "
+                             f"{study.scenario!r} has none")
     text = dump_mapping(data)
     return ReferenceSpec(text, ref.transform, ref.per_run, list(ref.set),
                          _digest({"reference": text, "transform": ref.transform,

@@ -223,12 +223,14 @@ def check_study(s: Study):
         raise InputError(f"{w}: design.type", f"unknown design {d.type!r}{hint} "
                          f"(known: {', '.join(DESIGN_TYPES)})")
     if d.type not in TWO_LEVEL and (not isinstance(d.samples, int) or d.samples < 2):
-        raise InputError(f"{w}: design.samples", f"a {d.type} needs samples >= 2, got {d.samples!r}")
+        raise InputError(f"{w}: design.samples",
+                         f"a {d.type} needs samples >= 2, got {d.samples!r}")
     names = set()
     for i, f in enumerate(s.factors):
         where = f"{w}: factors[{i}]"
         if not f.name or not isinstance(f.name, str) or not f.name.isidentifier():
-            raise InputError(f"{where}.name", f"a factor needs a name (an identifier), got {f.name!r}")
+            raise InputError(f"{where}.name",
+                             f"a factor needs a name (an identifier), got {f.name!r}")
         if f.name in names:
             raise InputError(f"{where}.name", f"factor {f.name!r} given twice")
         names.add(f.name)
@@ -243,7 +245,8 @@ def check_study(s: Study):
             if f.levels is None:
                 raise InputError(f"{where}.levels", f"a {d.type} needs levels: [low, high]")
             if not isinstance(f.levels, list) or len(f.levels) != 2:
-                raise InputError(f"{where}.levels", f"expected two levels [low, high], got {f.levels!r}")
+                raise InputError(f"{where}.levels",
+                                 f"expected two levels [low, high], got {f.levels!r}")
             if f.numeric and f.levels[0] == f.levels[1]:
                 raise InputError(f"{where}.levels", f"low and high are equal ({f.levels[0]})")
         else:
@@ -262,7 +265,8 @@ def check_study(s: Study):
     columns = [c for r in s.responses for c in r.columns]
     clash = names & set(columns)
     if clash:
-        raise InputError(f"{w}: responses", f"response columns clash with factor names: {sorted(clash)}")
+        raise InputError(f"{w}: responses",
+                         f"response columns clash with factor names: {sorted(clash)}")
     if s.objective and s.objective not in columns:
         close = difflib.get_close_matches(s.objective, columns, n=1)
         hint = f"; did you mean '{close[0]}'?" if close else ""

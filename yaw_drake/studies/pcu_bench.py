@@ -45,7 +45,8 @@ from ..engine.blocks import Block, Wiring, set_fused_default_state
 from ..systems.pcu import Actuator, HydraulicPcu, HydraulicPcuBlock, make_actuator_block
 from ..units import DEG, INCH
 
-RAD_PER_M = 13.94451 * DEG / INCH   # App. E ratio3: rudder rotation per piston displacement (deg/in)
+RAD_PER_M = 13.94451 * DEG / INCH   # App. E ratio3: rudder rotation per piston displacement
+                                    # (deg/in)
 
 
 @dc.dataclass
@@ -62,7 +63,8 @@ class Rig:
 
 
 class RudderMass(Block):
-    """Piston + rudder mass. Input ``piston_force`` (1, N); output ``piston`` [x_a, v_a], ``rudder_deg``."""
+    """Piston + rudder mass. Input ``piston_force`` (1, N);
+    output ``piston`` [x_a, v_a], ``rudder_deg``."""
 
     def __init__(self, rig: Rig):
         super().__init__(inputs={"piston_force": 1},
@@ -89,7 +91,8 @@ class CommandProfile(Block):
 
     def __init__(self, kind="step", amplitude_m=0.005, t0=0.05, rise_s=0.005, period_s=8.0):
         super().__init__(inputs={}, outputs={"command": (2, False)})
-        self.kind, self.amp, self.t0, self.rise, self.period = kind, amplitude_m, t0, rise_s, period_s
+        self.kind, self.amp, self.t0, self.rise, self.period = (kind, amplitude_m, t0, rise_s,
+                                                                period_s)
 
     def output(self, name, t, x, u):
         if self.kind == "step":
@@ -204,7 +207,8 @@ def step_metrics(r, amplitude_m, t_start=0.05):
 SCENARIOS = {   # name: (rig hinge stiffness N*m/rad, profile, duration s)
     "step_1p5deg": (3000.0, dict(kind="step", amplitude_m=1.5 * DEG / RAD_PER_M), 1.0),
     "step_20deg": (3000.0, dict(kind="step", amplitude_m=20.0 * DEG / RAD_PER_M), 1.0),
-    "sweep_28deg": (3000.0, dict(kind="sweep", amplitude_m=28.0 * DEG / RAD_PER_M, period_s=4.0), 4.0),
+    "sweep_28deg": (3000.0, dict(kind="sweep", amplitude_m=28.0 * DEG / RAD_PER_M, period_s=4.0),
+                    4.0),
 }
 
 CASES = [  # (scheme, accuracy or None, fused, fixed step or None, pressure scale or None)
@@ -280,7 +284,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--quick", action="store_true", help="skip the integrator table")
-    ap.add_argument("--plots", default=None, metavar="DIR", help="also write the rig's plots to DIR")
+    ap.add_argument("--plots", default=None, metavar="DIR",
+                    help="also write the rig's plots to DIR")
     a = ap.parse_args(argv)
     pcu = HydraulicPcu()
     h = pcu.hydraulics
@@ -289,8 +294,8 @@ def main(argv=None):
            "no_load_rate_m_per_s": v, "no_load_rate_rudder_deg_per_s": rate,
            "no_load_rate_closed_form_m_per_s": h.no_load_rate_m_per_s(_input_damping(pcu))}
     amp = 1.5 * DEG / RAD_PER_M
-    r = simulate(pcu, Rig(hinge_stiffness_N_m_per_rad=3000.0), dict(kind="step", amplitude_m=amp), 0.5,
-                 scheme="implicit_euler")
+    r = simulate(pcu, Rig(hinge_stiffness_N_m_per_rad=3000.0), dict(kind="step", amplitude_m=amp),
+                 0.5, scheme="implicit_euler")
     out["step_1p5deg"] = step_metrics(r, amp)
     if not a.quick:
         out["integrators"] = integrator_table(pcu)
