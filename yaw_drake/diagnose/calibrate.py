@@ -37,12 +37,15 @@ import platformdirs
 
 from ..model import measured
 from ..errors import InputError
+from ..model.config import load_scenario
 from ..runtime import outputs
 from . import decide, driving, effects as E, isolability
+from .decoys import DECOYS, applicable
 from .evaluate import run_job
 from .fitting import Case, baseline_scenario, signature_size
 from .parallel import Runner
 from .residuals import Problem
+from .synth import synth
 
 SEED0 = 5000
 SIGNATURES_AT = "signature_size"   # entries whose isolability used reference sizes are redone
@@ -75,7 +78,6 @@ def entry_name(maneuver, duration):
 def clean_stat(args) -> dict:
     """Excess of one clean record (a Dask task)."""
     maneuver, duration, seed, perturb, noise = args
-    from .synth import synth
     with tempfile.TemporaryDirectory() as tmp:
         path, _ = synth(maneuver, Path(tmp) / "clean.csv", noise=noise, perturb=perturb,
                         seed=seed, duration_s=duration)
@@ -90,7 +92,6 @@ def clean_stat(args) -> dict:
 
 
 def _nominal_case(maneuver, duration):
-    from .synth import synth
     with tempfile.TemporaryDirectory() as tmp:
         path, _ = synth(maneuver, Path(tmp) / "nominal.csv", noise=0.0, perturb=0.0, seed=0,
                         duration_s=duration, bits=0)
@@ -159,9 +160,6 @@ def decoy_visibility(args) -> dict:
     suite (its ``--set`` may hold what only synth applies, a sensor lag), without noise or
     nuisance."""
     maneuver, duration, name, threshold = args
-    from ..model.config import load_scenario
-    from .decoys import DECOYS
-    from .synth import synth
     rec, d, p = _nominal_case(maneuver, duration)
     chans = tuple(p.channels)
     base = run_job(Case(d, p, chans).job(()))
@@ -208,7 +206,6 @@ def _isolability(runner, man, dur, thr, detection_thresholds, name) -> dict:
 
 
 def _decoys(runner, man, dur, thr, name) -> dict:
-    from .decoys import applicable
     _, d, _ = _nominal_case(man, dur)
     names = applicable(baseline_scenario(d))
     out = runner.map(decoy_visibility, [(man, dur, k, thr) for k in names], f"{name}: decoys")

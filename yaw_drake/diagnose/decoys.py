@@ -8,9 +8,10 @@ maneuver's threshold. The suite draws decoys only among the visible ones of the 
 """
 from __future__ import annotations
 
+from .nuisance import joint_inertias
+
 
 def _inertia(body):
-    from .nuisance import joint_inertias
     return joint_inertias()[body]
 
 

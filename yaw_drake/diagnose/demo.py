@@ -5,6 +5,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .report import summary
+from .synth import synth
+from .workflow import Options, diagnose
+
 HIDDEN = "rod_end_backlash:clearance_m=6.0e-4,location=input"   # 0.024 in: about 5x its
 # detection threshold on pedal_release (117 um, data/diagnosis_thresholds.json)
 
@@ -12,9 +16,6 @@ HIDDEN = "rod_end_backlash:clearance_m=6.0e-4,location=input"   # 0.024 in: abou
 def run_demo(out, hidden: str = HIDDEN, seed: int = 11, progress: bool = True) -> dict:
     """Synth the record (nuisance 2 %, noise 0.2 % of span), diagnose it into
     ``out/diagnosis_demo``; the figures a reader wants, with the paths of the plots."""
-    from .report import summary
-    from .synth import synth
-    from .workflow import Options, diagnose
     out = Path(out)
     rec, truth = synth("pedal_release", out / "diagnosis_demo_record.csv", hides=[hidden],
                        seed=seed)

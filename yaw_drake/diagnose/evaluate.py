@@ -22,7 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..engine.compiled import cache_dir
 from ..errors import InputError, RunError
+from ..model.config import load_scenario
+from ..model.linkage import SDF_DIR
+from ..model.simulate import run
 
 # signals the localization reads from the baseline run besides the measured channels
 REGIME_SIGNALS = ("v:pedal_pivot", "v:rudder_hinge", "piston_force_N", "pedal_force_N",
@@ -60,7 +64,6 @@ MODEL_PARTS = ("engine", "systems", "data", "model", "units.py", "errors.py", "j
 @functools.lru_cache(maxsize=1)
 def code_version() -> str:
     """Hash of every file the model is made of (its source, the scenarios, the SDF)."""
-    from ..model.linkage import SDF_DIR
     pkg = Path(resources.files("yaw_drake"))
     files = []
     for part in MODEL_PARTS:
@@ -84,7 +87,6 @@ def run_cache_dir():
     if v:
         d = Path(v)
     else:
-        from ..engine.compiled import cache_dir
         d = cache_dir().parent / "runs"
     try:
         d.mkdir(parents=True, exist_ok=True)
@@ -125,8 +127,6 @@ def run_job(job: Job) -> dict:
         out = _load(path, job)
         if out is not None:
             return out
-    from ..model.config import load_scenario
-    from ..model.simulate import run
     wall = time.perf_counter()
     try:
         sc = load_scenario(job.scenario_name, overrides=list(job.overrides))

@@ -29,6 +29,7 @@ import math
 
 import numpy as np
 
+from ..model.config import load_scenario
 from . import effects as E
 from .evaluate import Job, run_job
 
@@ -50,7 +51,6 @@ class Case:
 
 @functools.lru_cache(maxsize=16)
 def _baseline(name, overrides):
-    from ..model.config import load_scenario
     return load_scenario(name, overrides=list(overrides))
 
 

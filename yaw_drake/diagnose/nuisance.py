@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 from ..errors import InputError
+from ..model.linkage import BODIES, JOINTS, make_linkage_plant
 from ..systems.clearance import RigidConnection, RodEndClearance
 from ..systems.pcu import HydraulicPcu, ThreeHydraulicPcus
 from ..systems.servo import IdealServo
@@ -39,7 +40,6 @@ DERIVATIVES = ("C_y_beta", "C_y_dr", "C_l_beta", "C_l_p", "C_l_r", "C_n_beta", "
 def joint_inertias() -> dict:
     """Body -> rotational inertia about its joint axis (kg m^2; the piston: mass, kg), from the
     SDF (the values ``linkage.inertia_overrides_kg_m2`` replaces)."""
-    from ..model.linkage import BODIES, JOINTS, make_linkage_plant
     plant = make_linkage_plant()
     ctx = plant.CreateDefaultContext()
     out = {}

@@ -11,9 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from ..jsonable import jsonable
+from ..model.config import scenario_text
+from ..plots import diagnosis as plot
 from ..runtime import outputs
 from . import decide, effects as E, isolability
-from .fitting import baseline_scenario, calibrated_part, interval
+from .fitting import baseline_scenario, calibrated_part, interval, overrides_for
 from .residuals import full_residual, whiteness, window_gaps
 
 GAP_METRIC = ("excess RMS residual: each compared channel's residual (after that sensor's scale "
@@ -336,8 +338,6 @@ def write(d, rep, out) -> Path:
     """Write the plots, the augmented scenario(s) and, last, the report into ``out``: each file
     atomic, none over a file diagnose did not write, nothing else in ``out`` touched (the record
     itself may sit there): ``runtime.outputs``."""
-    from ..model.config import scenario_text
-    from .fitting import overrides_for
     out = Path(out)
     check_out(out, [r.path for r in d.recs])
     plots = _plots(d, rep, out)
@@ -357,7 +357,6 @@ def write(d, rep, out) -> Path:
 
 
 def _plots(d, rep, out: Path) -> list:
-    from ..plots import diagnosis as plot
     files = []
     for ci, (rec, p) in enumerate(zip(d.recs, d.problems)):
         stem = Path(rec.path).stem

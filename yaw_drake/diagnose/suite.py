@@ -34,7 +34,11 @@ from ..model import measured
 from ..model.config import load_scenario
 from ..runtime import outputs
 from . import decide, effects as E
+from .calibrate import calibrate, entry_name
 from .decoys import DECOYS, visible_decoys
+from .parallel import Runner
+from .synth import synth
+from .workflow import Options, diagnose
 
 P_EFFECTS = {0: 0.22, 1: 0.5, 2: 0.18}    # the rest (0.1): a decoy
 P_DECOY = 0.10
@@ -48,7 +52,6 @@ def split_maneuver(text):
 
 
 def calibration_entry(cal, maneuver, duration):
-    from .calibrate import entry_name
     return cal.get("maneuvers", {}).get(entry_name(maneuver, duration))
 
 
@@ -95,8 +98,6 @@ def run_record(args) -> dict:
     """Synth and diagnose one record inside a worker; the scored row. ``cal``: the loaded
     calibration the suite uses (it travels to the worker: none is read there)."""
     spec, out_dir, cal = args
-    from .synth import synth
-    from .workflow import Options, diagnose
     rec_path = Path(out_dir) / "records" / f"{spec['id']:04d}.csv"
     t0 = time.perf_counter()
     try:
@@ -122,8 +123,6 @@ def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, work
     """``thresholds``: a calibration file (None: the packaged defaults). Maneuvers it lacks are
     calibrated into OUT/diagnosis_thresholds.json (a copy of it plus the new entries), which the
     suite then uses; a rerun resumes from that copy."""
-    from .calibrate import calibrate
-    from .parallel import Runner
     out = Path(out)
     outputs.makedirs(out / "records")  # here, not in a worker: a session knows it
     results = out / "results.jsonl"

@@ -17,6 +17,7 @@ import numpy as np
 from ..model import measured
 from ..model.config import load_scenario
 from ..errors import InputError
+from ..model.simulate import run
 from . import effects, nuisance
 
 DEFAULT_NOISE = 0.002     # sensor noise, fraction of each channel's span (module doc of nuisance)
@@ -74,7 +75,6 @@ def synth(maneuver: str, out, hides=(), noise: float = DEFAULT_NOISE,
           channels=None, duration_s: float = None, bits: int = 12, progress: bool = False):
     """Write the record of ``maneuver`` to ``out`` (CSV; ``.parquet`` beside it if asked by the
     suffix). Returns (path, Truth)."""
-    from ..model.simulate import run
     for name, v in (("--noise", noise), ("--perturb", perturb)):
         if not (v >= 0 and np.isfinite(v)):
             raise InputError(name, f"must be a finite number >= 0, got {v}")

@@ -29,12 +29,15 @@ import numpy as np
 
 from ..model import measured
 from ..errors import RunError
+from ..model.config import load_scenario
 from . import decide, driving, effects as E, isolability
-from .evaluate import REGIME_SIGNALS, run_job
-from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine,
-                      fit_candidate, fit_joint, predict, signature_size)
+from .evaluate import REGIME_SIGNALS, run_job, Job
+from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine, fit_candidate,
+                      fit_joint, predict, signature_size, baseline_scenario, overrides_for)
 from . import uncertainty as U
+from .nuisance import perturbation
 from .parallel import Runner
+from .report import build, check_out, write
 from .residuals import Problem, regimes, windows
 
 VOCAB_COLUMNS = tuple(f"{k}_{u}" for k, u in measured.CHANNELS.items())
@@ -216,10 +219,6 @@ class Diagnosis:
     def _uncertainty(self, model, final):
         """The nuisance spread of the named sizes (``uncertainty``): sensitivity runs and
         ``nuisance_draws`` perturbed runs of the augmented model, in one batch."""
-        from ..model.config import load_scenario
-        from .evaluate import Job
-        from .fitting import overrides_for
-        from .nuisance import perturbation
         f = self.thr[0].nuisance
         sens = [tuple((e, loc, s * math.exp(U.DU)) if i == j else (e, loc, s)
                       for j, (e, loc, s) in enumerate(model)) for i in range(len(model))]
@@ -247,7 +246,6 @@ class Diagnosis:
 
     # ------------------------------------------------------------------
     def _scenario(self, ci):
-        from .fitting import baseline_scenario
         return baseline_scenario(self.drives[ci])
 
     def _signatures(self, model, keys, label):
@@ -468,7 +466,6 @@ class Diagnosis:
         return ", ".join(f"{e / t:.2f}" for e, t in zip(exc, self.tau))
 
     def _report(self, final) -> dict:
-        from .report import build
         return build(self, final)
 
 
@@ -476,11 +473,9 @@ def diagnose(files, out=None, options: Options = None) -> dict:
     """Diagnose ``files`` (CSV records of one unit); write ``out`` when given (report module)."""
     opts = options or Options()
     if out is not None:                   # a user's file in the way: exit 2 before the work
-        from .report import check_out
         check_out(out, files)
     d = Diagnosis(list(files), opts)
     rep = d.run()
     if out is not None:
-        from .report import write
         write(d, rep, out)
     return rep
