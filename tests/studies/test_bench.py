@@ -31,7 +31,7 @@ def test_full_effects_case_has_every_effect():
 
 def test_bench_smoke_keys_and_reference(capsys):
     fast = SimulatorConfig(integration_scheme="runge_kutta3", accuracy=1e-3, max_step_size=0.01)
-    out = bn.bench("linkage_kick", json=True, duration_s=0.3, integrator=fast, progress=False)
+    out = bn.bench("linkage_kick", json=True, duration_s=0.3, integrator=fast)
     printed = json.loads(capsys.readouterr().out)
     for k in KEYS:
         assert k in out and k in printed
@@ -59,7 +59,7 @@ def test_bench_smoke_keys_and_reference(capsys):
 def test_bench_closed_loop_smoke_writes_figures(tmp_path):
     """The closed-loop case itself, 0.3 s, the product's own settings: the JSON written to
     --out holds the same figures as returned, and the plot is written."""
-    out = bn.bench("kick_and_rest", duration_s=0.3, progress=False, out_dir=tmp_path)
+    out = bn.bench("kick_and_rest", duration_s=0.3, out_dir=tmp_path)
     saved = json.loads((tmp_path / "bench_kick_and_rest.json").read_text())
     for k in KEYS:
         assert saved[k] == pytest.approx(out[k]) if isinstance(out[k], float) else saved[k] == out[k]
@@ -121,7 +121,7 @@ def test_bench_has_the_simplified_plant_beside_the_full_one():
     """A full-linkage case gets a ``simplified`` section; ``<case>_simplified`` benches the
     simplified plant itself (and has no such section)."""
     from yaw_drake.systems.two_mass import TwoMassLinkage
-    out = bn.bench("kick_and_rest", duration_s=0.3, progress=False)
+    out = bn.bench("kick_and_rest", duration_s=0.3)
     s = out["simplified"]
     assert s["derivative_evals"] > 0 and s["realtime_factor"] > 0
     assert s["derivative_evals_full_model"] == out["derivative_evals"]
@@ -130,7 +130,7 @@ def test_bench_has_the_simplified_plant_beside_the_full_one():
     assert 0.0 <= s["rudder_difference_vs_full_model_deg"] < 0.2      # 0.3 s into the kick
     sc = bn.case_scenario("kick_and_rest_simplified", 0.3)
     assert isinstance(sc.plant, TwoMassLinkage) and sc.simulation.duration_s == 0.3
-    own = bn.bench("kick_and_rest_simplified", duration_s=0.3, progress=False)
+    own = bn.bench("kick_and_rest_simplified", duration_s=0.3)
     assert "simplified" not in own and own["derivative_evals"] == s["derivative_evals"]
 
 

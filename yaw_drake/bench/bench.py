@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import json as _json
-import sys
+import logging
 
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
@@ -46,6 +46,8 @@ from ..systems.two_mass import FullLinkage
 from ..jsonable import jsonable
 from ..errors import InputError
 from ..runtime import outputs
+
+log = logging.getLogger(__name__)
 
 # The integrator the bench case runs with (see docs/performance.md): Radau3 with error
 # control. The friction bristles and the light input link make eigenvalues down to -1.1e4 1/s
@@ -184,15 +186,14 @@ def _summary(figs: dict) -> dict:
 
 def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = None,
           scenario: Scenario = None, integrator: SimulatorConfig = None, runner=None,
-          progress: bool = True, out_dir=None, simplified: bool = True,
-          peers: bool = True, overrides=()) -> dict:
+          out_dir=None, simplified: bool = True, peers: bool = True, overrides=()) -> dict:
     """Bench figures of ``case`` (or of ``scenario``); see the module doc. ``json``: also print
     one JSON object on stdout. ``runner(sc) -> simulate.Result`` replaces ``simulate.run``
     (e.g. for a closed loop built elsewhere). ``out_dir``: also write ``bench_<case>.json``
     and ``bench_<case>.png`` (rudder traces, differences from the reference, step sizes).
     ``simplified``: on a full-linkage case, add the ``simplified`` section. ``peers``: also
     scipy's LSODA and Drake's Radau3, each at the loosest tolerance of its ladder that is as
-    accurate as the run against the tight reference."""
+    accurate as the run against the tight reference. Each run is announced in the log (INFO)."""
     import os
     from .peers import ladder, lsoda_figures
     sc = scenario if scenario is not None else case_scenario(case, duration_s, overrides)
@@ -204,8 +205,7 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
     load0 = os.getloadavg()
 
     def say(name, what):
-        if progress:
-            print(f"bench {case}: {name} ({what})", file=sys.stderr, flush=True)
+        log.info("bench %s: %s (%s)", case, name, what)
     runs = {}
     plan = (("run", sc, None), ("default", with_backend(sc, "drake"), SimulatorConfig()),
             ("reference", sc, tighter(cfg)),
@@ -243,9 +243,7 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
                                                          "tight_reference")},
     }
     if simplified and isinstance(sc.plant, FullLinkage):
-        if progress:
-            print(f"bench {case}: simplified plant ({cfg.integration_scheme}, accuracy "
-                  f"{cfg.accuracy:g})", file=sys.stderr, flush=True)
+        say("simplified plant", f"{cfg.integration_scheme}, accuracy {cfg.accuracy:g}")
         runs["simplified"] = run_figures(simplified_scenario(sc), None, runner)
         out["simplified"] = simplified_section(runs)
     if peers:
@@ -255,7 +253,7 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
             getattr(sc.turbulence, "realization", "smooth") == "smooth"
         if free:
             lsoda, rungs = ladder(lambda r: lsoda_figures(sc, r, r * 1e-3), LSODA_RTOLS,
-                                  lambda f: rudder_error_deg(f, tight), target, "lsoda", progress)
+                                  lambda f: rudder_error_deg(f, tight), target, "lsoda")
             lsoda["ladder"] = rungs
             runs["lsoda"] = lsoda
             out["peers"]["lsoda"] = _summary(lsoda)
@@ -272,7 +270,7 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         r3, rungs = ladder(lambda a: run_figures(drake, SimulatorConfig(
             integration_scheme="radau3", accuracy=a, max_step_size=cfg.max_step_size,
             use_error_control=True), runner), RADAU3_ACCURACIES,
-            lambda f: rudder_error_deg(f, tight), target, "drake_radau3", progress)
+            lambda f: rudder_error_deg(f, tight), target, "drake_radau3")
         r3["ladder"] = rungs
         runs["drake_radau3"] = r3
         out["peers"]["drake_radau3"] = _summary(r3)
@@ -338,6 +336,8 @@ def main(argv=None):
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
+    logging.basicConfig(format="%(message)s")           # the bench's progress on stderr
+    logging.getLogger("yaw_drake").setLevel(logging.INFO)
     res = bench(a.case, json=a.json, duration_s=a.duration)
     if not a.json:
         for k, v in res.items():

@@ -15,13 +15,15 @@ Figures have the keys of ``bench.run_figures`` (``_trace`` the rudder, deg).
 """
 from __future__ import annotations
 
-import sys
+import logging
 import time
 
 import numpy as np
 
 from ..model.build import build
 from ..model.simulate import compiled_ode, make_simulator
+
+log = logging.getLogger(__name__)
 
 
 def _rudder_deg(model, ctx, t, X):
@@ -89,14 +91,13 @@ def lsoda_figures(sc, rtol: float, atol: float, max_step: float = None, on: str 
             "_trace": (np.asarray(sol.t), rudder)}
 
 
-def ladder(run_at, tolerances, error_of, target_deg: float, name: str = "", progress=True):
+def ladder(run_at, tolerances, error_of, target_deg: float, name: str = ""):
     """``run_at(tol)`` -> figures, for each tolerance from the loosest until ``error_of(figs)``
     <= ``target_deg``; returns (chosen figures, [every rung's summary]). The chosen one is the
     first that meets the target, else the last tried."""
     rungs, chosen = [], None
     for tol in tolerances:
-        if progress:
-            print(f"bench peer {name}: tolerance {tol:g}", file=sys.stderr, flush=True)
+        log.info("bench peer %s: tolerance %g", name, tol)
         figs = run_at(tol)
         err = error_of(figs)
         figs["rudder_error_vs_tight_reference_deg"] = err
