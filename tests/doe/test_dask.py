@@ -20,6 +20,11 @@ def rows_of(out):
     return pq.read_table(out / "results.parquet").to_pylist()
 
 
+def run_files(out):
+    """The finished runs' files (not the folder's manifest of runtime.outputs)."""
+    return sorted((out / "runs").glob("run_*.parquet"))
+
+
 def snapshot(out):
     return {p.name: p.stat().st_mtime_ns for p in sorted((out / "runs").iterdir())} | {
         "results.parquet": (out / "results.parquet").stat().st_mtime_ns}
@@ -72,7 +77,7 @@ def test_worker_killed_mid_run_is_retried(tmp_path, tiny, dask_client):
     while killed is None and time.time() < deadline and th.is_alive():
         for addr, keys in dask_client.processing().items():
             runs = [k for k in keys if "-reference-" not in str(k) and str(k).startswith("doe-")]
-            if runs and (out / "runs").is_dir() and len(list((out / "runs").iterdir())) >= 1:
+            if runs and len(run_files(out)) >= 1:
                 pid = dask_client.run(os.getpid, workers=[addr])[addr]
                 os.kill(pid, signal.SIGKILL)
                 killed = (pid, str(runs[0]))
@@ -87,7 +92,7 @@ def test_worker_killed_mid_run_is_retried(tmp_path, tiny, dask_client):
     run_id = int(killed[1].split("-")[-2])
     retried = next(r for r in rows if r["run_id"] == run_id)
     assert not retried["worker"].endswith(f":{killed[0]}")           # finished elsewhere
-    assert len(list((out / "runs").iterdir())) == 8
+    assert len(run_files(out)) == 8
 
 
 def test_bad_input_exits_2_and_keeps_the_store(tmp_path, tiny, dask_client, capsys):

@@ -1,10 +1,10 @@
 """Running a study's runs on Dask distributed, resumably.
 
-``runtime.parallel.connect(workers, scheduler)``: a ``LocalCluster`` of ``workers`` single-threaded worker
-processes on this machine, or a ``Client`` of the scheduler at ``scheduler`` (unchanged; its
-workers need ``yaw_drake`` importable). ``execute(plan, store, client)``: the runs the store
-does not hold yet, as in Dask's own examples: one pure task per run (``task.run_task``),
-``as_completed`` in the driver, each finished run written to the store as it lands.
+``execute(plan, store, runner)``: the runs the store does not hold yet, on the
+``runtime.parallel.Runner`` (a ``LocalCluster`` of single-threaded worker processes on this
+machine, or the scheduler at an address; its workers need ``yaw_drake`` importable), as in
+Dask's own examples: one pure task per run (``task.run_task``), ``as_completed`` in the driver,
+each finished run written to the store as it lands, a progress bar on stderr.
 
 * The reference twin is one task whose result every run task takes as an argument: computed
   once per study (or read back from the store on a resumed study) and shipped to each worker
@@ -15,55 +15,12 @@ does not hold yet, as in Dask's own examples: one pure task per run (``task.run_
   next invocation.
 * A run whose integrator fails is a ``failed`` row with its message; the study goes on.
 """
-import sys
 import time
 import uuid
+from contextlib import closing
 
 from ..errors import InputError, RunError
-from ..runtime.parallel import connect  # noqa: F401 - doe.runner imports it from here
 from .task import reference_task, run_task
-
-class Progress:
-    """A progress bar on stderr: rewritten in place on a terminal, a line every few seconds
-    (and at the end) otherwise."""
-
-    def __init__(self, name, total, already, enabled=True, stream=None, every_s=5.0):
-        self.name, self.total, self.done, self.failed = name, total, already, 0
-        self.already = already
-        self.enabled, self.stream = enabled, stream or sys.stderr
-        self.t0, self.last, self.every_s = time.time(), 0.0, every_s
-        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.show(force=True)
-
-    def update(self, status):
-        self.done += 1
-        self.failed += status != "done"
-        self.show(force=self.done == self.total)
-
-    def show(self, force=False):
-        if not self.enabled:
-            return
-        now = time.time()
-        if not (force or self.tty or now - self.last >= self.every_s):
-            return
-        self.last = now
-        width = 30
-        fill = int(width * self.done / max(self.total, 1))
-        elapsed = now - self.t0
-        new = self.done - self.already
-        left = (self.total - self.done) * elapsed / new if new else float("nan")
-        eta = f", ~{_mmss(left)} left" if new and self.done < self.total else ""
-        line = (f"doe {self.name}: [{'#' * fill}{'.' * (width - fill)}] {self.done}/{self.total}"
-                f" runs ({self.failed} not done) {_mmss(elapsed)} elapsed{eta}")
-        if self.tty:
-            self.stream.write("\r" + line + ("\n" if self.done == self.total else ""))
-        else:
-            self.stream.write(line + "\n")
-        self.stream.flush()
-
-
-def _mmss(s):
-    return f"{int(s // 60)}:{int(s % 60):02d}" if s == s else "?"
 
 
 def run_row(plan, run, computed: dict) -> dict:
@@ -84,10 +41,9 @@ def _lost(run, err) -> dict:
             "message": f"its workers kept dying ({type(err).__name__}: {err}); retried next time"}
 
 
-def execute(plan, store, client_factory, progress=True, retry_failed=False) -> dict:
-    """Run what the store does not hold; return counts. ``client_factory()`` gives the Dask
-    client (called only if there is something to run)."""
-    from dask.distributed import as_completed
+def execute(plan, store, runner, retry_failed=False) -> dict:
+    """Run what the store does not hold; return counts. ``runner``: a ``runtime.parallel.Runner``
+    (its cluster is started only if there is something to run)."""
     from distributed.scheduler import KilledWorker
     done = store.finished(plan, retry_failed)
     todo = [r for r in plan.runs if r.run_id not in done]
@@ -95,8 +51,10 @@ def execute(plan, store, client_factory, progress=True, retry_failed=False) -> d
              "runs_computed_now": 0, "runs_failed_now": 0, "reference_computed_now": False}
     if not todo:
         return stats
+    if runner.in_process:        # the runs take the reference twin's task: they need a cluster
+        raise InputError("--workers", f"must be >= 1, got {runner.workers}")
     wall0 = time.perf_counter()
-    client = client_factory()
+    runner.start()
     stats["wall_connect_s"] = time.perf_counter() - wall0
     wall0 = time.perf_counter()
     token = uuid.uuid4().hex[:8]
@@ -105,20 +63,20 @@ def execute(plan, store, client_factory, progress=True, retry_failed=False) -> d
     if plan.reference is not None and not plan.reference.per_run:
         payload = store.load_reference(plan.reference.hash)
         if payload is None:
-            ref_future = client.submit(reference_task, plan.reference_task(), pure=False,
+            ref_future = runner.submit(reference_task, plan.reference_task(),
                                        key=f"doe-{name}-reference-{token}")
             computing_ref = True
         else:
-            ref_future = client.scatter(payload)
+            ref_future = runner.scatter(payload)
     futures = {}
     for run in todo:
-        f = client.submit(run_task, plan.task(run), ref_future, pure=False,
+        f = runner.submit(run_task, plan.task(run), ref_future,
                           key=f"doe-{name}-{run.run_id:05d}-{token}")
         futures[f] = run
-    bar = Progress(name, len(plan.runs), len(done), enabled=progress)
     pending = list(futures) + ([ref_future] if computing_ref else [])
-    try:
-        for fut in as_completed(pending):
+    with runner.bar(f"doe {name}", len(plan.runs), len(done), unit="runs") as bar, \
+            closing(runner.completed(pending)) as landed:
+        for fut in landed:
             if computing_ref and fut is ref_future:
                 _reference_done(fut, store)
                 stats["reference_computed_now"] = True
@@ -138,11 +96,8 @@ def execute(plan, store, client_factory, progress=True, retry_failed=False) -> d
             store.write_run(run_row(plan, run, computed))
             stats["runs_computed_now"] += 1
             stats["runs_failed_now"] += computed.get("status") != "done"
-            bar.update(computed.get("status"))
+            bar.update(not_done=stats["runs_failed_now"])
             fut.release()
-    finally:
-        for f in futures:
-            f.cancel()
     stats["wall_runs_s"] = time.perf_counter() - wall0
     return stats
 

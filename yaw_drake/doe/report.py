@@ -47,7 +47,9 @@ def _unit_of(column):
     return ""
 
 
-def write_report(plan, store, rows, clients, progress=True) -> dict:
+def write_report(plan, store, rows, runner) -> dict:
+    """The analysis, plots and summary of a study; ``runner`` (``runtime.parallel.Runner``)
+    runs the worst run again for its energy history if the store lacks it."""
     study = plan.study
     out = store.dir
     by_id = {r["run_id"]: r for r in rows}
@@ -92,7 +94,7 @@ def write_report(plan, store, rows, clients, progress=True) -> dict:
                                             for k, v in th.main_effects.items()},
                    "printed_interactions": {k: v * THESIS_UNITS.get(th.unit, 1.0)
                                             for k, v in th.interactions.items()}}
-    worst = _worst_history(plan, store, y, clients)
+    worst = _worst_history(plan, store, y, runner)
     if worst is not None:
         s["worst_run"] = {"run_id": worst["run_id"], obj: worst["value"],
                           "energy_peaks_J": {k: float(np.max(v)) for k, v in worst["energy"].items()}}
@@ -205,7 +207,7 @@ def _runs_table(plan, by_id, obj, kick_col, thesis_y):
     return table
 
 
-def _worst_history(plan, store, y, clients):
+def _worst_history(plan, store, y, runner):
     """The worst run again, with its energy breakdown (cached in the store by its hash)."""
     if not np.isfinite(y).any():
         return None
@@ -217,8 +219,7 @@ def _worst_history(plan, store, y, clients):
         if plan.reference is not None and not plan.reference.per_run:
             ref = store.load_reference(plan.reference.hash)
         task = {**plan.task(run), "hash": run.hash}
-        client = clients()
-        hist = client.submit(history_task, task, ref, pure=False).result()
+        hist = runner.submit(history_task, task, ref).result()
         store.save_history("worst_run", hist)
     hist["run_id"] = run.run_id
     hist["value"] = float(y[i])
