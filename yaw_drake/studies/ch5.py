@@ -30,8 +30,11 @@ import numpy as np
 
 from ..model.config import load_scenario
 from ..jsonable import jsonable
+from ..model.linkage import joint_inertias
+from ..plots.kick import plot_kick
 from ..runtime import outputs
 from ..model.kick import KICK_THESIS, feel_energy, run_kick, summary
+from ..units import DEG
 
 log = logging.getLogger(__name__)
 
@@ -68,9 +71,6 @@ def run_case(name: str, out_dir: Path, duration_s: float = None, sets=()) -> dic
     rec = {"case": name, "scenario": scenario, "overrides": overrides,
            "loop": sc.kick.loop, **jsonable(summary(out))}
     with_run, without = out["with_run"], out["without_run"]
-    from ..model.linkage import joint_inertias
-    from ..plots.kick import plot_kick
-    from ..units import DEG
     t = np.asarray(with_run.t)
     r_wo = np.interp(t, without.t, without["rudder_deg"])
     inertia = joint_inertias(sc.linkage)["rudder_hinge"]

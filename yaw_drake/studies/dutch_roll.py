@@ -13,9 +13,17 @@ yaw-damper gain sweep.
 """
 from __future__ import annotations
 
+import dataclasses as dc
+
 import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (Adder, ConstantVectorSource, Demultiplexer, Gain,
+                                        LogVectorOutput, Multiplexer)
 
 from ..engine.linearize import jacobian, zeta_wn
+from ..systems.aircraft import dimensional_matrices, flight_case, make_aircraft
+from ..systems.yaw_damper import YawDamperBlock, linearize_yaw_damper
 
 RATIO4 = 0.532855          # m/m, PCU command per yaw-damper input (App. E, Table E.1)
 HORN_RADIUS_M = 0.10437    # m, PCU command to rudder kinematic gain 1/0.10437 rad/m (integrator)
@@ -81,8 +89,6 @@ def yaw_damper_loop(A, B, yd_abc, rudder_per_yd: float = RUDDER_PER_YD, rudder_c
 
 def closed_loop_dutch_roll(case_name: str, yaw_damper, rudder_per_yd: float = RUDDER_PER_YD):
     """(zeta, wn, eigenvalues) of the Dutch roll with the yaw damper (engaged channels) closed."""
-    from ..systems.aircraft import dimensional_matrices, flight_case
-    from ..systems.yaw_damper import linearize_yaw_damper
     A, B, _, _ = dimensional_matrices(flight_case(case_name))
     Acl = yaw_damper_loop(A, B, linearize_yaw_damper(yaw_damper), rudder_per_yd)
     lam = dutch_roll_mode(Acl)
@@ -92,7 +98,6 @@ def closed_loop_dutch_roll(case_name: str, yaw_damper, rudder_per_yd: float = RU
 
 def gain_sweep(case_name: str, yaw_damper, gain_factors):
     """Root-locus data: for each factor, scale every channel's gain; returns list of dicts."""
-    import dataclasses as dc
     rows = []
     for f in gain_factors:
         chans = [dc.replace(c, gain_m_per_rad_s=c.gain_m_per_rad_s * f)
@@ -112,12 +117,6 @@ def simulate_rudder_step(case_name: str, step_rad: float, t_final: float, yaw_da
     Rudder = step_rad + RUDDER_PER_YD * yd_command. Returns (t, y, yd): y the aircraft
     outputs (7 x N), yd the yaw-damper command (m, N; zeros without a yaw damper).
     """
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder
-    from pydrake.systems.primitives import (Adder, ConstantVectorSource, Demultiplexer, Gain,
-                                            LogVectorOutput, Multiplexer)
-    from ..systems.aircraft import make_aircraft
-    from ..systems.yaw_damper import YawDamperBlock
     b = DiagramBuilder()
     ac = b.AddSystem(make_aircraft(case_name))
     mux = b.AddSystem(Multiplexer([1, 1, 1]))

@@ -42,7 +42,9 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from ..engine import mathfn as m
 from ..engine.blocks import Block, Wiring, set_fused_default_state
-from ..systems.pcu import Actuator, HydraulicPcu, HydraulicPcuBlock, make_actuator_block
+from ..plots import pcu as pp
+from ..systems.pcu import (Actuator, HydraulicPcu, HydraulicPcuBlock, make_actuator_block, PcuUnit,
+                           ThreeHydraulicPcus)
 from ..units import DEG, INCH
 
 RAD_PER_M = 13.94451 * DEG / INCH   # App. E ratio3: rudder rotation per piston displacement
@@ -253,8 +255,6 @@ def write_plots(out_dir, integrators=False) -> list:
     """Run the rig cases of ``plots.pcu`` and write their pictures into ``out_dir``:
     a full rudder sweep at take-off (lumped vs three units), 1.5 and 20 deg steps, a 5 deg step
     with failed units, and (``integrators``) the integrator table."""
-    from ..plots import pcu as pp
-    from ..systems.pcu import PcuUnit, ThreeHydraulicPcus
     sweep = dict(kind="sweep", amplitude_m=28.0 * DEG / RAD_PER_M, period_s=8.0)
     sweeps = [(label, _plot_run(act, sweep, 8.0), style) for label, act, style in
               [("lumped x3 (HydraulicPcu)", HydraulicPcu(), "-"),

@@ -29,6 +29,7 @@ from pydrake.systems.primitives import LogVectorOutput
 
 from ..engine import mathfn as m
 from ..engine.blocks import Block, Wiring, set_fused_default_state
+from ..plots import friction as pf
 from ..systems.clearance import Connection, ConnectionForce, RodEndClearance
 from ..systems.friction import (AdamsFriction, Friction, LuGreFriction, NullFriction,
                                critical_stiction_damping, make_friction_block)
@@ -379,7 +380,6 @@ def table_5_2_factorial(f_dynamic=0.9, ratios=(1.1, 1.5), presliding=(1e-6, 5e-6
 def write_plots(out_dir, factorial=True):
     """Run the rigs and write all plots; returns the list of PNG paths. Logs one line (INFO)
     per rig as it starts."""
-    from ..plots import friction as pf
 
     def say(what):
         log.info("  rig: %s", what)

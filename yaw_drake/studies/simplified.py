@@ -25,9 +25,11 @@ import logging
 import numpy as np
 
 from ..model.config import load_scenario
-from ..model.build_simplified import LIKE_FOR_LIKE
+from ..model.build_simplified import LIKE_FOR_LIKE, two_mass_index
 from ..model.kick import kick_config, run_kick
+from ..plots.simplified import side_by_side
 from . import validate as v
+from .yaw_damper import linearized_dutch_roll
 
 log = logging.getLogger(__name__)
 
@@ -60,7 +62,6 @@ def ground(overrides=()):
 
 def dutch_roll(overrides=()):
     """The linearized closed-loop Dutch roll (``validate.dutch_roll_figures``) on a plant."""
-    from .yaw_damper import linearized_dutch_roll
     out = {f"yd_{yd}": linearized_dutch_roll("cruise", yd, overrides) for yd in ("off", "on")}
     out["yaw_kick_case"] = {f"yd_{yd}": linearized_dutch_roll("yaw_kick", yd, overrides)
                             for yd in ("off", "on")}
@@ -98,7 +99,6 @@ def summing_gap(res, at_s) -> dict:
     t = np.asarray(res.t)
     out = {}
     if "q:aft_mass" in res.signals:
-        from ..model.build_simplified import two_mass_index
         k = two_mass_index(sc).kin
         half = 0.5 * k.aft_play_m / k.aft_per_pedal
         up = np.asarray(res["q:aft_mass"]) / k.aft_per_pedal
@@ -241,7 +241,6 @@ def write_simplified_outputs(runs: dict, simplified: dict, out_dir) -> list:
     ``out_dir``: each curve of both plants and the difference (``plots.simplified``).
     ``runs``: the full model's validation runs, ``simplified``: ``simplified_validation``'s."""
     from pathlib import Path
-    from ..plots.simplified import side_by_side
     out = Path(out_dir)
     rel, srel = runs["releases"], simplified["releases"]
     files = [side_by_side([

@@ -7,10 +7,17 @@ import logging
 
 import numpy as np
 
+from ..jsonable import jsonable
 from ..model.config import load_scenario
+from ..plots import linkage as plots
 from ..runtime import outputs
 from ..model.simulate import Result, run
-from ..units import INCH
+from ..systems.aircraft import dimensional_matrices, flight_case
+from ..units import INCH, DEG, G0
+from .dutch_roll import simulate_rudder_step
+from .pcu_bench import no_load_rate, stall_load_N
+from .rigs import WEIGHT_1N_KG, breakaway, coulomb_stick_slip, stick_slip_period, stick_slip_simple
+from .yaw_damper import linearized_dutch_roll
 
 log = logging.getLogger(__name__)
 
@@ -258,7 +265,6 @@ def run_pedal_release(overrides=(), results=None) -> dict:
 
 def dutch_roll_figures() -> dict:
     """Dutch roll of the linearized closed loop, cruise and yaw-kick cases, damper off and on."""
-    from .yaw_damper import linearized_dutch_roll
     out = {yd: linearized_dutch_roll("cruise", yd) for yd in ("off", "on")}
     out = {"yd_off": out["off"], "yd_on": out["on"]}
     out["yaw_kick_case"] = {f"yd_{yd}": linearized_dutch_roll("yaw_kick", yd)
@@ -272,9 +278,6 @@ def rudder_step_figures(step_deg: float = 0.5) -> dict:
     c.g., plus x r_dot - z p_dot at the pilot's seat), the step whose peak is 0.01 g (the
     response is linear), and the thesis' own kick (0.14 deg over 2 s, a ramp) for comparison."""
     from scipy.signal import lsim
-    from .dutch_roll import simulate_rudder_step
-    from ..systems.aircraft import dimensional_matrices, flight_case
-    from ..units import DEG, G0
     out = {}
     for case in ("yaw_kick", "cruise"):
         t, y, _ = simulate_rudder_step(case, step_deg * DEG, 10.0)
@@ -301,7 +304,6 @@ def rudder_step_figures(step_deg: float = 0.5) -> dict:
 def pcu_figures(overrides=()):
     """Stall load and no-load rate of the three PCUs (standalone rig), and the take-off rudder
     sweep in the full linkage (thesis Fig. 4.36): PCU force against rudder angle."""
-    from .pcu_bench import no_load_rate, stall_load_N
     sc = load_scenario("rudder_sweep_takeoff", overrides=overrides)
     h = sc.actuator.hydraulics
     stall_closed_form = sc.actuator.count * h.piston_area_m2 * (h.supply_pressure_Pa -
@@ -320,7 +322,6 @@ def validate(overrides=()) -> dict:
     """Ground validation. The kinematics come from the frictionless sweep (the test's gearing);
     the static sweep figures from the sweep with the friction of Fig. 4.11 distributed.
     Logs one line (INFO) per test as it starts."""
-    from .rigs import stick_slip_simple
 
     def say(what):
         log.info("  validate: %s", what)
@@ -362,7 +363,6 @@ def validate(overrides=()) -> dict:
 def stick_slip_figures(rig: dict) -> dict:
     """Sec. 4.4.2 rig: slip count, period between slips, the spring force at the first slip start
     (breakaway) and the creep before it, with the closed-form Coulomb figures beside."""
-    from .rigs import WEIGHT_1N_KG, breakaway, coulomb_stick_slip, stick_slip_period
     p = rig["params"]
     t0, period, n = coulomb_stick_slip(p.static_force, p.dynamic_force, WEIGHT_1N_KG, 1.0, 0.1,
                                        float(rig["t"][-1]))
@@ -401,8 +401,6 @@ def write_outputs(figures: dict, runs: dict, out_dir) -> list:
     """The validation's plots and ``validation.json`` in ``out_dir``; returns the paths."""
     import json
     from pathlib import Path
-    from ..jsonable import jsonable
-    from ..plots import linkage as plots
     out = Path(out_dir)
     files = [plots.static_sweep(runs["static_sweep_friction"], figures["static_sweep"],
                                 out / "static_sweep.png"),

@@ -27,9 +27,12 @@ import numpy as np
 from ..model.build import build
 from ..model.config import load_scenario
 from ..errors import InputError
+from ..plots import aircraft as pa, study as plots_study
+from ..systems.yaw_damper import YawDamper, YawDamperChannel
 from .damping_fit import (SUSTAINED_MIN_FRACTION, SUSTAINED_OVER_TRANSIENT, fit_sustained,
                           fit_transient)
-from .dutch_roll import dutch_roll_of
+from . import dutch_roll
+from .dutch_roll import dutch_roll_of, simulate_rudder_step
 from ..runtime import outputs
 from ..model.simulate import make_simulator, run
 from ..units import G0
@@ -204,7 +207,6 @@ def doublet_damping(case: str, yd: str, sets=()) -> dict:
 
 def gain_sweep(case: str, factors=(0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0), sets=()):
     """Both channels' gain times each factor (of the designed YawDamperChannel gain)."""
-    from ..systems.yaw_damper import YawDamperChannel
     gain = YawDamperChannel().gain_m_per_rad_s
     rows = []
     for f in factors:
@@ -216,7 +218,6 @@ def gain_sweep(case: str, factors=(0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0), sets=())
 
 
 def run_study(out_dir: Path, sets=()) -> dict:
-    from ..plots import study as plots_study
     sets = check_sets(sets)
     out_dir = Path(out_dir)
     summary = {"cases": {}, "sets": sets}
@@ -252,11 +253,9 @@ def run_study(out_dir: Path, sets=()) -> dict:
 def aircraft_plots(out_dir) -> list:
     """The aircraft-side pictures (``plots.aircraft``): turbulence PSD, the yaw-damper root locus
     of the ideal-actuator loop (gain x 0..2), 0.5 deg rudder steps with the damper off and on."""
-    from ..plots import aircraft as pa
-    from ..systems.yaw_damper import YawDamper
-    from .dutch_roll import gain_sweep, simulate_rudder_step
     out_dir = Path(out_dir)
-    sweeps = {case: gain_sweep(case, YawDamper(), np.linspace(0, 2, 41)) for case in CASES}
+    sweeps = {case: dutch_roll.gain_sweep(case, YawDamper(), np.linspace(0, 2, 41))
+              for case in CASES}
     paths = [pa.plot_turbulence_psd(str(out_dir)), pa.plot_yaw_damper_locus(str(out_dir), sweeps)]
     step = np.radians(0.5)
     for case in CASES:
