@@ -4,9 +4,12 @@ same states, on the closed loop with smooth and held-noise turbulence, with the 
 finite-difference Jacobian, on an output grid; failures name the time; the library layout is
 checked before use."""
 
+import logging
+
 import numpy as np
 import pytest
 
+from yaw_drake.engine import cvode, sundials
 from yaw_drake.model.config import load_scenario
 from yaw_drake.errors import InputError, RunError
 from yaw_drake.model.simulate import run
@@ -62,10 +65,39 @@ def test_unknown_driver_is_input_error():
 def test_unsupported_model_falls_back(monkeypatch):
     """A model the native driver cannot take (an input evaluated as a Drake port) runs on
     scikit-sundae's driver instead."""
-    from yaw_drake.engine import cvode_native
-    monkeypatch.setattr(cvode_native, "supported", lambda ode: "test: not this one")
+    monkeypatch.setattr(cvode, "supported", lambda ode: "test: not this one")   # as make_integrator
     sc = load_scenario("pedal_release_one_third", overrides=["simulation.duration_s=0.5"])
     assert run(sc).statistics["driver"] == "CvodeIntegrator"
+
+
+def test_output_grid_across_input_jumps():
+    """Held-noise inputs jump every sample (segments) between the points of a grid they do not
+    divide: both drivers give the grid and the run's end only (no sample at a jump), the
+    same states."""
+    nat, sks = _runs("kick_and_rest", ["simulation.duration_s=1.0",
+                                       "turbulence.realization=held_noise",
+                                       "simulation.log_period_s=0.03"])
+    assert nat.statistics["segments"] > 10
+    expect = np.append(0.03 * np.arange(34), 1.0)
+    np.testing.assert_allclose(nat.t, expect, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(nat.t, sks.t)
+    assert nat.derivative_evals == sks.derivative_evals
+    np.testing.assert_allclose(nat["rudder_deg"], sks["rudder_deg"], rtol=0, atol=1e-9)
+
+
+def test_sundials_unavailable_falls_back_to_scikit_sundae(tmp_path, monkeypatch, caplog):
+    """The native driver cannot load SUNDIALS (a directory without it): the run goes on with
+    scikit-sundae's driver and says so in a warning."""
+    monkeypatch.setattr(sundials, "_LIB", None)        # loaded afresh, from the bad directory
+    monkeypatch.setenv("YAW_DRAKE_SUNDIALS_DIR", str(tmp_path))
+    sc = load_scenario("pedal_release_one_third", overrides=["simulation.duration_s=0.5"])
+    with caplog.at_level(logging.WARNING, logger="yaw_drake.engine.cvode"):
+        res = run(sc)
+    assert res.statistics["driver"] == "CvodeIntegrator"
+    assert np.isfinite(res["rudder_deg"]).all() and res.steps > 0
+    warned = [r for r in caplog.records if r.levelno == logging.WARNING]
+    assert len(warned) == 1 and "libsundials_core" in warned[0].getMessage()
+    assert "scikit-sundae" in warned[0].getMessage()
 
 
 def test_library_elsewhere_is_refused(tmp_path, monkeypatch):

@@ -17,6 +17,7 @@ model's state scaling is the weight); the simulation backend maps ``accuracy`` t
 Events: the exogenous inputs that jump (held-noise samples, ``CompiledOde.event_times``) split
 the run into segments; each segment restarts CVODE (``CVodeReInit``: a jump in the input is a
 discontinuity a multistep method must not step across) with the held inputs of that segment.
+Both drivers share that segment loop and the output grid (``engine.segments``).
 There are no other events: the pilot's release is a smooth STEP in the traced math.
 """
 
@@ -30,7 +31,8 @@ import numpy as np
 
 from ..errors import require, require_positive
 from .cvode_native import NativeCvode, supported
-from .sundials import CvodeRun, IntegrationFailed  # noqa: F401 - the results of both drivers
+from .segments import Progress, integrate_segments
+from .sundials import CvodeRun, IntegrationFailed, SundialsUnavailable   # both drivers' results
 
 log = logging.getLogger(__name__)
 
@@ -114,13 +116,17 @@ def _flush_c_stdio():
 def make_integrator(ode, config: CvodeConfig, accuracy: float):
     """CVODE on ``ode`` with ``config`` (``CvodeConfig``) at the integrator accuracy: the native
     driver (``engine.cvode_native``) when chosen and able to take the model, else
-    scikit-sundae's. Both have ``integrate(t0, t1, x0, progress, output_period)``."""
+    scikit-sundae's; also scikit-sundae's, with a warning, where the native driver cannot load
+    or check the SUNDIALS libraries (``SundialsUnavailable``). Both have
+    ``integrate(t0, t1, x0, progress, output_period)``."""
     rtol, atol = config.tolerances(accuracy)
     args = (ode, rtol, atol, config.max_step_s, config.jacobian, config.max_order,
             config.min_step_s)
-    if config.driver == "native":
-        if not supported(ode):
+    if config.driver == "native" and not supported(ode):
+        try:
             return NativeCvode(*args)
+        except SundialsUnavailable as e:
+            log.warning("native CVODE driver unavailable (%s); using scikit-sundae's driver", e)
     return CvodeIntegrator(*args)
 
 
@@ -139,7 +145,7 @@ class CvodeIntegrator:
                     linsolver="dense", max_order=int(max_order), max_num_steps=100000)
         if jacobian == "exact":
             opts["jacfn"] = self._jacobian
-        self._t_report = None
+        self._progress = None
         self._opts, self._solvers = opts, {}
 
     def _solver(self, progress: bool):
@@ -152,64 +158,35 @@ class CvodeIntegrator:
         return self._solvers[progress]
 
     def _rhs(self, t, y, yp):
-        if self._t_report is not None and t >= self._t_report[0]:
-            self._report(t)
+        if self._progress is not None:
+            self._progress.at(t)
         self.ode.rhs(t, y, yp)
 
     def _jacobian(self, t, y, yp, JJ):
         self.ode.jacobian_dense(t, y, JJ)
 
-    def _report(self, t):
-        nxt, every, t_end = self._t_report
-        log.info("  simulated %6.1f / %.1f s", min(t, t_end), t_end)
-        while nxt <= t:
-            nxt += every
-        self._t_report = (nxt, every, t_end)
-
     def integrate(self, t0: float, t1: float, x0, progress: bool = False,
                   output_period: float = 0.0) -> CvodeRun:
         """Integrate from (t0, x0) to t1: states at every step end (``output_period`` 0) or
-        on the grid t0 + k * output_period. Raises ``IntegrationFailed``."""
+        on the grid t0 + k * output_period (``engine.segments``). Raises ``IntegrationFailed``."""
         ode = self.ode
-        cuts = [t0] + [float(e) for e in ode.event_times(t0, t1)] + [t1]
-        if progress:
-            every = max((t1 - t0) / 20.0, 0.5)
-            self._t_report = (t0 + every, every, t1)
-        ts, xs = [np.array([t0])], [np.asarray(x0, dtype=float)[None, :]]
-        x = np.array(x0, dtype=float)
         evals0, jac0 = ode.evaluations, ode.jacobian_evaluations
-        steps = 0
         solver = self._solver(progress)
+        self._progress = Progress(t0, t1) if progress else None
+
+        def solve(ta, tb, x, outs, samples):
+            tspan = np.array([ta, tb]) if outs is None else np.concatenate([[ta], outs])
+            with _c_stdout_to_stderr():
+                res = solver.solve(tspan, x)
+            if not res.success:
+                raise IntegrationFailed(res.t[-1], res.y[-1], res.message)
+            t_seg, x_seg = np.asarray(res.t), np.asarray(res.y)
+            if outs is not None and len(outs) == 1:   # tspan [ta, tb]: CVODE's every step
+                t_seg, x_seg = t_seg[-2:], x_seg[-2:]  # end, of which the grid wants tb only
+            samples.extend(t_seg[1:], x_seg[1:])
         try:
-            for ta, tb in zip(cuts[:-1], cuts[1:]):
-                if tb <= ta:
-                    continue
-                ode.hold(ta)
-                if output_period > 0:
-                    k0 = np.floor((ta - t0) / output_period + 1e-9) + 1
-                    grid = t0 + output_period * np.arange(k0, np.floor((tb - t0) / output_period
-                                                                         + 1e-9) + 1)
-                    tspan = np.unique(np.concatenate([[ta], grid[grid > ta], [tb]]))
-                else:
-                    tspan = np.array([ta, tb])
-                with _c_stdout_to_stderr():
-                    res = solver.solve(tspan, x)
-                if not res.success:
-                    raise IntegrationFailed(res.t[-1], res.y[-1], res.message)
-                t_seg, x_seg = np.asarray(res.t), np.asarray(res.y)
-                if output_period <= 0:
-                    steps += len(t_seg) - 1
-                ts.append(t_seg[1:])
-                xs.append(x_seg[1:])
-                x = x_seg[-1].copy()
+            t, X, steps, segments = integrate_segments(ode, t0, t1, x0, output_period, solve)
         finally:
-            self._t_report = None
-        t = np.concatenate(ts)
-        X = np.concatenate(xs)
-        if output_period > 0:        # the grid only (segment ends that are not on it dropped)
-            on = np.isclose(((t - t0) / output_period) % 1.0, 0.0, atol=1e-6) | \
-                 np.isclose(((t - t0) / output_period) % 1.0, 1.0, atol=1e-6) | (t == t1)
-            t, X = t[on], X[on]
-        keep = np.concatenate([[True], np.diff(t) > 0])
-        return CvodeRun(t[keep], X[keep], steps, ode.evaluations - evals0,
-                        ode.jacobian_evaluations - jac0, len(cuts) - 1)
+            self._progress = None
+        return CvodeRun(t, X, steps, ode.evaluations - evals0,
+                        ode.jacobian_evaluations - jac0, segments)

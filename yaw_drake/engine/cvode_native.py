@@ -17,7 +17,8 @@ compiled function's module and name) and cached on disk by numba like the model'
 Steps are taken one at a time (``CV_ONE_STEP``) from Python: one ctypes call and one row copy
 per step (~2 us), the states at every step end as ``CvodeIntegrator`` gives them; with an
 output period CVODE interpolates to the grid (``CV_NORMAL``). Held inputs split the run into
-segments as there (``CVodeReInit``). A model whose inputs need a Drake port evaluated per
+segments as there (``CVodeReInit``): both drivers share the segment loop and the grid
+(``engine.segments``). A model whose inputs need a Drake port evaluated per
 call (``CompiledOde._ports``) or a compiled (not taped) Jacobian is not handled here:
 ``supported(ode)`` says so and ``yaw_drake.engine.cvode`` keeps scikit-sundae for it.
 """
@@ -26,18 +27,16 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import importlib.util
-import logging
 import os
 import sys
 
 import numpy as np
 
 from .compiled import cache_dir
+from .segments import Progress, integrate_segments
 from .sundials import (CV_BDF, CV_NORMAL, CV_ONE_STEP, CV_TSTOP_RETURN, MESSAGES, CvodeRun,
                        IntegrationFailed, as_array, library)
 from .tape import Tape
-
-log = logging.getLogger(__name__)
 
 # user_data layout (int64 slots)
 (_N, _W, _NW, _P, _NP, _PACK, _NPACK, _NRHS, _NJAC, _CODE, _NCODE, _V, _NV, _FIRST, _XAT,
@@ -239,67 +238,36 @@ class NativeCvode:
     # ---- integration ----------------------------------------------------------------------
     def integrate(self, t0: float, t1: float, x0, progress: bool = False,
                   output_period: float = 0.0):
-        ode, lib, mem, ya = self.ode, self.lib, self._mem, self._ya
-        cuts = [t0] + [float(e) for e in ode.event_times(t0, t1)] + [t1]
-        n = ode.n
-        cap = 4096
-        T = np.empty(cap)
-        X = np.empty((cap, n))
-        T[0], X[0] = t0, np.asarray(x0, dtype=float)
-        k = 1
-        x = np.array(x0, dtype=float)
+        """As ``CvodeIntegrator.integrate``: the same segments and grid (``engine.segments``)."""
+        ode, lib, mem, ya, y = self.ode, self.lib, self._mem, self._ya, self._y
         rhs0, jac0 = self._ud[_NRHS], self._ud[_NJAC]
-        steps = 0
         tret = ctypes.c_double()
         cvode, by_t = lib.CVode, ctypes.byref(tret)
-        every = max((t1 - t0) / 20.0, 0.5)
-        t_report = t0 + every if progress else np.inf
-        for ta, tb in zip(cuts[:-1], cuts[1:]):
-            if tb <= ta:
-                continue
-            ode.hold(ta)
+        report = Progress(t0, t1, progress).at
+
+        def solve(ta, tb, x, outs, samples):
             ya[:] = x
-            self._check(lib.CVodeReInit(mem, ta, self._y), "ReInit")
+            self._check(lib.CVodeReInit(mem, ta, y), "ReInit")
             self._check(lib.CVodeSetStopTime(mem, tb), "SetStopTime")
-            if output_period > 0:
-                k0 = np.floor((ta - t0) / output_period + 1e-9) + 1
-                grid = t0 + output_period * np.arange(k0, np.floor((tb - t0) / output_period
-                                                                     + 1e-9) + 1)
-                outs = list(grid[(grid > ta) & (grid < tb)]) + [tb]
-            else:
-                outs = None
             j = 0
             while True:
                 if outs is None:
-                    flag = cvode(mem, tb, self._y, by_t, CV_ONE_STEP)
+                    flag = cvode(mem, tb, y, by_t, CV_ONE_STEP)
                 else:
-                    flag = cvode(mem, outs[j], self._y, by_t, CV_NORMAL)
+                    flag = cvode(mem, outs[j], y, by_t, CV_NORMAL)
                     j += 1
                 if flag < 0:
                     raise IntegrationFailed(tret.value, ya.copy(), f"{MESSAGES.get(flag, 'error')} "
                                             f"(flag {flag})")
-                if k == cap:
-                    cap *= 2
-                    T = np.resize(T, cap)
-                    X = np.resize(X, (cap, n))
-                T[k] = tret.value
-                X[k] = ya
-                k += 1
-                if outs is None:
-                    steps += 1
-                if tret.value >= t_report:
-                    log.info("  simulated %6.1f / %.1f s", min(tret.value, t1), t1)
-                    while t_report <= tret.value:
-                        t_report += every
+                samples.append(tret.value, ya)
+                report(tret.value)
                 if flag == CV_TSTOP_RETURN or tret.value >= tb or (outs is not None and
                                                                   j >= len(outs)):
                     break
-            x = ya.copy()
+        t, X, steps, segments = integrate_segments(ode, t0, t1, x0, output_period, solve)
         lib.CVodeClearStopTime(mem)
-        t, X = T[:k], X[:k]
-        keep = np.concatenate([[True], np.diff(t) > 0])
         nrhs = int(self._ud[_NRHS] - rhs0)
         njac = int(self._ud[_NJAC] - jac0)
         ode.evaluations += nrhs
         ode.jacobian_evaluations += njac
-        return CvodeRun(t[keep], X[keep], steps, nrhs, njac, len(cuts) - 1)
+        return CvodeRun(t, X, steps, nrhs, njac, segments)
