@@ -63,7 +63,8 @@ def test_interval_multiplier_is_students_t_for_few_draws():
     assert out["multiplier"] == pytest.approx(2.447, abs=2e-3)     # t(0.975, 6)
     assert math.log(out["high"]) == pytest.approx(out["multiplier"] * 0.1, rel=1e-6)
     d.uncertainty["draws"] = 1000
-    assert _with_nuisance(d, "x", 1.0, iv, (1e-3, 1e3))["multiplier"] == pytest.approx(1.96, abs=3e-3)
+    assert (_with_nuisance(d, "x", 1.0, iv, (1e-3, 1e3))["multiplier"]
+            == pytest.approx(1.96, abs=3e-3))
 
 
 def test_interval_widened_by_the_search_resolution():

@@ -52,7 +52,8 @@ def test_friction_keeps_the_law_and_sets_static_and_ratio():
     sc = load_scenario("pedal_release_one_third")
     p = E.parse_hide("joint_friction:static_N=12,ratio=1.4,location=summing", sc)
     f = load_scenario("pedal_release_one_third", overrides=p.overrides(sc)).friction.summing
-    assert f.static_force == pytest.approx(12.0) and f.mu_static / f.mu_dynamic == pytest.approx(1.4)
+    assert (f.static_force == pytest.approx(12.0)
+            and f.mu_static / f.mu_dynamic == pytest.approx(1.4))
     assert f.transition_velocity == sc.friction.summing.transition_velocity
     # a location without friction takes the Fig. 4.11 law at the new force
     ss = load_scenario("static_sweep")

@@ -33,13 +33,15 @@ def test_commanded_input_when_it_agrees_else_measured(tmp_path):
     d = driving.drive(rec)
     assert d.mode == "commanded" and d.input_channel == "pedal_pos_m"
     # position forced until the release, compared after it; force compared before it
-    assert not d.masks["pedal_pos_m"][rec.t < 1.5].any() and d.masks["pedal_pos_m"][rec.t > 1.6].all()
+    assert (not d.masks["pedal_pos_m"][rec.t < 1.5].any()
+            and d.masks["pedal_pos_m"][rec.t > 1.6].all())
     assert not d.masks["pedal_force_N"][rec.t > 1.5].any()
     # the rig leg's corners (0 s, 0.5 s) are left out
     assert not d.masks["rudder_deg"][np.abs(rec.t - 0.5) < 0.02].any()
     # the same test run later than commanded: the measured input drives
     text = path.read_text().splitlines()
-    head = [ln for ln in text if ln.startswith("#")] + [text[len([x for x in text if x.startswith("#")])]]
+    head = ([ln for ln in text if ln.startswith("#")]
+            + [text[len([x for x in text if x.startswith("#")])]])
     rows = [ln.split(",") for ln in text[len(head):]]
     shifted = tmp_path / "b.csv"
     n = 40

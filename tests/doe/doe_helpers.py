@@ -13,7 +13,10 @@ reference:
   set: ["rods.summing=!RigidConnection {{}}"]
 design: {{type: full_factorial}}
 factors:
-  - {{name: summing_clearance, paths: [rods.summing.clearance_m], levels: [2.0e-5, 2.6e-4], unit: m}}
+  - name: summing_clearance
+    paths: [rods.summing.clearance_m]
+    levels: [2.0e-5, 2.6e-4]
+    unit: m
   - name: {second}
     paths: [{second_path}]
     levels: {second_levels}
@@ -25,7 +28,8 @@ objective: max_abs_difference_rudder_deg
 
 # a fixed-step explicit Euler past its stability limit: the state goes non-finite (a failed run)
 UNSTABLE = "{integration_scheme: explicit_euler, max_step_size: 0.005, use_error_control: false}"
-STABLE = "{integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.1, use_error_control: true}"
+STABLE = ("{integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.1, "
+          "use_error_control: true}")
 
 
 def write_tiny(path, duration=0.3, failing=False, levels3=False, extra=""):
@@ -35,11 +39,13 @@ def write_tiny(path, duration=0.3, failing=False, levels3=False, extra=""):
         second, second_path, second_levels = "integrator", "simulation.integrator", \
             f"[{STABLE}, {UNSTABLE}]"
     else:
-        second, second_path, second_levels = "feel_damping", "feel.damping_N_s_per_m", "[150.0, 300.0]"
+        second, second_path, second_levels = ("feel_damping", "feel.damping_N_s_per_m",
+                                              "[150.0, 300.0]")
     text = TINY.format(duration=duration, after=min(0.2, duration / 2), second=second,
                        second_path=second_path, second_levels=second_levels)
     if failing:       # the integrator levels act on Drake's Simulator, not the CVODE default
-        text = text.replace('"simulation.duration_s=', '"simulation.backend=drake", "simulation.duration_s=')
+        text = text.replace('"simulation.duration_s=',
+                            '"simulation.backend=drake", "simulation.duration_s=')
     if levels3:
         text = text.replace("responses:", "  - {name: pretension, paths: [cables.pretension_N], "
                             "levels: [420.0, 470.0]}\nresponses:")

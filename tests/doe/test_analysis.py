@@ -29,7 +29,8 @@ def test_table_5_4_effects_are_the_printed_ones():
 
 
 def test_table_5_3_effects_are_the_printed_ones():
-    fit = analysis.factorial_effects(designs.full_factorial(3), TABLE_5_3, ["added", "cable", "valve"])
+    fit = analysis.factorial_effects(designs.full_factorial(3), TABLE_5_3,
+                                     ["added", "cable", "valve"])
     e = effects(fit)
     assert e["cable"] == pytest.approx(0.00107, abs=1e-5)
     assert e["valve"] == pytest.approx(0.00023, abs=1e-5)
@@ -95,4 +96,5 @@ def test_tolerance_band_finds_the_factor_that_matters():
 
 def test_distribution_quantiles():
     d = analysis.distribution(np.arange(101.0), threshold=90)
-    assert d["p50"] == 50 and d["max"] == 100 and d["share_above_threshold"] == pytest.approx(10 / 101)
+    assert (d["p50"] == 50 and d["max"] == 100
+            and d["share_above_threshold"] == pytest.approx(10 / 101))

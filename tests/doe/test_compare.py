@@ -34,7 +34,8 @@ def test_compare_two_loops(tmp_path):
     assert eff["a"]["open"] == pytest.approx(0.04) and eff["b"]["closed"] == pytest.approx(0.04)
     assert eff["a"]["open_rank"] == 1 and eff["b"]["closed_rank"] == 1
     assert res["timing"]["kick_onset_s"]["mean_change"] == pytest.approx(-1.0)
-    assert (tmp_path / "cmp" / "loops.png").is_file() and (tmp_path / "cmp" / "compare.md").is_file()
+    assert ((tmp_path / "cmp" / "loops.png").is_file()
+            and (tmp_path / "cmp" / "compare.md").is_file())
 
 
 def test_compare_refuses_other_designs(tmp_path):

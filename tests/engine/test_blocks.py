@@ -166,8 +166,8 @@ def _compare_cse_plain(make_wiring, points, rtol=1e-9):
         oc, xc = _eval_fused(dc, t, states, inputs)
         assert set(op) == set(oc)
         for n in op:
-            np.testing.assert_allclose(oc[n], op[n], rtol=rtol, atol=1e-9 * (1 + np.abs(op[n]).max()),
-                                       err_msg=n)
+            np.testing.assert_allclose(oc[n], op[n], rtol=rtol,
+                                       atol=1e-9 * (1 + np.abs(op[n]).max()), err_msg=n)
         for n, v in xp.items():
             assert xc[n] == pytest.approx(v, rel=rtol, abs=1e-9 * (1 + abs(v))), n
         for n in set(xc) - set(xp):          # a stage's constant placeholder state

@@ -90,14 +90,16 @@ def test_tolerance_variants_of_the_closed_loop_share_code():
 
     def variant(c_front, c_input, mu, preload):
         fr = base.friction
-        return dc.replace(base, rods=dc.replace(base.rods, front=RodEndClearance(clearance_m=c_front),
+        return dc.replace(base, rods=dc.replace(base.rods,
+                                                front=RodEndClearance(clearance_m=c_front),
                                                 input=RodEndClearance(clearance_m=c_input)),
                           friction=dc.replace(fr, summing=dc.replace(fr.summing, mu_static=mu,
                                                                       preload=preload)))
     funcs = []
     for v in (variant(1.1e-4, 2.7e-5, 1.27, 2.6), variant(1.3e-4, 2.0e-5, 1.35, 3.1)):
         m = build(v)
-        funcs.append([s.code()[0] for s in m.diagram.GetSystems() if isinstance(s, C.CompiledVectorSystem)])
+        funcs.append([s.code()[0] for s in m.diagram.GetSystems()
+                      if isinstance(s, C.CompiledVectorSystem)])
     assert len(funcs[0]) == 2 and all(a is b for a, b in zip(*funcs))
 
 

@@ -48,7 +48,8 @@ def test_refresh_where_steps_crowd_keeps_the_solution():
     assert st.steps // 5 - 1 <= st.refreshes <= st.steps // 5 and st.refreshes > 10
     stats = st.statistics()
     assert stats["jacobian_refreshes"] == st.refreshes
-    assert stats["integrator_num_steps_taken"] == st.steps > sim.get_integrator().get_num_steps_taken()
+    assert (stats["integrator_num_steps_taken"] == st.steps
+            > sim.get_integrator().get_num_steps_taken())
     assert stats["integrator_num_derivative_evaluations"] == st.evals
     np.testing.assert_allclose(_final_x(sim), _final_x(plain), atol=1e-2)
 

@@ -67,7 +67,8 @@ def test_closed_loop_matches_drake(realization):
     assert _max_diff(cv, dr, "yaw_rate_radps") < 1e-5
     assert _max_diff(cv, dr, "yd_cmd_m") < 1e-6
     segments = cv.statistics["segments"]
-    assert segments == 1 if realization == "smooth" else segments == pytest.approx(3.0 / 0.05, abs=1)
+    assert (segments == 1 if realization == "smooth"
+            else segments == pytest.approx(3.0 / 0.05, abs=1))
 
 
 def test_failure_names_time_and_state(monkeypatch):

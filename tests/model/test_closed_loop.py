@@ -1,4 +1,5 @@
-"""The closed-loop Diagram end to end (kick_and_rest: most effects on), short horizon; fused equals readable."""
+"""The closed-loop Diagram end to end (kick_and_rest: most effects on), short horizon;
+fused equals readable."""
 import numpy as np
 import pytest
 

@@ -70,7 +70,8 @@ def test_joint_local_friction_maps_velocity_and_deformation_to_the_pedal():
     nominal = load_scenario("nominal_friction")
     assert nominal.friction.pedal_referred("pedal", g) is nominal.friction.pedal
     wide = load_scenario("ch5_kick", overrides=["friction.surface_radius_m={summing: 0.1}"])
-    assert wide.friction.joint_to_pedal("summing", g) == pytest.approx(1 / (0.1 * gains["torque_tube_pivot"]))
+    assert wide.friction.joint_to_pedal("summing", g) == pytest.approx(
+        1 / (0.1 * gains["torque_tube_pivot"]))
 
 
 @pytest.mark.parametrize("override,match", [
@@ -98,7 +99,8 @@ def test_stiction_damping_ratio_and_its_null():
     sc = load_scenario("ch5_kick")
     g = sc.linkage
     p = sc.friction.resolved("forward_cable", g)
-    m = joint_inertias(g)["forward_quadrant_pivot"] * g.gains_per_pedal_m()["forward_quadrant_pivot"] ** 2
+    m = (joint_inertias(g)["forward_quadrant_pivot"]
+         * g.gains_per_pedal_m()["forward_quadrant_pivot"] ** 2)
     assert m == pytest.approx(4.9, rel=0.01)
     assert p.stiction_damping == pytest.approx(critical_stiction_damping(p, m))
     off = load_scenario("ch5_kick", overrides=["friction.forward_cable.stiction_damping_ratio=0.0",

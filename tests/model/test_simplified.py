@@ -80,7 +80,8 @@ def test_lumped_rudder_is_the_full_models():
     sc = load_scenario("default", overrides=[PLANT])
     r_h = sc.linkage.horn_radius_m
     assert lumped_rudder_inertia(sc) == pytest.approx(4.0 + 4.5 * r_h ** 2, rel=1e-9)
-    sc = load_scenario("default", overrides=[PLANT, "linkage.inertia_overrides_kg_m2={rudder: 6.0}"])
+    sc = load_scenario("default",
+                       overrides=[PLANT, "linkage.inertia_overrides_kg_m2={rudder: 6.0}"])
     assert lumped_rudder_inertia(sc) == pytest.approx(6.0 + 4.5 * r_h ** 2, rel=1e-9)
 
 

@@ -52,7 +52,8 @@ def test_definitions_on_a_known_step():
 
     def res(r):
         sig = {"rudder_deg": r, "rudder_rate_degps": np.gradient(r, t),
-               "q:forward_quadrant_pivot": np.zeros_like(t), "q:torque_tube_pivot": np.zeros_like(t)}
+               "q:forward_quadrant_pivot": np.zeros_like(t),
+               "q:torque_tube_pivot": np.zeros_like(t)}
         return Result(t, sig, 0, 0, 0.0, sc)
     out = kick.kick_responses(res(0.02 + e), res(np.zeros_like(t)), 3.0, scenario=sc)
     assert out["offset_deg"] == pytest.approx(0.02)

@@ -88,7 +88,7 @@ def test_simplified_validation_puts_the_ch5_kicks_side_by_side(monkeypatch, tmp_
     out, runs = sv.simplified_validation(full, ground_runs, with_app_e=False)
     assert sorted(seen) == sorted([(n, s) for n in sv.CH5_SCENARIOS for s in (False, True)]
                                   + [(sv.SUMMING_RIGID_SCENARIO, s) for s in (False, True)])
-    assert out["summing_gap"]["ch5_kick"]["full"] == {"after_s": 4.0}   # the scenario's kick.after_s
+    assert out["summing_gap"]["ch5_kick"]["full"] == {"after_s": 4.0}  # scenario's kick.after_s
     assert out["summing_clearance_rigid"]["comparison"]["kick_objective_deg"]["difference_pct"] \
         == pytest.approx(-50.0)
     for name in sv.CH5_SCENARIOS:

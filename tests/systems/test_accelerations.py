@@ -28,13 +28,16 @@ def test_rigid_body_formula_against_numpy_cross():
 
 def test_variants_same_ports():
     y, u = np.zeros(7), np.zeros(3)
-    for p in (NoGravity(stations_m=ST), OneGDown(stations_m=ST), AircraftAccelerations(stations_m=ST)):
+    for p in (NoGravity(stations_m=ST), OneGDown(stations_m=ST),
+              AircraftAccelerations(stations_m=ST)):
         assert StationAcceleration(p).GetOutputPort("station_acceleration").size() == 6
     np.testing.assert_array_equal(_eval(StationAcceleration(NoGravity(stations_m=ST)), y, u), 0)
-    np.testing.assert_allclose(_eval(StationAcceleration(OneGDown(stations_m=ST)), y, u), [0, 0, 9.80665] * 2)
+    np.testing.assert_allclose(_eval(StationAcceleration(OneGDown(stations_m=ST)), y, u),
+                               [0, 0, 9.80665] * 2)
     # level flight, no motion: aircraft accelerations reduce to 1 g down
-    np.testing.assert_allclose(_eval(StationAcceleration(AircraftAccelerations(stations_m=ST)), y, u),
-                               [0, 0, 9.80665] * 2, atol=1e-12)
+    np.testing.assert_allclose(
+        _eval(StationAcceleration(AircraftAccelerations(stations_m=ST)), y, u),
+        [0, 0, 9.80665] * 2, atol=1e-12)
 
 
 def test_aircraft_motion_lateral_component():

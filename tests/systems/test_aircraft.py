@@ -36,7 +36,8 @@ def test_builder_matches_hand_computed_matrix():
     # one entry fully by hand: N_dr = q S b C_n_dr / Izz
     fc, d = flight_case("cruise").condition, flight_case("cruise").derivatives
     q = 0.5 * isa(fc.altitude_m)[2] * fc.true_airspeed_m_per_s ** 2
-    assert B[4, 1] == pytest.approx(q * fc.wing_area_m2 * fc.span_m * d.C_n_dr / fc.Izz_kg_m2, rel=1e-12)
+    assert B[4, 1] == pytest.approx(q * fc.wing_area_m2 * fc.span_m * d.C_n_dr / fc.Izz_kg_m2,
+                                    rel=1e-12)
     # gust enters as -beta/U0 of the aerodynamic terms
     np.testing.assert_allclose(B[:, 2], -A[:, 0] / fc.true_airspeed_m_per_s)
 
@@ -79,7 +80,8 @@ def test_unknown_case_lists_known_ones():
         make_aircraft("landing")
 
 
-@pytest.mark.parametrize("field,value,msg", [("C_y_beta", 0.3, "side force"), ("C_n_r", 0.1, "yaw damping"),
+@pytest.mark.parametrize("field,value,msg", [("C_y_beta", 0.3, "side force"),
+                                             ("C_n_r", 0.1, "yaw damping"),
                                              ("C_n_beta", -0.05, "weathercock")])
 def test_nonsense_derivatives_flagged(field, value, msg):
     case = flight_case("cruise")

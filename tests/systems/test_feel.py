@@ -55,5 +55,5 @@ def test_stored_energy_is_the_integral_of_the_centering_force():
     # beyond the breakout: the linear part adds k x^2 / 2
     k = 0.95 * p.push_gradient_N_per_m
     big = p.stored_energy(np.array([0.04, 0.05]), 0.95)
-    assert big[1] - big[0] == pytest.approx(0.95 * p.breakout_N * 0.01 + k * (0.05 ** 2 - 0.04 ** 2) / 2,
-                                            rel=0.01)
+    assert big[1] - big[0] == pytest.approx(
+        0.95 * p.breakout_N * 0.01 + k * (0.05 ** 2 - 0.04 ** 2) / 2, rel=0.01)

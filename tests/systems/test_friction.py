@@ -67,7 +67,8 @@ def test_adams_stick_is_elastic_below_breakaway():
     z_sat = p.saturation_deformation
     for w in (-0.45, 0.1, 0.45):            # below the elastic fraction
         f, d = eval_block(b, w, 0.0, 0.0)
-        assert f == pytest.approx(-p.static_force * w * p.stiction_stiffness * z_sat / p.static_force)
+        assert f == pytest.approx(
+            -p.static_force * w * p.stiction_stiffness * z_sat / p.static_force)
         f, d = eval_block(b, w, 0.0, 3e-5)     # moving slowly: dz/dt = v exactly
         assert d[0] * z_sat == pytest.approx(3e-5)
     for w in (0.999, 1.1, 1.25):            # at and beyond z_sat: the static force, no more
@@ -103,7 +104,8 @@ def test_adams_breaks_away_at_the_static_force(pull_speed):
 
 
 def test_adams_holds_below_breakaway_and_slips_above():
-    """A mass pushed by a constant force below F_s stays put (pre-sliding only); above, it slides."""
+    """A mass pushed by a constant force below F_s stays put (pre-sliding only);
+    above, it slides."""
     p = AdamsFriction()
     p.stiction_damping = critical_stiction_damping(p, WEIGHT_1N_KG)
     for force, held in ((0.95, True), (1.2, False)):
@@ -124,7 +126,8 @@ def test_adams_holds_below_breakaway_and_slips_above():
 
 @pytest.mark.parametrize("v", [-0.1, -2e-3, -1e-4, 1e-4, 1e-3, 3e-3, 0.05])
 def test_lugre_steady_state_matches_g(v):
-    """At the steady bristle deflection z = g(v) sgn(v) / sigma0 the rate is 0 and F = g sgn + s2 v."""
+    """At the steady bristle deflection z = g(v) sgn(v) / sigma0 the rate is 0
+    and F = g sgn + s2 v."""
     p = LuGreFriction()
     b = make_friction_block(p)
     z_ss = lugre_g(p, v) * np.sign(v) / p.sigma0

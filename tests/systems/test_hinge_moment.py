@@ -32,7 +32,8 @@ def test_linear_formula_on_grid_with_flight_case_q():
     for d in np.radians([-5, -1, 0, 0.5, 3]):
         for beta in np.radians([-2, 0, 1]):
             ref = q * p.rudder_area_m2 * p.rudder_chord_m * (
-                p.C_h_delta_per_rad * d + p.C_h_beta_per_rad * beta - 0.3 * 0.2 * p.rudder_chord_m / (2 * v))
+                p.C_h_delta_per_rad * d + p.C_h_beta_per_rad * beta
+                - 0.3 * 0.2 * p.rudder_chord_m / (2 * v))
             assert _eval(blk, d, 0.2, beta) == pytest.approx(ref, rel=1e-12, abs=1e-12)
     assert _eval(blk, np.radians(1), 0, 0) < 0          # restoring
 
@@ -40,7 +41,8 @@ def test_linear_formula_on_grid_with_flight_case_q():
 def test_spline_table_interpolates_and_extrapolates_linearly():
     xs = list(np.radians([-10, -3, 0, 3, 10]))
     ys = [0.09, 0.02, 0.0, -0.02, -0.09]
-    p = LinearHingeMoment(dynamic_pressure_Pa=3200.0, C_h_beta_per_rad=0.0, rudder_table_rad=xs, C_h_table=ys)
+    p = LinearHingeMoment(dynamic_pressure_Pa=3200.0, C_h_beta_per_rad=0.0, rudder_table_rad=xs,
+                          C_h_table=ys)
     scale = 3200.0 * p.rudder_area_m2 * p.rudder_chord_m
     for x, y in zip(xs, ys):
         assert hinge_moment(p, x, 0.0, 0.0) == pytest.approx(scale * y, rel=1e-9, abs=1e-9)
@@ -54,7 +56,8 @@ def test_spline_table_interpolates_and_extrapolates_linearly():
 
 
 def test_fused_matches_readable():
-    p = LinearHingeMoment(dynamic_pressure_Pa=3200.0, rudder_table_rad=list(np.radians([-10, 0, 4, 10])),
+    p = LinearHingeMoment(dynamic_pressure_Pa=3200.0,
+                          rudder_table_rad=list(np.radians([-10, 0, 4, 10])),
                           C_h_table=[0.08, 0.0, -0.03, -0.1])
     w = Wiring()
     blk = w.add("hm", HingeMomentBlock(p))
@@ -64,7 +67,8 @@ def test_fused_matches_readable():
     t, states, iv, xdot, outs, x0 = w.trace()
     for d in np.radians([-12, -4, 2, 7, 11]):
         env = {iv["rudder"][0]: d, iv["rudder"][1]: 0.1, iv["sideslip"][0]: 0.01}
-        assert outs["hinge_moment"][0].Evaluate(env) == pytest.approx(_eval(blk, d, 0.1, 0.01), rel=1e-12)
+        assert outs["hinge_moment"][0].Evaluate(env) == pytest.approx(_eval(blk, d, 0.1, 0.01),
+                                                                      rel=1e-12)
 
 
 def test_bad_input():

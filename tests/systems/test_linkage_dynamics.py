@@ -1,4 +1,5 @@
-"""LinkageDynamics: the MultibodyPlant's own equations as a Block (the fused closed loop's plant)."""
+"""LinkageDynamics: the MultibodyPlant's own equations as a Block
+(the fused closed loop's plant)."""
 import numpy as np
 import pytest
 

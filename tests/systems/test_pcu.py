@@ -70,7 +70,8 @@ def test_yaml_tags_select_the_variant():
     @dc.dataclass
     class S:
         actuator: Actuator = dc.field(default_factory=IdealServo)
-    s = yaml_load_typed(schema=S, data="actuator: !ThreeHydraulicPcus\n  units: [{system_lost: true},"
+    s = yaml_load_typed(schema=S, data="actuator: !ThreeHydraulicPcus\n"
+                                       "  units: [{system_lost: true},"
                                        " {valve_jammed_at_m: 0.0001}, {}]\n")
     assert isinstance(s.actuator, ThreeHydraulicPcus)
     assert s.actuator.units[0].system_lost and s.actuator.units[1].valve_jammed_at_m == 1e-4
@@ -84,13 +85,15 @@ def test_orifice_flow_matches_turbulent_closed_form_with_sign():
     area = 3e-7
     for dp in np.concatenate([-np.logspace(5.5, 7.3, 7), np.logspace(5.5, 7.3, 7)]):
         q = pv.orifice_flow(H, area, dp)
-        closed = np.sign(dp) * H.discharge_coefficient * area * np.sqrt(2 * abs(dp) / H.density_kg_per_m3)
+        closed = (np.sign(dp) * H.discharge_coefficient * area
+                  * np.sqrt(2 * abs(dp) / H.density_kg_per_m3))
         assert q == pytest.approx(closed, rel=1e-12)
     assert pv.orifice_flow(H, 0.0, 1e7) == 0.0
     assert pv.orifice_flow(H, area, 0.0) == 0.0
     # finite slope through dp = 0, continuous at the edge of the linear region
     lin = H.flow_linear_dp_Pa
-    assert pv.orifice_flow(H, area, lin * (1 - 1e-9)) == pytest.approx(pv.orifice_flow(H, area, lin), rel=1e-6)
+    assert pv.orifice_flow(H, area, lin * (1 - 1e-9)) == pytest.approx(
+        pv.orifice_flow(H, area, lin), rel=1e-6)
 
 
 def test_dead_band_chokes_the_metering_orifices():
@@ -110,19 +113,22 @@ def test_dead_band_chokes_the_metering_orifices():
 
 def test_valve_opening_linear_then_rate_stop():
     for e in np.linspace(-0.3, 0.3, 7) * TRAVEL_ERR:
-        assert pv.valve_opening(H, e, 0.0) == pytest.approx(H.feedback_gain * e, rel=1e-6, abs=1e-12)
+        assert pv.valve_opening(H, e, 0.0) == pytest.approx(H.feedback_gain * e, rel=1e-6,
+                                                            abs=1e-12)
     for e in [3 * TRAVEL_ERR, 50 * TRAVEL_ERR]:
         assert pv.valve_opening(H, e, 0.0) == pytest.approx(H.valve_travel_m, rel=1e-3)
         assert pv.valve_opening(H, 0.0, e) == pytest.approx(-H.valve_travel_m, rel=1e-3)
     # opening depends on the error only (mechanical feedback)
     assert pv.valve_opening(H, 0.011, 0.010) == pytest.approx(pv.valve_opening(H, 0.001, 0.0))
     assert pv.rate_stop_force(H, 0.3 * TRAVEL_ERR, 0.0) == pytest.approx(0.0, abs=1e-6)
-    assert pv.rate_stop_force(H, 2 * TRAVEL_ERR, 0.0) < -0.9 * H.rate_stop_stiffness_N_per_m * H.valve_travel_m
+    assert (pv.rate_stop_force(H, 2 * TRAVEL_ERR, 0.0)
+            < -0.9 * H.rate_stop_stiffness_N_per_m * H.valve_travel_m)
 
 
 def test_pressure_derivative_matches_closed_form_on_a_grid():
     b = HydraulicPcuBlock(HydraulicPcu())
-    cd, rho, beta, area = H.discharge_coefficient, H.density_kg_per_m3, H.bulk_modulus_Pa, H.piston_area_m2
+    cd, rho, beta, area = (H.discharge_coefficient, H.density_kg_per_m3, H.bulk_modulus_Pa,
+                           H.piston_area_m2)
     for err, pa, pb, xa, va in [(0.5, 0.4, 0.6, 0.0, 0.02), (-0.8, 0.7, 0.3, 0.02, -0.05),
                                 (0.9, 0.55, 0.45, -0.03, 0.08)]:
         e = err * TRAVEL_ERR
@@ -148,14 +154,15 @@ def test_piston_force_and_valve_friction_reaction_closed_form(location):
     assert outs["piston_force"][0] == pytest.approx(3 * H.piston_area_m2 * 0.5 * PS, rel=1e-9)
     assert outs["input_reaction"][0] == pytest.approx(0.0, abs=1e-9)
     assert np.allclose(outs["pressures"], [0.7 * PS, 0.2 * PS])
-    v_cmd = 0.05                                                       # command moving, piston still
+    v_cmd = 0.05                                      # command moving, piston still
     outs, _ = evaluate(b, [0.5, 0.5], [0.0, v_cmd], [0.0, 0.0])
     k, f = H.feedback_gain, pcu.friction
     gain = k if location == "spool" else 1.0          # spool travel per valve-input travel
     v = gain * v_cmd
     fr = f.coulomb_N * np.tanh(v / f.transition_velocity_m_per_s) + f.viscous_N_s_per_m * v
-    assert outs["input_reaction"][0] == pytest.approx(-3 * gain * fr, rel=1e-6)   # opposes the command
-    assert outs["piston_force"][0] == pytest.approx(3 * gain * fr, rel=1e-6)      # and drags the piston
+    # the friction opposes the command and drags the piston
+    assert outs["input_reaction"][0] == pytest.approx(-3 * gain * fr, rel=1e-6)
+    assert outs["piston_force"][0] == pytest.approx(3 * gain * fr, rel=1e-6)
 
 
 # ---- chamber limits --------------------------------------------------------------------------
@@ -178,7 +185,7 @@ def test_relief_valve_caps_chamber_pressure():
 
 
 def test_leakage_only_decay_is_exponential():
-    h = dc.replace(H, null_leak_area_m2=0.0, overlap_m=0.005 * 0.0254)    # valve sealed: leakage only
+    h = dc.replace(H, null_leak_area_m2=0.0, overlap_m=0.005 * 0.0254)  # valve sealed: leakage only
     b = HydraulicPcuBlock(HydraulicPcu(hydraulics=h))
     t, p = run_fixed(b, [0.0, 0.0], [0.0, 0.0], 2.0, x0=[0.7, 0.3])
     vol = h.dead_volume_m3 + 0.5 * h.stroke_m * h.piston_area_m2
@@ -212,18 +219,21 @@ def test_three_healthy_pcus_equal_the_lumped_tripled_force():
     rng = np.random.default_rng(1)
     for _ in range(5):
         s = rng.uniform(0.1, 0.9, 2)
-        cmd, pis = [rng.uniform(-2, 2) * TRAVEL_ERR, rng.uniform(-0.1, 0.1)], [0.0, rng.uniform(-0.1, 0.1)]
+        cmd, pis = ([rng.uniform(-2, 2) * TRAVEL_ERR, rng.uniform(-0.1, 0.1)],
+                    [0.0, rng.uniform(-0.1, 0.1)])
         o1, d1 = evaluate(lumped, s, cmd, pis)
         o3, d3 = evaluate(three, np.tile(s, 3), cmd, pis)
         assert o3["piston_force"][0] == pytest.approx(o1["piston_force"][0], rel=1e-12)
-        assert o3["input_reaction"][0] == pytest.approx(o1["input_reaction"][0], rel=1e-12, abs=1e-12)
+        assert o3["input_reaction"][0] == pytest.approx(o1["input_reaction"][0], rel=1e-12,
+                                                        abs=1e-12)
         assert np.allclose(d3, np.tile(d1, 3), rtol=1e-12)
 
 
 def _step_run(units, deg=5.0):
     amp = deg * DEG / RAD_PER_M
     r = simulate(ThreeHydraulicPcus(units=units), Rig(hinge_stiffness_N_m_per_rad=3000.0),
-                 dict(kind="step", amplitude_m=amp), 0.8, fused=True, log_period=0.01, max_step=0.05)
+                 dict(kind="step", amplitude_m=amp), 0.8, fused=True, log_period=0.01,
+                 max_step=0.05)
     return r, r["rudder_deg"][0]
 
 
@@ -231,7 +241,7 @@ def test_one_system_lost_keeps_rudder_control():
     r, rud = _step_run([PcuUnit(system_lost=True), PcuUnit(), PcuUnit()])
     assert rud[-1] == pytest.approx(5.0, abs=0.2)
     assert np.allclose(r["pressures"][:2, -1], PR, rtol=1e-3)      # lost unit: at return pressure
-    assert r["pressures"][2, -1] - r["pressures"][3, -1] > 0        # the two others carry the hinge load
+    assert r["pressures"][2, -1] - r["pressures"][3, -1] > 0  # the two others carry the hinge load
 
 
 @pytest.mark.parametrize("jam_fraction", [0.0, 0.8])
@@ -261,7 +271,8 @@ def test_fused_form_equals_readable(params):
     rng = np.random.default_rng(2)
     for _ in range(3):
         x = rng.uniform(0.05, 0.95, block.num_states)
-        cmd, pis = [rng.uniform(-2, 2) * TRAVEL_ERR, rng.uniform(-.1, .1)], [0.01, rng.uniform(-.1, .1)]
+        cmd, pis = ([rng.uniform(-2, 2) * TRAVEL_ERR, rng.uniform(-.1, .1)],
+                    [0.01, rng.uniform(-.1, .1)])
         env = dict(zip(states, x))
         env.update(zip(ins["command"], cmd))
         env.update(zip(ins["piston"], pis))
@@ -283,7 +294,8 @@ def test_scaled_pressure_states_keep_error_controlled_steps_few():
 # ---- bad input ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("field, value", [("bulk_modulus_Pa", 0.0), ("bulk_modulus_Pa", -1e9),
                                           ("dead_volume_m3", 0.0), ("piston_area_m2", -1e-4),
-                                          ("port_width_m", 0.0), ("return_pressure_Pa", 3500 * PSI)])
+                                          ("port_width_m", 0.0),
+                                          ("return_pressure_Pa", 3500 * PSI)])
 def test_bad_hydraulic_parameters_raise_input_error(field, value):
     bad = HydraulicPcu(hydraulics=dc.replace(H, **{field: value}))
     with pytest.raises(InputError, match=rf"actuator\.hydraulics\.{field}"):
@@ -297,9 +309,11 @@ def test_bad_unit_list_and_jam_beyond_travel_raise_input_error():
         make_actuator_block(ThreeHydraulicPcus(
             units=[PcuUnit(), PcuUnit(valve_jammed_at_m=1.0), PcuUnit()]))
     with pytest.raises(InputError, match=r"friction\.location"):
-        make_actuator_block(HydraulicPcu(friction=dc.replace(HydraulicPcu().friction, location="pedal")))
+        make_actuator_block(HydraulicPcu(
+            friction=dc.replace(HydraulicPcu().friction, location="pedal")))
     with pytest.raises(InputError, match=r"friction\.static_N"):
-        make_actuator_block(HydraulicPcu(friction=dc.replace(HydraulicPcu().friction, static_N=0.1)))
+        make_actuator_block(HydraulicPcu(
+            friction=dc.replace(HydraulicPcu().friction, static_N=0.1)))
 
 
 # ---- valve stiction (the one valve-friction switch, actuator.friction) -----------------------

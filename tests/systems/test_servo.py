@@ -27,7 +27,8 @@ def test_servo_structure_matches_the_hydraulic_variants():
 def test_servo_force_law_on_a_grid():
     p = IdealServo(time_constant_s=0.05, servo_damping_N_s_per_m=1e5)
     b = IdealServoBlock(p)
-    for x_cmd, x_a, v_a in [(0.01, 0.0, 0.0), (-0.02, 0.005, 0.1), (0.0, 0.0, -0.3), (0.03, 0.03, 0.0)]:
+    for x_cmd, x_a, v_a in [(0.01, 0.0, 0.0), (-0.02, 0.005, 0.1), (0.0, 0.0, -0.3),
+                            (0.03, 0.03, 0.0)]:
         o = _eval(b, [x_cmd, 0.7], [x_a, v_a])
         assert o["piston_force"][0] == pytest.approx(1e5 * ((x_cmd - x_a) / 0.05 - v_a))
         assert o["input_reaction"][0] == 0.0
@@ -36,7 +37,8 @@ def test_servo_force_law_on_a_grid():
 
 def test_servo_follows_a_step_with_a_first_order_lag():
     tau, amp = 0.04, 0.01
-    r = simulate(IdealServo(time_constant_s=tau), Rig(), dict(kind="step", amplitude_m=amp, rise_s=1e-4),
+    r = simulate(IdealServo(time_constant_s=tau), Rig(),
+                 dict(kind="step", amplitude_m=amp, rise_s=1e-4),
                  0.3, fused=True, log_period=1e-3, max_step=1e-3)
     t, x = r["t"], r["piston"][0]
     late = t > 0.05 + 0.02

@@ -13,9 +13,9 @@ from yaw_drake.errors import InputError
 from pydrake.systems.primitives import LinearSystem, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from yaw_drake.systems.turbulence import (NoTurbulence, VonKarmanLateral, add_turbulence, filter_psd,
-                                          held_noise_samples, seed_turbulence, shaping_filter,
-                                          smooth_gust, von_karman_lateral_psd)
+from yaw_drake.systems.turbulence import (NoTurbulence, VonKarmanLateral, add_turbulence,
+                                          filter_psd, held_noise_samples, seed_turbulence,
+                                          shaping_filter, smooth_gust, von_karman_lateral_psd)
 
 V = 175.6     # m/s, yaw-kick case TAS
 
@@ -28,7 +28,8 @@ def test_exact_psd_integrates_to_sigma_squared():
 
 @pytest.mark.parametrize("order,psd_tol,var_tol", [(5, 0.03, 0.005), (3, 0.20, 0.045)])
 def test_filter_psd_matches_von_karman(order, psd_tol, var_tol):
-    """Stated tolerance: fit order 5 within 3 % over omega L/V in [1e-2, 1e3]; MIL-HDBK order 3 within 20 %."""
+    """Stated tolerance: fit order 5 within 3 % over omega L/V in [1e-2, 1e3];
+    MIL-HDBK order 3 within 20 %."""
     p = VonKarmanLateral(filter_order=order)
     t = p.scale_m / V
     w = np.logspace(-2, 3 if order == 5 else 1.5, 300) / t
@@ -94,7 +95,8 @@ def test_null_variant_and_bad_input():
     b = DiagramBuilder()
     port = add_turbulence(b, NoTurbulence(), V)
     d = b.Build()
-    assert port.size() == 1 and port.Eval(port.get_system().GetMyContextFromRoot(d.CreateDefaultContext()))[0] == 0
+    assert port.size() == 1 and port.Eval(
+        port.get_system().GetMyContextFromRoot(d.CreateDefaultContext()))[0] == 0
     with pytest.raises(InputError, match="sample_period_s"):
         add_turbulence(DiagramBuilder(), VonKarmanLateral(sample_period_s=0.0), V)
     with pytest.raises(InputError, match="filter_order"):

@@ -67,7 +67,8 @@ def test_command_closed_form():
     k = make_kinematics(TwoMassLinkage(), G)
     h = 0.5 * k.aft_play_m
     x2 = np.array([-0.01, -h, 0.0, 0.5 * h, 0.02])
-    expected = k.command_per_aft_m * np.array([-0.01 + h, 0.0, 0.0, 0.0, 0.02 - h]) + 0.532855 * 1e-3
+    expected = (k.command_per_aft_m * np.array([-0.01 + h, 0.0, 0.0, 0.0, 0.02 - h])
+                + 0.532855 * 1e-3)
     np.testing.assert_allclose(k.command(x2, 1e-3), expected)
 
 

@@ -50,8 +50,8 @@ def test_washout_step_response_closed_form():
     np.testing.assert_allclose(x, ref, atol=1e-9 + 1e-4 * np.max(np.abs(ref)))
     # pure washout part: peak near K r (less the gyro/actuator lags), decays as exp(-t/tau_w)
     assert np.max(x) == pytest.approx(ch.gain_m_per_rad_s * 1e-3, rel=0.1)
-    assert x[-1] == pytest.approx(ch.gain_m_per_rad_s * 1e-3 * np.exp(-8.0 / ch.washout_time_constant_s),
-                                  rel=0.1)
+    assert x[-1] == pytest.approx(
+        ch.gain_m_per_rad_s * 1e-3 * np.exp(-8.0 / ch.washout_time_constant_s), rel=0.1)
 
 
 def test_gyro_dynamics_first_order():
