@@ -14,8 +14,18 @@ import textwrap
 import time
 from pathlib import Path
 
+from ..bench.bench import bench
+from ..diagnose.demo import run_demo
+from ..doe.command import run_for_make
 from ..jsonable import jsonable
+from ..model.config import load_scenario
+from ..model.simulate import run
+from ..plots.replay import write_replay
 from ..runtime import outputs
+from ..studies.rigs import write_plots as rig_plots
+from ..studies.simplified import simplified_validation, write_simplified_outputs
+from ..studies.validate import validate, write_outputs
+from ..studies.yaw_damper import run_study
 
 log = logging.getLogger(__name__)
 
@@ -42,8 +52,6 @@ def run_all(out_dir, overrides=()) -> dict:
         s["wall_s"] = time.perf_counter() - s.pop("t0")
         log.info("      done in %.0f s", s["wall_s"])
 
-    from ..studies.simplified import simplified_validation, write_simplified_outputs
-    from ..studies.validate import validate, write_outputs
     stage("thesis validation: sweeps, pedal releases, stick-slip rig, PCU, Dutch roll; the "
           "simplified plant (App. E) beside the full one", 1)
     figures, runs = validate(overrides)
@@ -52,27 +60,21 @@ def run_all(out_dir, overrides=()) -> dict:
     files["validation"] += [str(p) for p in write_outputs(figures, runs, out)]
     done()
 
-    from ..studies.rigs import write_plots as rig_plots
     stage("friction and clearance test rigs (sec. 4.4.1, 4.4.2, App. E.3, Table 5.2)", 2)
     files["rigs"] = [str(p) for p in rig_plots(out)]
     done()
 
-    from ..studies.yaw_damper import run_study
     stage("yaw-damper on/off study (closed loop, cruise and yaw-kick cases)", 3)
     study_dir = out / "yaw_damper_study"
     study = run_study(study_dir)
     files["yaw_damper_study"] = [str(study_dir)]
     done()
 
-    from ..bench.bench import bench
     stage("benchmark kick_and_rest: run, Drake's defaults, 10x tighter reference", 4)
     b = bench("kick_and_rest", out_dir=out)
     files["bench"] = [str(out / "bench_kick_and_rest.json"), b["plot"]]
     done()
 
-    from ..model.config import load_scenario
-    from ..plots.replay import write_replay
-    from ..model.simulate import run
     stage(f"Meshcat replay of {REPLAY_CASE}", 5)
     res = run(load_scenario(REPLAY_CASE, overrides=overrides), progress=True)
     replay = write_replay(res, out / f"{REPLAY_CASE}_replay.html")
@@ -81,14 +83,12 @@ def run_all(out_dir, overrides=()) -> dict:
     files["replay"] = [replay["path"]]
     done()
 
-    from ..doe.command import run_for_make
     stage("design of experiments: the demo study (summing x input clearance, closed loop) on a "
           "two-worker LocalCluster", 6)
     doe = run_for_make(out)
     files["doe"] = [doe["results_path"]] + list(doe["plots"])
     done()
 
-    from ..diagnose.demo import run_demo
     stage("diagnosis demonstration: one effect hidden in a pedal-release record, found, added", 7)
     demo = run_demo(out, progress=True)
     files["diagnosis_demo"] = [demo["report"]] + list(demo["plots"])

@@ -41,11 +41,16 @@ import logging
 import numpy as np
 from pydrake.systems.analysis import SimulatorConfig
 
-from ..model.config import Scenario, load_scenario, scenario_names
+from ..model.build_simplified import LIKE_FOR_LIKE
+from ..model.config import (Scenario, load_scenario, scenario_names, apply_override,
+                            scenario_from_mapping, scenario_mapping)
+from ..model.simulate import run
+from ..plots.bench import plot_bench
 from ..systems.two_mass import FullLinkage
 from ..jsonable import jsonable
 from ..errors import InputError
 from ..runtime import outputs
+from .peers import ladder, lsoda_figures
 
 log = logging.getLogger(__name__)
 
@@ -67,7 +72,6 @@ def linkage_kick_scenario(duration_s: float = 60.0, integrator: SimulatorConfig 
     ov = ["actuator=!HydraulicPcu {}"] + [
         f"rods.{loc}=!RodEndClearance {{clearance_m: {c}}}" for loc in ("front", "summing", "input")]
     ov.append(f"simulation.duration_s={float(duration_s)}")
-    from ..model.config import apply_override, scenario_from_mapping, scenario_mapping
     data, where = scenario_mapping("pedal_kick", overrides=ov)
     data["friction"] = scenario_mapping("static_sweep_friction")[0]["friction"]
     for o in overrides:
@@ -91,7 +95,6 @@ SIMPLIFIED_SUFFIX = "_simplified"
 
 def simplified_scenario(sc: Scenario) -> Scenario:
     """``sc`` on the simplified plant (its own clearances as the dead bands)."""
-    from ..model.build_simplified import LIKE_FOR_LIKE
     return dc.replace(sc, plant=load_scenario("default", overrides=[LIKE_FOR_LIKE]).plant)
 
 
@@ -123,7 +126,6 @@ def with_backend(sc: Scenario, backend: str, **cvode) -> Scenario:
 
 def run_figures(sc: Scenario, integrator: SimulatorConfig = None, runner=None) -> dict:
     """Run ``sc`` (with ``integrator`` if given); figures plus the rudder trace (key ``_trace``)."""
-    from ..model.simulate import run
     if integrator is not None:
         sc = with_integrator(sc, integrator)
     res = (runner or run)(sc)
@@ -195,7 +197,6 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
     scipy's LSODA and Drake's Radau3, each at the loosest tolerance of its ladder that is as
     accurate as the run against the tight reference. Each run is announced in the log (INFO)."""
     import os
-    from .peers import ladder, lsoda_figures
     sc = scenario if scenario is not None else case_scenario(case, duration_s, overrides)
     if scenario is not None and duration_s is not None:
         sc = dc.replace(sc, simulation=dc.replace(sc.simulation, duration_s=float(duration_s)))
@@ -284,7 +285,6 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         out["realtime_factor_note"] = f"figure of case '{case}', not of the closed loop"
     if out_dir is not None:
         from pathlib import Path
-        from ..plots.bench import plot_bench
         d = Path(out_dir)
         stem = f"bench_{case}"
         outputs.write_text(d, f"{stem}.json", _json.dumps(_jsonable(out), indent=1))
@@ -304,7 +304,6 @@ _jsonable = jsonable
 def simplified_section(runs: dict) -> dict:
     """The simplified plant's figures beside the full model's run (``runs``: run, reference,
     simplified): real-time factors, evaluations, the rudder difference (the screening error)."""
-    from ..model.build_simplified import LIKE_FOR_LIKE
     simp, main, ref = runs["simplified"], runs["run"], runs["reference"]
     d = rudder_difference_deg(simp, main)[1]
     return {

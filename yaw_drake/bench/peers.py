@@ -21,14 +21,14 @@ import time
 import numpy as np
 
 from ..model.build import build
-from ..model.simulate import compiled_ode, make_simulator
+from ..model.simulate import compiled_ode, make_simulator, warm_up
+from ..units import DEG
 
 log = logging.getLogger(__name__)
 
 
 def _rudder_deg(model, ctx, t, X):
     """The rudder (deg) at each (t, x) of the diagram state."""
-    from ..units import DEG
     i = model.joint_index.q["rudder_hinge"]
     out = np.empty(len(t))
     for k in range(len(t)):
@@ -61,7 +61,6 @@ def lsoda_figures(sc, rtol: float, atol: float, max_step: float = None, on: str 
         d = model.diagram
         der = d.AllocateTimeDerivatives()
         fctx = ctx.Clone()
-        from ..model.simulate import warm_up
         warm_up(d)
 
         def f(t, x):

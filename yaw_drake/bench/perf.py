@@ -19,6 +19,13 @@ import time
 
 import numpy as np
 import pydrake.symbolic as sym
+from pydrake.systems.framework import Diagram
+from pydrake.systems.primitives import SymbolicVectorSystem
+
+from ..engine.blocks import set_fused_default_state
+from ..engine.compiled import CompiledVectorSystem
+from ..engine.cse import tree_nodes
+from ..engine.linearize import jacobian as diagram_jacobian
 
 
 def _per_call_us(fn, n):
@@ -30,9 +37,6 @@ def _per_call_us(fn, n):
 
 def fused_systems(diagram):
     """The fused systems (SymbolicVectorSystem or CompiledVectorSystem) in ``diagram``."""
-    from pydrake.systems.framework import Diagram
-    from pydrake.systems.primitives import SymbolicVectorSystem
-    from ..engine.compiled import CompiledVectorSystem
     found = []
     for s in diagram.GetSystems():
         if isinstance(s, (SymbolicVectorSystem, CompiledVectorSystem)):
@@ -51,7 +55,6 @@ def eval_costs(model, context=None, n=2000) -> dict:
     d = model.diagram
     ctx = context.Clone() if context is not None else d.CreateDefaultContext()
     if context is None:
-        from ..engine.blocks import set_fused_default_state
         set_fused_default_state(d, ctx)
     x0 = ctx.get_continuous_state_vector().CopyToVector()
     der = d.AllocateTimeDerivatives()
@@ -159,7 +162,6 @@ def expression_nodes(wiring) -> dict:
 
 def fused_nodes(diagram) -> dict:
     """Tree nodes per evaluation of each staged fused system (``build_fused(cse=True)``)."""
-    from ..engine.cse import tree_nodes
     res = {s.get_name(): sum(tree_nodes(e) for e in s._yaw_exprs)
            for s in fused_systems(diagram) if hasattr(s, "_yaw_exprs")}
     res["total"] = sum(res.values())
@@ -169,7 +171,6 @@ def fused_nodes(diagram) -> dict:
 def state_names(model) -> list:
     """Names of the diagram's continuous states, in the order of its state vector."""
     names = []
-    from pydrake.systems.framework import Diagram
 
     def visit(system):
         if isinstance(system, Diagram):
@@ -191,7 +192,6 @@ def state_names(model) -> list:
 
 def jacobian(model, context, rel_step=1e-7) -> np.ndarray:
     """d xdot / d x of the whole diagram at ``context`` (central finite differences)."""
-    from ..engine.linearize import jacobian as diagram_jacobian
     return diagram_jacobian(model.diagram, context, rel_step)
 
 
