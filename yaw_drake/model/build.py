@@ -14,6 +14,8 @@ from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, M
 from pydrake.trajectories import PiecewisePolynomial
 
 from ..engine.blocks import Wiring
+from ..systems.aircraft import flight_case, make_aircraft
+from .build_simplified import add_two_mass_plant
 from .config import FRICTION_JOINTS, Scenario
 from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
                       joint_inertias, shared_linkage_plant)
@@ -268,7 +270,6 @@ def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
     """The lateral aircraft in the loop: rudder from the plant state, gust from the turbulence,
     sideslip to the hinge moment, yaw rate to the yaw damper. Returns the aircraft system and
     the multiplexer of its input [aileron, rudder, gust]."""
-    from ..systems.aircraft import flight_case, make_aircraft
     case = flight_case(sc.flight_case)
     aircraft = builder.AddNamedSystem("aircraft", make_aircraft(
         sc.flight_case, derivative_factors=sc.aircraft_derivative_factors))
@@ -353,7 +354,6 @@ def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = No
     fuse_plant = fused and sc.simulation.fuse_plant and meshcat is None
     prescribed = replay is not None
     if isinstance(sc.plant, TwoMassLinkage):     # thesis App. E's simplified plant
-        from .build_simplified import add_two_mass_plant
         plant = scene_graph = None
         ji, w, ins, outs, state_port = add_two_mass_plant(builder, sc, fused, _hinge_for_case(sc),
                                                           BODY_STATIONS_M, prescribed)

@@ -18,12 +18,13 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
 from ..errors import InputError, require, require_positive
-from .linkage import JOINTS, LinkageGeometry
+from ..systems.aircraft import flight_case, known_cases, with_derivative_factors
+from .linkage import JOINTS, LinkageGeometry, joint_inertias
 from ..systems.cable import CableParams
 from ..systems.clearance import Connection, RigidConnection
 from ..systems.feel import FeelParams
 from ..systems.accelerations import Accelerations, AircraftAccelerations, NoGravity
-from ..systems.friction import Friction, LuGreFriction, NullFriction
+from ..systems.friction import Friction, LuGreFriction, NullFriction, critical_stiction_damping
 from ..systems.linkage_dynamics import StateScales
 from ..engine.stepping import JacobianRefresh
 from ..engine.cvode import BACKENDS, CvodeConfig
@@ -110,8 +111,6 @@ class FrictionConfig:
         (``pedal_referred``) and, with ``stiction_damping_ratio`` > 0, its stiction damping that
         fraction of critical for the joint's body referred to the pedal (``inertias``: joint ->
         kg m^2, default ``linkage.joint_inertias(geometry)``)."""
-        from .linkage import joint_inertias
-        from ..systems.friction import critical_stiction_damping
         p = self.pedal_referred(location, geometry)
         if getattr(p, "stiction_damping_ratio", 0.0) <= 0:
             return p
@@ -245,9 +244,7 @@ class Scenario:
                                                # twin is made (None: the scenario defines none)
 
     def check(self, path="scenario"):
-        from ..systems.aircraft import flight_case, known_cases
         if self.flight_case != "ground":
-            from ..systems.aircraft import with_derivative_factors
             with_derivative_factors(flight_case(self.flight_case),   # unknown names -> InputError
                                     self.aircraft_derivative_factors,
                                     f"{path}.aircraft_derivative_factors")
