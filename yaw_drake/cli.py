@@ -117,7 +117,7 @@ def cmd_synth(args):
     path, truth = synth(args.maneuver, args.o, hides=args.hide, noise=args.noise,
                         perturb=args.perturb, seed=args.seed, sets=args.set, rate_hz=args.rate,
                         channels=channels, duration_s=args.duration, bits=args.bits,
-                        progress=not args.json)
+                        progress=True)
     return {"csv": str(path), **truth.to_json()}
 
 
@@ -472,9 +472,10 @@ def _configure_logging(args):
 
 
 class _StderrHandler(logging.StreamHandler):
-    """Log lines on whatever ``sys.stderr`` is when they are written. The project's progress
-    (its INFO lines) as plain lines, as a user reads them; anything else with its level and
-    logger (``WARNING yaw_drake.model.measured: ...``)."""
+    """Log lines on whatever ``sys.stderr`` is when they are written, above any progress bar
+    drawn (tqdm's, ``runtime.parallel``). The project's progress (its INFO lines) as plain
+    lines, as a user reads them; anything else with its level and logger
+    (``WARNING yaw_drake.model.measured: ...``)."""
 
     def __init__(self):
         super().__init__()
@@ -492,6 +493,15 @@ class _StderrHandler(logging.StreamHandler):
         if record.levelno == logging.INFO and record.name.startswith("yaw_drake"):
             return record.getMessage()
         return super().format(record)
+
+    def emit(self, record):
+        bars = sys.modules.get("tqdm")      # not imported: no bar is drawn
+        if bars is None:
+            return super().emit(record)
+        try:
+            bars.tqdm.write(self.format(record), file=sys.stderr)
+        except Exception:                   # noqa: BLE001 - logging's own contract
+            self.handleError(record)
 
 
 def _fail(args, code, message):

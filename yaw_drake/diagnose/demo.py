@@ -2,12 +2,14 @@
 the gap before and after, and the plots, in ``OUT/diagnosis_demo/``."""
 from __future__ import annotations
 
-import sys
+import logging
 from pathlib import Path
 
 from .report import summary
 from .synth import synth
 from .workflow import Options, diagnose
+
+log = logging.getLogger(__name__)
 
 HIDDEN = "rod_end_backlash:clearance_m=6.0e-4,location=input"   # 0.024 in: about 5x its
 # detection threshold on pedal_release (117 um, data/diagnosis_thresholds.json)
@@ -21,8 +23,7 @@ def run_demo(out, hidden: str = HIDDEN, seed: int = 11, progress: bool = True) -
                        seed=seed)
     d = out / "diagnosis_demo"
     rep = diagnose([rec], out=d, options=Options(progress=progress))
-    if progress:
-        print(f"diagnosis demo: hidden {hidden}\n{summary(rep)}", file=sys.stderr)
+    log.info("diagnosis demo: hidden %s\n%s", hidden, summary(rep))
     return {"record": str(rec), "hidden": truth.to_json()["hidden"], "verdict": rep["verdict"],
             "named": [{"name": e["name"], "parameters": e["parameters"],
                        "interval_95": e["interval_95"], "confidence": e["confidence"]}

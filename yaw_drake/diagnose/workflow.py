@@ -21,8 +21,8 @@ directory is written whole or not at all (``report.write``).
 from __future__ import annotations
 
 import dataclasses as dc
+import logging
 import math
-import sys
 import time
 
 import numpy as np
@@ -39,6 +39,8 @@ from .nuisance import perturbation
 from .parallel import Runner
 from .report import build, check_out, write
 from .residuals import Problem, regimes, windows
+
+log = logging.getLogger(__name__)
 
 VOCAB_COLUMNS = tuple(f"{k}_{u}" for k, u in measured.CHANNELS.items())
 
@@ -60,13 +62,8 @@ class Options:
     scheduler: str = None         # address of an existing Dask scheduler
     nuisance_draws: int = U.DRAWS  # perturbed runs of the augmented model for the intervals
     baseline_sets: tuple = ()     # --set strings on the baseline model (the engineer's model)
-    progress: bool = True
+    progress: bool = True         # a progress bar, and the steps logged at INFO (else DEBUG)
     client: object = None         # an existing dask.distributed.Client
-
-
-def log(opts, text):
-    if opts.progress:
-        print(text, file=sys.stderr, flush=True)
 
 
 class Diagnosis:
@@ -74,6 +71,7 @@ class Diagnosis:
 
     def __init__(self, files, opts: Options):
         self.opts = opts
+        self.level = logging.INFO if opts.progress else logging.DEBUG   # of the log lines
         self.wall0 = time.perf_counter()
         self.recs = [measured.read(f, warn=opts.progress) for f in files]
         self.drives = [driving.drive(r, opts.input_mode) for r in self.recs]
@@ -129,7 +127,8 @@ class Diagnosis:
     def _run(self):
         opts = self.opts
         names = ", ".join(r.path for r in self.recs)
-        log(opts, f"diagnose {names}: baseline ({', '.join(d.mode + ' input' for d in self.drives)})")
+        log.log(self.level, "diagnose %s: baseline (%s)", names,
+                ", ".join(d.mode + " input" for d in self.drives))
         base = self._run_models([()], "baseline", extra=True)[0]
         for o, r in zip(base, self.recs):
             if "error" in o:
@@ -143,8 +142,9 @@ class Diagnosis:
         keys = [k for k in E.candidate_keys(self._scenario(0))
                 if all(available(d, k[0]) for d in self.drives)]
         self.keys = keys
-        log(opts, f"  gap {self._gaps(base)}; excess {self._units(self.E0)} thresholds; "
-                  f"{sum(len(w) for w in self.windows)} windows; {len(keys)} candidates")
+        log.log(self.level, "  gap %s; excess %s thresholds; %d windows; %d candidates",
+                self._gaps(base), self._units(self.E0), sum(len(w) for w in self.windows),
+                len(keys))
         sig = self._signatures((), keys, "candidates at signature size")
         self.iso = isolability.table(self.cases, [o["y"] for o in base],
                                      {E.key_of(*k): [o["y"] if "error" not in o else None
@@ -166,8 +166,8 @@ class Diagnosis:
                 sig = self._signatures(model, remaining, f"round {rnd + 1}: candidates")
             ranked = self._screen(cur, sig, cur_E)
             fin = self._finalists(ranked)
-            log(opts, f"  round {rnd + 1}: screened {len(ranked)}, fitting "
-                      f"{', '.join(E.key_of(*k) for k in fin)}")
+            log.log(self.level, "  round %d: screened %d, fitting %s", rnd + 1, len(ranked),
+                    ", ".join(E.key_of(*k) for k in fin))
             results = self._fit(model, fin, ranked, sig, f"round {rnd + 1}: fits")
             rnd_info = self._rank(cur, cur_E, results, ranked)
             best = rnd_info["best"]
@@ -201,8 +201,8 @@ class Diagnosis:
             model = model + ((r["effect"], r["location"], r["size"]),)
             named_fits[k] = r
             cur, cur_E = r["outputs"], list(r["excess"])
-            log(opts, f"  named {E.key_of(*k)} (size {r['size']:.4g}); excess now "
-                      f"{self._units(cur_E)} thresholds")
+            log.log(self.level, "  named %s (size %.4g); excess now %s thresholds",
+                    E.key_of(*k), r["size"], self._units(cur_E))
             # look for another while a residual above the clean threshold remains (the misfit
             # allowance of the verdict would hide a second, smaller effect behind a large one)
             if all(e <= t for e, t in zip(cur_E, self.tau)):
@@ -290,7 +290,7 @@ class Diagnosis:
                                                     budget=budget or self.opts.fit_budget)
                                             for k in keys], label)
         self.runs += sum(r["runs"] * len(self.cases) for r in results)
-        log(self.opts, f"  {label}: {sum(r['runs'] for r in results)} runs")
+        log.log(self.level, "  %s: %d runs", label, sum(r["runs"] for r in results))
         return results
 
     def _polish(self, model, r, label, reuse=True):
@@ -304,7 +304,8 @@ class Diagnosis:
                        budget=self.opts.polish_budget, step=math.log(1.25))
         new = self._map(fit_candidate, [task], label)[0]
         self.runs += new["runs"] * len(self.cases)
-        log(self.opts, f"  {label}: {new['runs']} runs, size {r['size']:.4g} -> {new['size']:.4g}")
+        log.log(self.level, "  %s: %d runs, size %.4g -> %.4g", label, new["runs"], r["size"],
+                new["size"])
         if not new["J"] < r["J"]:
             return r
         old = list(r["points"]) if reuse else []
@@ -364,7 +365,7 @@ class Diagnosis:
     def _backward(self, model, named_fits):
         """Drop each named effect and re-test; refit each with the others fixed."""
         opts = self.opts
-        log(opts, f"  backward pass over {', '.join(E.key_of(*m[:2]) for m in model)}")
+        log.log(self.level, "  backward pass over %s", ", ".join(E.key_of(*m[:2]) for m in model))
         full = self._run_models([model], "backward: full model")[0]
         full_E = self._excess(full)
         without = self._run_models([tuple(x for x in model if x is not m) for m in model],
@@ -376,7 +377,8 @@ class Diagnosis:
             if sup:
                 keep.append(m)
             else:
-                log(opts, f"  dropped {E.key_of(*m[:2])}: removing it costs {drop:.2f} thresholds")
+                log.log(self.level, "  dropped %s: removing it costs %.2f thresholds",
+                        E.key_of(*m[:2]), drop)
         model = tuple(keep)
         if not model:
             return (), self.base, list(self.E0), {}
@@ -419,9 +421,9 @@ class Diagnosis:
                 if other["J"] < best["J"]:
                     best = other
         if not best["J"] < J0:
-            log(self.opts, f"  backward: joint fit found no better sizes (-2 log L {J0:.6g})")
+            log.log(self.level, "  backward: joint fit found no better sizes (-2 log L %.6g)", J0)
             return fallback, outs, exc, fits
-        log(self.opts, "  backward: joint fit -> " + ", ".join(
+        log.log(self.level, "  backward: joint fit -> %s", ", ".join(
             f"{E.key_of(*m[:2])} {m[2]:.4g}" for m in best["model"]))
         model = best["model"]
         new = {}

@@ -97,6 +97,9 @@ def run(sc: Scenario, fused: bool = None, duration_s: float = None, progress: bo
     except RuntimeError as e:
         raise RunError(failure_message(model, ctx, e)) from None
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    log.debug("Drake's %s (accuracy %g): %d steps, %d derivative evaluations, %.2f s wall "
+              "(built in %.2f s)", sc.simulation.integrator.integration_scheme,
+              sc.simulation.integrator.accuracy, stepper.steps, stepper.evals, wall, wall_build)
     res = collect(model, ctx, stepper.steps, stepper.evals, wall)
     res.statistics = stepper.statistics()
     res.statistics["cpu_s"] = cpu     # s of this process's CPU: what a loaded machine's wall
@@ -142,6 +145,9 @@ def run_cvode(model: Model, ctx, ode, progress: bool = False, build_s: float = 0
         raise RunError(failure_message(model, ctx, e)) from None
     data = ode.logged_many(out.t, out.x)
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    log.debug("CVODE (%s, rtol %.3g): %d steps, %d derivative evaluations, %.2f s wall "
+              "(built in %.2f s)", type(integ).__name__, rtol, out.steps, out.evaluations, wall,
+              build_s)
     ctx.SetTime(float(out.t[-1]))
     ctx.SetContinuousState(out.x[-1])
     names = {lg.get_name(): k for k, lg in model.loggers.items()}
