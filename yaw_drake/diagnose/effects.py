@@ -30,6 +30,7 @@ import dataclasses as dc
 import math
 
 from ..errors import InputError
+from ..model.config import load_scenario
 from ..systems.clearance import RigidConnection, RodEndClearance
 from ..systems.friction import AdamsFriction
 from ..systems.pcu import HydraulicPcu, ThreeHydraulicPcus
@@ -173,7 +174,6 @@ class JointFriction(_Friction):
         return f"friction.{location}"
 
     def template(self, sc, location):
-        from ..model.config import load_scenario
         return getattr(load_scenario("nominal_friction").friction, location)
 
 
