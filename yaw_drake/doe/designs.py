@@ -15,13 +15,15 @@ cube for sampled ones), each run's factor values and a description of the design
 """
 import dataclasses as dc
 import itertools
+import logging
 import string
-import sys
 import warnings
 
 import numpy as np
 
 from ..errors import InputError
+
+log = logging.getLogger(__name__)
 
 
 @dc.dataclass
@@ -125,8 +127,8 @@ def unit_sample(kind: str, k: int, n: int, seed: int, second_order=False) -> np.
         return qmc.LatinHypercube(d=k, seed=seed).random(n)
     if kind == "sobol_sequence":
         if n & (n - 1):
-            print(f"warning: a Sobol sequence keeps its balance at powers of 2; {n} samples "
-                  "taken anyway", file=sys.stderr)
+            log.warning("a Sobol sequence keeps its balance at powers of 2; %d samples taken "
+                        "anyway", n)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             return qmc.Sobol(d=k, scramble=True, seed=seed).random(n)
