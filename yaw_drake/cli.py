@@ -16,6 +16,7 @@ import sys
 import traceback
 from pathlib import Path
 
+from . import __version__
 from .jsonable import jsonable
 from .errors import InputError, RunError
 from .runtime import outputs
@@ -212,7 +213,6 @@ def version() -> str:
     try:
         return metadata.version("yaw_drake")
     except metadata.PackageNotFoundError:
-        from . import __version__
         return __version__
 
 

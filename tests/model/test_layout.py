@@ -111,6 +111,47 @@ def test_every_module_has_a_known_layer():
     assert not unknown, f"modules outside every layer (add them to LAYERS): {unknown}"
 
 
+def hidden_imports(path: Path):
+    """(line, statement) of each import of a yaw_drake module in ``path`` that does not stand at
+    module level: inside a def, a class, an if, a try or a with (an ``if TYPE_CHECKING:`` block
+    at module level excepted, as it never runs)."""
+    def is_type_checking(node):
+        return isinstance(node, ast.If) and ast.unparse(node.test) in (
+            "TYPE_CHECKING", "typing.TYPE_CHECKING")
+
+    def project(node):
+        if isinstance(node, ast.ImportFrom):
+            return node.level > 0 or (node.module or "").split(".")[0] == "yaw_drake"
+        return any(a.name.split(".")[0] == "yaw_drake" for a in node.names)
+
+    tree = ast.parse(path.read_text())
+    top = {id(n) for n in tree.body}
+    for block in [n for n in tree.body if is_type_checking(n)]:
+        top.update(id(n) for n in ast.walk(block))
+    return sorted((n.lineno, ast.unparse(n)) for n in ast.walk(tree)
+                  if isinstance(n, (ast.Import, ast.ImportFrom)) and id(n) not in top
+                  and project(n))
+
+
+def test_project_imports_stand_at_module_level():
+    """The import graph is what the heads of the modules say; only the CLI's dispatch of
+    commands imports lazily (``yaw-drake --help`` stays light)."""
+    hidden = [f"{path.relative_to(PKG.parent)}:{line}: {text}" for _, path in sorted(modules())
+              if path != PKG / "cli.py" for line, text in hidden_imports(path)]
+    assert not hidden, (f"{len(hidden)} project imports below module level (move them to the "
+                        "top of their module):\n" + "\n".join(hidden))
+
+
+def test_hidden_imports_are_found(tmp_path):
+    f = tmp_path / "m.py"
+    f.write_text("from typing import TYPE_CHECKING\nfrom . import a\nimport numpy\n"
+                 "if TYPE_CHECKING:\n    from .b import B\n"
+                 "def f():\n    import json\n    from ..c import d\n"
+                 "class K:\n    import yaw_drake.e\n"
+                 "try:\n    from .g import h\nexcept ImportError:\n    pass\n")
+    assert [line for line, _ in hidden_imports(f)] == [8, 10, 12]
+
+
 def test_package_root_holds_few_modules():
     root = sorted(p.stem for p in PKG.glob("*.py") if p.stem not in ("__init__", "__main__"))
     assert len(root) <= ROOT_MODULES_MAX, f"modules loose at the package root: {root}"
