@@ -15,6 +15,8 @@ Table 3.1.
 
 import dataclasses as dc
 
+import numpy as np
+
 from ..engine import mathfn as m
 from ..engine.blocks import Block
 from ..errors import require, require_positive
@@ -64,7 +66,6 @@ class FeelParams:
         """Potential energy (J) stored in a unit carrying ``share`` of the total at pedal-equivalent
         displacements x (m, array): int_0^x F(s) ds of the centering force without damping
         (numerically, on a grid over the range of x)."""
-        import numpy as np
         x = np.asarray(x, dtype=float)
         top = max(float(np.max(np.abs(x))) if x.size else 0.0, self.breakout_width_m)
         grid = np.linspace(-top, top, points)
