@@ -152,7 +152,7 @@ def cmd_diagnosis_calibrate(args):
     _refuse_set(args, "the thresholds are measured on the nominal baseline, which diagnose "
                 "compares every record with")
     from .diagnose.calibrate import calibrate, thresholds_out
-    from .diagnose.parallel import Runner
+    from .runtime.parallel import Runner
     from .diagnose.suite import split_maneuver
     mans = None
     if args.maneuver:

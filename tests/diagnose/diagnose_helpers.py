@@ -50,7 +50,7 @@ def estimate_at(rep, key):
 
 @pytest.fixture(scope="module")
 def client():
-    from yaw_drake.diagnose.parallel import Runner
+    from yaw_drake.runtime.parallel import Runner
     r = Runner(workers=2, progress=False)
     yield r.client
     r.close()

@@ -39,11 +39,11 @@ from ..model import measured
 from ..errors import InputError
 from ..model.config import load_scenario
 from ..runtime import outputs
+from ..runtime.parallel import Runner
 from . import decide, driving, effects as E, isolability
 from .decoys import DECOYS, applicable
 from .evaluate import run_job
 from .fitting import Case, baseline_scenario, signature_size
-from .parallel import Runner
 from .residuals import Problem
 from .synth import synth
 

@@ -33,12 +33,12 @@ import numpy as np
 from ..model import measured
 from ..model.config import load_scenario
 from ..runtime import outputs
+from ..runtime.parallel import Runner
 from . import decide, effects as E
 from .calibrate import calibrate, entry_name
 from .decoys import DECOYS, visible_decoys
-from .parallel import Runner
 from .synth import synth
-from .workflow import Options, diagnose
+from .workflow import Options, run_diagnosis
 
 P_EFFECTS = {0: 0.22, 1: 0.5, 2: 0.18}    # the rest (0.1): a decoy
 P_DECOY = 0.10
@@ -103,19 +103,20 @@ def run_record(args) -> dict:
     try:
         path, _ = synth(spec["maneuver"], rec_path, hides=[hide_text(h) for h in spec["hidden"]],
                         seed=spec["seed"], sets=spec["sets"], duration_s=spec["duration_s"])
-        rep = diagnose([path], options=Options(workers=0, progress=False, thresholds=cal))
+        res = run_diagnosis([path], options=Options(workers=0, progress=False, thresholds=cal))
     except outputs.Refused:         # the output folder refuses: the command's bad input
         raise
     except Exception as e:          # a failed record is a result too (and not retried forever)
         return {"spec": spec, "error": f"{type(e).__name__}: {e}",
                 "wall_s": time.perf_counter() - t0}
+    rep = res.report
     named = []
     for e in rep["missing_effects"] + rep["partial_effects"]:
         named.append({k: e.get(k) for k in ("name", "key", "parameters", "interval_95", "size",
                                             "confidence", "ambiguity_set", "alternatives")})
-    return {"spec": spec, "verdict": rep["verdict"], "named": named,
+    return {"spec": spec, "verdict": res.verdict, "named": named,
             "gap_before": rep["gap_before"], "gap_after": rep["gap_after"],
-            "runs": rep["cost"]["model_runs"], "wall_s": time.perf_counter() - t0}
+            "runs": res.model_runs, "wall_s": time.perf_counter() - t0}
 
 
 def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, workers=2,
@@ -149,21 +150,14 @@ def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, work
         todo = [s for s in specs if s["id"] not in done]
         if progress:
             print(f"suite: {records} records, {len(done)} done, {len(todo)} to run", file=sys.stderr)
-        if runner.client is None:
-            for s in todo:
-                _append(results, run_record((s, str(out), cal)))
-        else:
-            from dask.distributed import as_completed
-            futures = runner.client.map(run_record, [(s, str(out), cal) for s in todo],
-                                        pure=False)
-            k = 0
-            for f in as_completed(futures):
-                row = f.result()
-                _append(results, row)
-                k += 1
-                if progress:
-                    print(f"  record {row['spec']['id']}: {row.get('verdict', row.get('error'))}"
-                          f" ({k}/{len(todo)}, {row['wall_s']:.0f} s)", file=sys.stderr)
+        items = [(s, str(out), cal) for s in todo]
+        landed = runner.as_completed(run_record, items, "suite: records")
+        for k, (_, row) in enumerate(landed, 1):       # each row stored as it lands
+            _append(results, row)
+            if progress:
+                runner.write(f"  record {row['spec']['id']}: "
+                             f"{row.get('verdict', row.get('error'))}"
+                             f" ({k}/{len(todo)}, {row['wall_s']:.0f} s)")
     rows = [json.loads(x) for x in results.read_text().splitlines() if x.strip()]
     rows = [r for r in rows if r["spec"]["id"] < records]
     summary = score(rows, cal)

@@ -30,13 +30,13 @@ import numpy as np
 from ..model import measured
 from ..errors import RunError
 from ..model.config import load_scenario
+from ..runtime.parallel import Runner
 from . import decide, driving, effects as E, isolability
 from .evaluate import REGIME_SIGNALS, run_job, Job
 from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine, fit_candidate,
                       fit_joint, predict, signature_size, baseline_scenario, overrides_for)
 from . import uncertainty as U
 from .nuisance import perturbation
-from .parallel import Runner
 from .report import build, check_out, write
 from .residuals import Problem, regimes, windows
 

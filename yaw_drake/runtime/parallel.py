@@ -28,6 +28,7 @@ and calibration): ``Runner``, a context manager over Dask distributed.
 import logging
 import sys
 import time
+from contextlib import closing
 
 from tqdm import tqdm
 
@@ -87,6 +88,10 @@ class Runner:
             self._connect()
         return self._client
 
+    def start(self):
+        """Start the cluster (or connect) now, not at the first task; the client."""
+        return self.client
+
     def _connect(self):
         if self.workers < 0 and not self.scheduler:
             raise InputError("--workers", f"must be >= 0 (0: in this process), "
@@ -125,10 +130,11 @@ class Runner:
                 return
             futures = self.client.map(fn, items, pure=False, retries=self.retries)
             index = {f.key: i for i, f in enumerate(futures)}
-            for f in self.completed(futures):
-                result = f.result()
-                bar.update()
-                yield index[f.key], result
+            with closing(self.completed(futures)) as landed:
+                for f in landed:
+                    result = f.result()
+                    bar.update()
+                    yield index[f.key], result
 
     def submit(self, fn, *args, key: str = None):
         """One task on the cluster (a future; another task may take it as an argument)."""
@@ -145,7 +151,7 @@ class Runner:
     @staticmethod
     def completed(futures):
         """The futures as each finishes; those still pending when the caller stops (a task
-        that raised, an interrupt) are cancelled."""
+        that raised, an interrupt) are cancelled as it is closed (``contextlib.closing``)."""
         from dask.distributed import as_completed
         futures = list(futures)
         try:
