@@ -8,6 +8,7 @@ Drake's SymbolicVectorSystem); ``scenario.simulation.fused`` chooses.
 import dataclasses as dc
 
 import numpy as np
+from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, MatrixGain,
                                         Multiplexer, TrajectorySource)
@@ -398,7 +399,6 @@ def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = No
     for name, lg in loggers.items():
         lg.set_name(f"log:{name}")
     if meshcat is not None:
-        from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
         MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
                                        MeshcatVisualizerParams(publish_period=1 / 60))
     diagram = builder.Build()
