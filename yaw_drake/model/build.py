@@ -17,22 +17,23 @@ from pydrake.trajectories import PiecewisePolynomial
 from ..engine.blocks import Wiring
 from ..systems.aircraft import flight_case, make_aircraft
 from .build_simplified import add_two_mass_plant
-from .config import FRICTION_JOINTS, Scenario
+from .config import FRICTION_JOINTS, Scenario, stiction_damping_from_ratio
+from .logged import LOGGED, YAW_DAMPER_LOGGED, add_yaw_damper, export_logged
 from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
                       joint_inertias, shared_linkage_plant)
 from ..units import G0
 from ..systems.cable import CableRuns
 from ..systems.feel import FeelUnit
 from ..systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
-from ..systems.friction import NullFriction, critical_stiction_damping, make_friction_block
+from ..systems.friction import NullFriction, make_friction_block
 from ..systems.inertial_loads import LinkageInertialLoads
 from ..systems.hinge_moment import HingeMomentBlock, LinearHingeMoment, NullHingeMoment
 from ..systems.turbulence import add_turbulence
-from ..systems.yaw_damper import NoYawDamper, YawDamperBlock
+from ..systems.yaw_damper import NoYawDamper
 from ..systems.pilot import PilotInput
 from ..systems.linkage_dynamics import LinkageDynamics
 from ..systems.plant_io import GeneralizedForces, JointStates
-from ..systems.rod import JointSpring, Lever, Mixer, PushPullRod, Scale
+from ..systems.rod import JointSpring, Lever, PushPullRod, Scale
 from ..systems.pcu import make_actuator_block
 from ..systems.stops import EndStop
 from ..systems.two_mass import TwoMassLinkage
@@ -42,9 +43,6 @@ from ..systems.two_mass import TwoMassLinkage
 # and rudder at the top of the fin).
 BODY_STATIONS_M = {"pedal": (7.5, -0.4, 0.6), "pcu_piston": (-10.0, 0.0, -3.4),
                    "rudder": (-10.6, 0.0, -3.6)}
-
-# Signals every run logs, by name (SI; names as in the measured-data CSV where they exist).
-LOGGED = ("pedal_force_N", "cable_tensions_N", "piston_force_N", "pcu_pressures_Pa")
 
 
 @dc.dataclass
@@ -110,14 +108,7 @@ class _LinkageWiring:
         if isinstance(self.sc.yaw_damper, NoYawDamper) or self.prescribed_mixer:
             w.export_input("mixer_offset", 2, "input_rod.offset")
             return
-        w.add("yaw_damper", YawDamperBlock(self.sc.yaw_damper))
-        w.export_input("yaw_rate", 1, "yaw_damper.yaw_rate")
-        w.add("mixer", Mixer(self.g.ratio4))
-        w.connect("yaw_damper.yd_command", "mixer.yd_command")
-        w.connect("yaw_damper.yd_command_rate", "mixer.yd_command_rate")
-        w.connect("mixer.offset", "input_rod.offset")
-        w.export_output("yd_cmd_m", "yaw_damper.yd_command")
-        w.export_output("yd_cmd_rate_mps", "yaw_damper.yd_command_rate")
+        add_yaw_damper(w, self.sc.yaw_damper, self.g.ratio4, "input_rod.offset")
 
     def hinge_moment(self):
         if isinstance(self.sc.hinge_moment, NullHingeMoment):
@@ -170,18 +161,14 @@ class _LinkageWiring:
 
     def friction(self):
         w, fr = self.w, self.sc.friction
-        inertia = None
         for loc, jname in FRICTION_JOINTS.items():
             params = fr.pedal_referred(loc, self.g)
             if isinstance(params, NullFriction):
                 continue      # the null variant adds nothing; leaving it out keeps the loop cheap
             name = f"friction_{loc}"
             gj = self.gains[jname]
-            if getattr(params, "stiction_damping_ratio", 0.0) > 0:
-                inertia = inertia or joint_inertias(self.g)
-                params.check(f"friction.{loc}")
-                params = dc.replace(params, stiction_damping=params.stiction_damping_ratio *
-                                    critical_stiction_damping(params, inertia[jname] * gj ** 2))
+            params = stiction_damping_from_ratio(                 # the joint's body at the pedal
+                params, lambda: joint_inertias(self.g)[jname] * gj ** 2, f"friction.{loc}")
             w.add(f"{name}_motion", Scale(1.0 / gj))
             w.connect(self.joint(jname), f"{name}_motion.motion")
             w.add(name, make_friction_block(params, f"friction.{loc}"))
@@ -244,10 +231,7 @@ def linkage_wiring(sc: Scenario, ji: JointIndex, dynamics: LinkageDynamics = Non
                  lw.pcu, lw.friction, lw.inertial_loads):
         part()
     lw.close(dynamics)
-    w.export_output("pedal_force_N", "pilot.pedal_force")
-    w.export_output("cable_tensions_N", "cables.tensions")
-    w.export_output("piston_force_N", "actuator.piston_force")
-    w.export_output("pcu_pressures_Pa", "actuator.pressures")
+    export_logged(w)
     return w
 
 
@@ -394,7 +378,7 @@ def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = No
     elif "sideslip" in ins:
         zero1 = builder.AddNamedSystem("no_sideslip", ConstantVectorSource(np.zeros(1)))
         builder.Connect(zero1.get_output_port(), ins["sideslip"])
-    for name in list(LOGGED) + [n for n in ("yd_cmd_m", "yd_cmd_rate_mps") if n in outs]:
+    for name in list(LOGGED) + [n for n in YAW_DAMPER_LOGGED if n in outs]:
         loggers[name] = LogVectorOutput(outs[name], builder, period)
     for name, lg in loggers.items():
         lg.set_name(f"log:{name}")

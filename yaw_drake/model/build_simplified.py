@@ -29,6 +29,7 @@ import functools
 from ..engine.blocks import Wiring
 from .config import Scenario
 from .linkage import JointIndex, LinkageGeometry, apply_inertia_overrides, make_linkage_plant
+from .logged import add_yaw_damper, export_logged
 from ..systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
 from ..systems.cable import CableRuns
 from ..systems.clearance import RodEndClearance
@@ -40,11 +41,11 @@ from ..systems.inertial_loads import LinkageInertialLoads
 from ..systems.pcu import make_actuator_block
 from ..systems.pilot import PilotInput
 from ..systems.plant_io import GeneralizedForces, JointStates
-from ..systems.rod import JointSpring, Lever, Mixer, Scale
+from ..systems.rod import JointSpring, Lever, Scale
 from ..systems.stops import EndStop
 from ..systems.two_mass import (CommandPoint, OneGStations, TwoMassDynamics, TwoMassIndex,
                                TwoMassLinkage, make_kinematics)
-from ..systems.yaw_damper import NoYawDamper, YawDamperBlock
+from ..systems.yaw_damper import NoYawDamper
 
 # the two-mass plant with the scenario's own clearances at its gaps (``ClearanceLaw``): the
 # like-for-like simplified counterpart of a full-model scenario, as a ``--set`` override
@@ -204,14 +205,7 @@ class _TwoMassWiring:
         if self.prescribed_mixer:          # the two-step replay prescribes the mixer offset
             w.export_input("mixer_offset", 2, "command_point.offset")
         elif yd:
-            w.add("yaw_damper", YawDamperBlock(sc.yaw_damper))
-            w.export_input("yaw_rate", 1, "yaw_damper.yaw_rate")
-            w.add("mixer", Mixer(k.ratio4))
-            w.connect("yaw_damper.yd_command", "mixer.yd_command")
-            w.connect("yaw_damper.yd_command_rate", "mixer.yd_command_rate")
-            w.connect("mixer.offset", "command_point.offset")
-            w.export_output("yd_cmd_m", "yaw_damper.yd_command")
-            w.export_output("yd_cmd_rate_mps", "yaw_damper.yd_command_rate")
+            add_yaw_damper(w, sc.yaw_damper, k.ratio4, "command_point.offset")
         self.command_port = self.gap("input_play", k.input_play_m, "command_point.command")
 
     def pcu(self):
@@ -313,10 +307,7 @@ def two_mass_wiring(sc: Scenario, idx: TwoMassIndex, hinge, stations,
         part()
     _sum_into(w, "forces", idx, tw.forces)
     w.connect("forces.generalized_force", "two_mass_dynamics.generalized_force")
-    w.export_output("pedal_force_N", "pilot.pedal_force")
-    w.export_output("cable_tensions_N", "cables.tensions")
-    w.export_output("piston_force_N", "actuator.piston_force")
-    w.export_output("pcu_pressures_Pa", "actuator.pressures")
+    export_logged(w)
     return w
 
 

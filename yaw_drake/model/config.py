@@ -8,6 +8,7 @@ valid name; then each parameters dataclass checks its values (``check(path)``).
 """
 
 import dataclasses as dc
+import functools
 import difflib
 import typing
 from importlib import resources
@@ -61,6 +62,21 @@ FRICTION_JOINTS = {"forward_cable": "forward_quadrant_pivot", "aft_cable": "aft_
                    "pedal": "pedal_pivot", "summing": "torque_tube_pivot",
                    "input_link": "pcu_input_link_pivot"}   # friction location -> its joint
 
+def stiction_damping_from_ratio(p: Friction, referred_inertia, path: str) -> Friction:
+    """``p`` with, when its ``stiction_damping_ratio`` > 0, its stiction damping that fraction of
+    critical for the body it acts on (``referred_inertia()``: kg, that body's inertia referred
+    to the friction's motion; called only then), after ``p.check(path)``; else ``p`` itself.
+    The one step both plants take (``FrictionConfig.resolved`` for the simplified plant, the
+    full linkage's wiring in ``build``). Each refers the inertia its own way, I g g and I g**2:
+    equal but for rounding, which is kept (one form for both moved the simplified plant's
+    ch5_kick by up to 8.6e-5 deg of rudder, 16,578 -> 16,451 steps)."""
+    if getattr(p, "stiction_damping_ratio", 0.0) <= 0:
+        return p
+    p.check(path)
+    return dc.replace(p, stiction_damping=p.stiction_damping_ratio *
+                      critical_stiction_damping(p, referred_inertia()))
+
+
 
 @dc.dataclass
 class FrictionConfig:
@@ -108,18 +124,15 @@ class FrictionConfig:
 
     def resolved(self, location: str, geometry: LinkageGeometry, inertias: dict = None) -> Friction:
         """The location's friction as the linkage uses it: referred to the pedal
-        (``pedal_referred``) and, with ``stiction_damping_ratio`` > 0, its stiction damping that
-        fraction of critical for the joint's body referred to the pedal (``inertias``: joint ->
-        kg m^2, default ``linkage.joint_inertias(geometry)``)."""
+        (``pedal_referred``), its stiction damping set from its ratio for the joint's body
+        referred to the pedal (``stiction_damping_from_ratio``; ``inertias``: joint -> kg m^2,
+        default ``linkage.joint_inertias(geometry)``)."""
         p = self.pedal_referred(location, geometry)
-        if getattr(p, "stiction_damping_ratio", 0.0) <= 0:
-            return p
-        p.check(f"friction.{location}")
         joint = FRICTION_JOINTS[location]
-        inertia = (inertias or joint_inertias(geometry))[joint]
         g = geometry.gains_per_pedal_m()[joint]
-        return dc.replace(p, stiction_damping=p.stiction_damping_ratio *
-                          critical_stiction_damping(p, inertia * g * g))
+        return stiction_damping_from_ratio(
+            p, lambda: (inertias or joint_inertias(geometry))[joint] * g * g,
+            f"friction.{location}")
 
     def check(self, path):
         for name in FRICTION_JOINTS:
@@ -290,6 +303,23 @@ class _Dumper(yaml.SafeDumper):
 
 _Dumper.add_representer(_Tagged, lambda d, data: d.represent_mapping("!" + data.tag, dict(data)))
 
+def _represent_value(dumper, obj):
+    """A parameters dataclass as a mapping of its fields, tagged ``!ClassName`` where it is one
+    variant of a choice (``variant_classes``); Drake's serializable structs (SimulatorConfig) as
+    the mapping of their ``__fields__``."""
+    if dc.is_dataclass(obj) and not isinstance(obj, type):
+        fields = {f.name: getattr(obj, f.name) for f in dc.fields(obj)}
+        tag = "!" + type(obj).__name__ if type(obj) in variant_classes() else \
+            "tag:yaml.org,2002:map"
+        return dumper.represent_mapping(tag, fields)
+    if hasattr(type(obj), "__fields__"):
+        return dumper.represent_dict({f.name: getattr(obj, f.name) for f in type(obj).__fields__})
+    return dumper.represent_undefined(obj)
+
+
+_Dumper.add_multi_representer(object, _represent_value)
+
+
 
 class _FastDumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):
     """The same with libyaml where PyYAML has it (a study dumps a scenario per run)."""
@@ -422,7 +452,8 @@ def dump_mapping(data: dict) -> str:
 
 def scenario_text(name: str, overrides: typing.Sequence[str] = (), description: str = None) -> str:
     """Scenario ``name`` with its ``base:`` resolved and ``overrides`` applied, as the YAML text
-    of one scenario mapping (a file ``load_scenario`` and ``simulate`` read back)."""
+    of one scenario mapping (a file ``load_scenario`` and ``simulate`` read back), written by
+    PyYAML's dumper; checked to load back to the same scenario (``same_scenario``)."""
     scenarios = _scenario_file(SCENARIOS_FILE)
     if name not in scenarios:
         raise InputError(str(SCENARIOS_FILE), f"no scenario '{name}'")
@@ -431,8 +462,18 @@ def scenario_text(name: str, overrides: typing.Sequence[str] = (), description: 
         data = apply_override(data, ov)
     if description is not None:
         data["description"] = description
-    scenario_from_mapping(data, f"{SCENARIOS_FILE} [{name}]")      # checked before it is written
-    return yaml.dump(data, Dumper=_Dumper, sort_keys=False, width=100)
+    where = f"{SCENARIOS_FILE} [{name}]"
+    sc = scenario_from_mapping(data, where)      # checked before it is written
+    text = yaml.dump(data, Dumper=_Dumper, sort_keys=False, width=100)
+    if not same_scenario(scenario_from_yaml(text, where), sc):
+        raise RuntimeError(f"{where}: the scenario's YAML does not load back to it")
+    return text
+
+
+def same_scenario(a: Scenario, b: Scenario) -> bool:
+    """Whether two scenarios hold the same values everywhere (``Scenario ==`` is not enough:
+    Drake's SimulatorConfig compares by identity): their ``yaml_value`` texts are equal."""
+    return yaml_value(a) == yaml_value(b)
 
 
 def _resolve_base(scenarios: dict, name: str, where: str, seen=()) -> dict:
@@ -485,4 +526,111 @@ def set_path(data: dict, key: str, value) -> dict:
         node[p] = child
         node = child
     node[parts[-1]] = value
+
+
+# ---------------------------------------------------------------------------
+# One scenario field by its dotted path, typed: how the effect library (diagnose.effects) reads
+# a scenario and writes the ``--set`` string that changes it
+@functools.lru_cache(maxsize=1)
+def variant_classes() -> frozenset:
+    """Every class that is one variant of a choice (a Union of two or more classes) anywhere in
+    ``Scenario``: the classes a ``!Tag`` names."""
+    out, seen = set(), set()
+
+    def walk(tp):
+        variants = _variants(tp)
+        if variants is not None:
+            if len(variants) > 1:
+                out.update(v for v in variants if dc.is_dataclass(v))
+            for v in variants:
+                walk(v)
+        elif typing.get_origin(tp) is not None:
+            for a in typing.get_args(tp):
+                walk(a)
+        elif dc.is_dataclass(tp) and tp not in seen:
+            seen.add(tp)
+            hints = _hints(tp)
+            for f in dc.fields(tp):
+                walk(hints[f.name])
+    walk(Scenario)
+    return frozenset(out)
+
+
+def _field_of(sc, path: str):
+    """(the object holding the last field of dotted ``path``, that field's name): each part a
+    field of the dataclass it is read from; InputError naming the path otherwise."""
+    obj, parts = sc, path.split(".")
+    for i, part in enumerate(parts):
+        names = [f.name for f in dc.fields(obj)] if dc.is_dataclass(obj) else []
+        if part not in names:
+            close = difflib.get_close_matches(part, names, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise InputError(f"scenario.{path}", f"{type(obj).__name__} has no field "
+                                                 f"{part!r}{hint}")
+        if i == len(parts) - 1:
+            return obj, part
+        obj = getattr(obj, part)
+
+
+def get_field(sc, path: str):
+    """The value of ``sc`` at dotted ``path`` (``rods.front``, ``actuator.hydraulics.overlap_m``):
+    every part a dataclass field (InputError naming the path otherwise)."""
+    obj, name = _field_of(sc, path)
+    return getattr(obj, name)
+
+
+def field_type(sc, path: str):
+    """The type the dataclass holding the field at ``path`` of ``sc`` declares for it."""
+    obj, name = _field_of(sc, path)
+    return _hints(type(obj))[name]
+
+
+def conforms(value, tp) -> bool:
+    """Whether ``value`` is of the declared field type ``tp`` (a Union: of one of its variants;
+    float: any real number but a bool; Dict/List: their items too)."""
+    if tp is typing.Any:
+        return True
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin is typing.Union:
+        return any(conforms(value, a) for a in args)
+    if origin in (dict, typing.Dict):
+        return isinstance(value, dict) and all(conforms(k, args[0]) and conforms(v, args[1])
+                                               for k, v in value.items())
+    if origin in (list, typing.List):
+        return isinstance(value, list) and all(conforms(v, args[0]) for v in value)
+    if tp is type(None):
+        return value is None
+    if tp is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if tp is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, tp)
+
+
+def yaml_value(value) -> str:
+    """``value`` (a number, a string, a parameters dataclass, ...) as one line of YAML written by
+    PyYAML's dumper: a variant as its tagged flow mapping (``!RodEndClearance {clearance_m:
+    0.0008, ...}``), floats exactly (``repr``), so the parsed value is the value."""
+    text = yaml.dump(value, Dumper=_Dumper, default_flow_style=True, sort_keys=False,
+                     width=1 << 30)
+    text = text[:-len("...\n")] if text.endswith("\n...\n") else text
+    return text.strip()
+
+
+def field_override(sc, path: str, value) -> str:
+    """The ``--set`` string that puts ``value`` at dotted ``path`` of ``sc``, the value checked
+    against the type the field declares (InputError naming the path) and written by
+    ``yaml_value``."""
+    tp = field_type(sc, path)
+    if not conforms(value, tp):
+        raise InputError(f"scenario.{path}", f"expected {_type_name(tp)}, got "
+                                             f"{type(value).__name__} {value!r}")
+    return f"{path}={yaml_value(value)}"
+
+
+def _type_name(tp) -> str:
+    variants = _variants(tp)
+    if variants is not None:
+        return " or ".join(getattr(v, "__name__", str(v)) for v in variants)
+    return getattr(tp, "__name__", str(tp))
     return data
