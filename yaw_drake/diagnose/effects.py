@@ -30,9 +30,9 @@ import dataclasses as dc
 import math
 
 from ..errors import InputError
-from ..model.config import load_scenario
-from ..systems.clearance import RigidConnection, RodEndClearance
-from ..systems.friction import AdamsFriction
+from ..model.config import field_override, get_field, load_scenario
+from ..systems.clearance import RodEndClearance
+from ..systems.friction import AdamsFriction, NullFriction
 from ..systems.pcu import HydraulicPcu, ThreeHydraulicPcus
 from ..systems.pcu_valve import NoValveFriction, ValveStiction
 from ..systems.pcu_valve import ValveFriction as PcuValveFriction
@@ -46,25 +46,6 @@ class Param:
     key: str
     unit: str
     doc: str
-
-
-def _yaml(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return repr(v)
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k}: {_yaml(x)}" for k, x in v.items()) + "}"
-    if isinstance(v, list):
-        return "[" + ", ".join(_yaml(x) for x in v) + "]"
-    return str(v)
-
-
-def tagged(obj, **changes) -> str:
-    """A dataclass value as a tagged YAML flow mapping, with ``changes`` applied."""
-    fields = {f.name: getattr(obj, f.name) for f in dc.fields(obj)}
-    fields.update(changes)
-    return f"!{type(obj).__name__} {_yaml(fields)}"
 
 
 class Effect:
@@ -82,7 +63,12 @@ class Effect:
     detection_floor = 0.0    # smallest size called a detection threshold (``calibrate``)
 
     def path(self, location: str) -> str:
+        """The dotted scenario field of the effect at ``location`` (``model.config.get_field``)."""
         raise NotImplementedError
+
+    def current(self, sc, location):
+        """The value the scenario ``sc`` has in the effect's field at ``location``."""
+        return get_field(sc, self.path(location))
 
     def unavailable(self, sc) -> str:
         """Why the effect has no place in scenario ``sc`` ('' when it has)."""
@@ -121,7 +107,7 @@ class _Friction(Effect):
         raise NotImplementedError
 
     def base(self, sc, location):
-        f = self._current(sc, location)
+        f = self.current(sc, location)
         if isinstance(f, AdamsFriction):
             out = {"static_N": f.static_force, "ratio": f.mu_static / f.mu_dynamic}
         else:
@@ -137,25 +123,19 @@ class _Friction(Effect):
         return values["static_N"] - base["static_N"]
 
     def overrides(self, sc, location, values):
-        cur = self._current(sc, location)
+        cur = self.current(sc, location)
         tpl = cur if isinstance(cur, AdamsFriction) else self.template(sc, location)
         static = float(values["static_N"])
         ratio = float(values.get("ratio", tpl.mu_static / tpl.mu_dynamic))
         if static <= 0:
-            return [f"{self.path(location)}=!NullFriction {{}}"]
+            return [field_override(sc, self.path(location), NullFriction())]
         # critical stiction damping scales as sqrt(k_b) = sqrt(static / d_max)
         damping = tpl.stiction_damping
         if getattr(tpl, "stiction_damping_ratio", 0.0) <= 0:   # else resolved from the ratio
             damping = tpl.stiction_damping * math.sqrt(static / tpl.static_force)
-        return [f"{self.path(location)}=" + tagged(tpl, mu_static=ratio, mu_dynamic=1.0,
-                                                   preload=static / ratio,
-                                                   stiction_damping=damping)]
-
-    def _current(self, sc, location):
-        obj = sc
-        for part in self.path(location).split("."):
-            obj = getattr(obj, part)
-        return obj
+        return [field_override(sc, self.path(location),
+                               dc.replace(tpl, mu_static=ratio, mu_dynamic=1.0,
+                                          preload=static / ratio, stiction_damping=damping))]
 
 
 class JointFriction(_Friction):
@@ -174,7 +154,7 @@ class JointFriction(_Friction):
         return f"friction.{location}"
 
     def template(self, sc, location):
-        return getattr(load_scenario("nominal_friction").friction, location)
+        return self.current(load_scenario("nominal_friction"), location)
 
 
 class ValveFriction(Effect):
@@ -203,7 +183,7 @@ class ValveFriction(Effect):
         return _hydraulic(sc)
 
     def base(self, sc, location):
-        f = sc.actuator.friction
+        f = self.current(sc, location)
         return {"static_N": 0.0 if isinstance(f, NoValveFriction) else float(f.static_N)}
 
     def values_at(self, size, base):
@@ -213,10 +193,10 @@ class ValveFriction(Effect):
         return values["static_N"] - base["static_N"]
 
     def overrides(self, sc, location, values):
-        cur = sc.actuator.friction
+        cur = self.current(sc, location)
         static = float(values["static_N"])
         if static <= 0:
-            return [f"{self.path(location)}=!NoValveFriction {{}}"]
+            return [field_override(sc, self.path(location), NoValveFriction())]
         if isinstance(cur, ValveStiction):
             tpl = cur
         elif isinstance(cur, PcuValveFriction):
@@ -225,7 +205,8 @@ class ValveFriction(Effect):
         else:
             tpl = ValveStiction()
         coulomb = min(tpl.coulomb_N, static)
-        return [f"{self.path(location)}=" + tagged(tpl, static_N=static, coulomb_N=coulomb)]
+        return [field_override(sc, self.path(location),
+                               dc.replace(tpl, static_N=static, coulomb_N=coulomb))]
 
 
 class RodEndBacklash(Effect):
@@ -243,7 +224,7 @@ class RodEndBacklash(Effect):
         return f"rods.{location}"
 
     def base(self, sc, location):
-        c = getattr(sc.rods, location)
+        c = self.current(sc, location)
         return {"clearance_m": c.clearance_m if isinstance(c, RodEndClearance) else 0.0}
 
     def values_at(self, size, base):
@@ -253,22 +234,18 @@ class RodEndBacklash(Effect):
         return values["clearance_m"] - base["clearance_m"]
 
     def overrides(self, sc, location, values):
-        cur = getattr(sc.rods, location)
+        cur = self.current(sc, location)
         c = float(values["clearance_m"])
-        if isinstance(cur, RodEndClearance):
-            return [f"{self.path(location)}=" + tagged(cur, clearance_m=c)]
-        return [f"{self.path(location)}=" + tagged(RodEndClearance(), clearance_m=c)]
+        tpl = cur if isinstance(cur, RodEndClearance) else RodEndClearance()
+        return [field_override(sc, self.path(location), dc.replace(tpl, clearance_m=c))]
 
 
 class _Compliance(Effect):
     """A stiffness divided by (1 + size): size is the compliance added, as a fraction."""
     key = ""
 
-    def stiffness(self, sc):
-        raise NotImplementedError
-
     def base(self, sc, location):
-        return {self.key: self.stiffness(sc)}
+        return {self.key: self.current(sc, location)}
 
     def values_at(self, size, base):
         return {self.key: base[self.key] / (1.0 + size)}
@@ -277,7 +254,7 @@ class _Compliance(Effect):
         return base[self.key] / values[self.key] - 1.0
 
     def overrides(self, sc, location, values):
-        return [f"{self.path(location)}={float(values[self.key])!r}"]
+        return [field_override(sc, self.path(location), float(values[self.key]))]
 
 
 class CableStretch(_Compliance):
@@ -294,9 +271,6 @@ class CableStretch(_Compliance):
     def path(self, location):
         return "cables.stiffness_factor"
 
-    def stiffness(self, sc):
-        return sc.cables.stiffness_factor
-
 
 class PcuSupportCompliance(_Compliance):
     name = "pcu_support_compliance"
@@ -311,9 +285,6 @@ class PcuSupportCompliance(_Compliance):
 
     def path(self, location):
         return "rods.pcu_attachment.stiffness_N_per_m"
-
-    def stiffness(self, sc):
-        return sc.rods.pcu_attachment.stiffness_N_per_m
 
 
 class ValveDeadband(Effect):
@@ -333,7 +304,7 @@ class ValveDeadband(Effect):
         return _hydraulic(sc)
 
     def base(self, sc, location):
-        return {"overlap_m": sc.actuator.hydraulics.overlap_m}
+        return {"overlap_m": self.current(sc, location)}
 
     def values_at(self, size, base):
         return {"overlap_m": base["overlap_m"] + size}
@@ -342,13 +313,14 @@ class ValveDeadband(Effect):
         return values["overlap_m"] - base["overlap_m"]
 
     def overrides(self, sc, location, values):
-        return [f"{self.path(location)}={float(values['overlap_m'])!r}"]
+        return [field_override(sc, self.path(location), float(values["overlap_m"]))]
 
 
 def _hydraulic(sc) -> str:
-    if isinstance(sc.actuator, (HydraulicPcu, ThreeHydraulicPcus)):
+    actuator = get_field(sc, "actuator")
+    if isinstance(actuator, (HydraulicPcu, ThreeHydraulicPcus)):
         return ""
-    return f"the model has no control valve (actuator !{type(sc.actuator).__name__})"
+    return f"the model has no control valve (actuator !{type(actuator).__name__})"
 
 
 # THE table: effect name -> effect (scenario switch, parameters, size; see the module doc)
