@@ -21,6 +21,7 @@ from .jsonable import jsonable
 from .errors import InputError, RunError
 from .runtime import outputs
 
+log = logging.getLogger(__name__)
 
 _jsonable = jsonable
 
@@ -58,7 +59,7 @@ def cmd_simulate(args):
         summary.update(kick)
     if args.replay:
         from .plots.replay import write_replay
-        print(f"writing the Meshcat replay to {args.replay}", file=sys.stderr)
+        log.info("writing the Meshcat replay to %s", args.replay)
         rep = write_replay(res, Path(args.replay))
         summary.update(replay=rep["path"], replay_bytes=rep["bytes"],
                        replay_frames=rep["frames"],
