@@ -101,7 +101,8 @@ def test_bad_input_exits_2_and_keeps_the_store(tmp_path, tiny, dask_client, caps
     run_study(str(study), out, client=dask_client, progress=False, report=False)
     before = snapshot(out)
     bad_level = tmp_path / "bad_level.yaml"
-    bad_level.write_text(study.read_text().replace("levels: [150.0, 300.0]", "levels: [150.0, -1.0]"))
+    bad_level.write_text(study.read_text().replace("levels: [150.0, 300.0]",
+                                                   "levels: [150.0, -1.0]"))
     bad_path = tmp_path / "bad_path.yaml"
     bad_path.write_text(study.read_text().replace("feel.damping_N_s_per_m", "feel.damping"))
     bad_range = tmp_path / "bad_range.yaml"

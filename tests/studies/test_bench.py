@@ -48,7 +48,8 @@ def test_bench_smoke_keys_and_reference(capsys):
     assert out["speedup_vs_lsoda"] > 0 and out["peers"]["drake_radau3"]["derivative_evals"] > 0
     ref = out["reference_runs"]["reference"]
     assert ref["integrator"]["accuracy"] == pytest.approx(fast.accuracy / 10)
-    assert out["reference_runs"]["default"]["integrator"]["scheme"] == SimulatorConfig().integration_scheme
+    assert (out["reference_runs"]["default"]["integrator"]["scheme"]
+            == SimulatorConfig().integration_scheme)
     assert math.isfinite(out["rudder_error_vs_reference_deg"])
     assert 0.0 <= out["rudder_error_vs_reference_deg"] < 0.5    # the kick has just begun
     assert out["steps"] > 0 and out["derivative_evals"] >= out["steps"]
@@ -62,7 +63,8 @@ def test_bench_closed_loop_smoke_writes_figures(tmp_path):
     out = bn.bench("kick_and_rest", duration_s=0.3, out_dir=tmp_path)
     saved = json.loads((tmp_path / "bench_kick_and_rest.json").read_text())
     for k in KEYS:
-        assert saved[k] == pytest.approx(out[k]) if isinstance(out[k], float) else saved[k] == out[k]
+        assert (saved[k] == pytest.approx(out[k]) if isinstance(out[k], float)
+                else saved[k] == out[k])
     assert out["integrator"]["backend"] == "cvode" and "realtime_factor_note" not in out
     assert out["integrator"]["rtol"] == pytest.approx(1e-3 * 0.003)
     assert out["rudder_error_vs_reference_deg"] < 0.005

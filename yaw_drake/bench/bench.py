@@ -65,12 +65,13 @@ FULL_EFFECTS_CLEARANCE_M = 6.6e-5   # diametric, each of front/summing/input (se
 
 def linkage_kick_scenario(duration_s: float = 60.0, integrator: SimulatorConfig = None,
                           overrides=()) -> Scenario:
-    """The linkage with its effects on (no aircraft): ``pedal_kick`` (60 N for 1 s, feet off) to ``duration_s``,
-    hydraulic PCU, rod-end clearances at front/summing/input, the friction of
+    """The linkage with its effects on (no aircraft): ``pedal_kick`` (60 N for 1 s, feet off)
+    to ``duration_s``, hydraulic PCU, rod-end clearances at front/summing/input, the friction of
     ``static_sweep_friction`` at every location; then the ``--set`` strings ``overrides``."""
     c = FULL_EFFECTS_CLEARANCE_M
     ov = ["actuator=!HydraulicPcu {}"] + [
-        f"rods.{loc}=!RodEndClearance {{clearance_m: {c}}}" for loc in ("front", "summing", "input")]
+        f"rods.{loc}=!RodEndClearance {{clearance_m: {c}}}"
+        for loc in ("front", "summing", "input")]
     ov.append(f"simulation.duration_s={float(duration_s)}")
     data, where = scenario_mapping("pedal_kick", overrides=ov)
     data["friction"] = scenario_mapping("static_sweep_friction")[0]["friction"]
@@ -170,7 +171,8 @@ def rudder_error_deg(run: dict, ref: dict) -> float:
 
 
 def tighter(cfg: SimulatorConfig, factor: float = 10.0) -> SimulatorConfig:
-    return SimulatorConfig(integration_scheme=cfg.integration_scheme, accuracy=cfg.accuracy / factor,
+    return SimulatorConfig(integration_scheme=cfg.integration_scheme,
+                           accuracy=cfg.accuracy / factor,
                            max_step_size=cfg.max_step_size, use_error_control=True)
 
 
@@ -229,7 +231,8 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         "derivative_evals": main["derivative_evals"], "steps": main["steps"],
         "jacobian_evaluations": main["jacobian_evaluations"],
         "us_per_eval": main["us_per_eval"], "wall_s": main["wall_s"], "build_s": main["build_s"],
-        "jacobian_refreshes": main["jacobian_refreshes"], "newton_failures": main["newton_failures"],
+        "jacobian_refreshes": main["jacobian_refreshes"],
+        "newton_failures": main["newton_failures"],
         "rudder_error_vs_reference_deg": rudder_error_deg(main, ref),
         "rudder_error_vs_tight_reference_deg": err_tight,
         "speedup_vs_default": dflt["wall_s"] / main["wall_s"] if main["wall_s"] > 0 else None,
@@ -330,7 +333,8 @@ def simplified_section(runs: dict) -> dict:
 
 def main(argv=None):
     import argparse
-    ap = argparse.ArgumentParser(prog="python -m yaw_drake.bench.bench", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m yaw_drake.bench.bench",
+                                 description=__doc__.split("\n")[0])
     ap.add_argument("--case", default="linkage_kick")
     ap.add_argument("--duration", type=float, default=None, help="simulated seconds")
     ap.add_argument("--json", action="store_true")

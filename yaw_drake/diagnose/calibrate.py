@@ -21,7 +21,8 @@ For each maneuver (and record length):
 
 ``python -m yaw_drake.diagnose.calibrate --records 20`` (or ``yaw-drake diagnosis-calibrate``)
 writes the file (through ``runtime.outputs``: it replaces only a file it wrote); it resumes
-from a partial file (maneuvers already done are kept unless ``--redo``). To refresh the packaged defaults in a checkout, calibrate into a file and copy it
+from a partial file (maneuvers already done are kept unless ``--redo``). To refresh the \
+packaged defaults in a checkout, calibrate into a file and copy it
 over ``yaw_drake/data/diagnosis_thresholds.json``.
 """
 from __future__ import annotations

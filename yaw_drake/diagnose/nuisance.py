@@ -115,8 +115,8 @@ class Sensor:
         return y
 
 
-def sensors(columns, noise: float, perturb: float, seed: int, spans: dict, sets=(), bits: int = 12) \
-        -> dict:
+def sensors(columns, noise: float, perturb: float, seed: int, spans: dict, sets=(),
+            bits: int = 12) -> dict:
     """Column -> Sensor: ``--noise`` on each, ``--perturb`` scale and bias (seeded), then the
     ``sensors.<column>.<field>=value`` strings of ``sets``."""
     rng = np.random.default_rng([int(seed), 11])

@@ -9,7 +9,8 @@ about ``P_DECOY`` of the records carry instead an out-of-library difference thro
 (``decoys.DECOYS``: a sensor lag, a feel-unit or inertia error, an aircraft-derivative or
 hinge-moment error), each drawn only on a maneuver that can show it (its noise-free excess
 above the maneuver's threshold, measured by ``calibrate`` like the effects' detection
-thresholds: a 40 ms rudder-sensor lag on a 60 s static sweep leaves no gap to flag); every record has its own nuisance draw (``--perturb``) and noise.
+thresholds: a 40 ms rudder-sensor lag on a 60 s static sweep leaves no gap to flag); every
+record has its own nuisance draw (``--perturb``) and noise.
 
 Each record is one Dask task (synth, then a diagnosis inside the worker); results are appended
 to ``results.jsonl`` as they land, so a crashed or stopped suite resumes where it was
@@ -149,7 +150,8 @@ def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, work
         specs = [draw(seed, i, list(maneuvers), cal) for i in range(records)]
         todo = [s for s in specs if s["id"] not in done]
         if progress:
-            print(f"suite: {records} records, {len(done)} done, {len(todo)} to run", file=sys.stderr)
+            print(f"suite: {records} records, {len(done)} done, {len(todo)} to run",
+                  file=sys.stderr)
         items = [(s, str(out), cal) for s in todo]
         landed = runner.as_completed(run_record, items, "suite: records")
         for k, (_, row) in enumerate(landed, 1):       # each row stored as it lands
@@ -277,7 +279,8 @@ def markdown(s) -> str:
              f"{pct(s['isolation_rate_type'])} | >= 90 % |",
              f"| isolation of the location where separable (n={s['location_n']}) | "
              f"{pct(s['isolation_rate_location_where_separable'])} | |",
-             f"| location in the reported ambiguity set | {pct(s['location_in_ambiguity_set'])} | |",
+             f"| location in the reported ambiguity set | "
+             f"{pct(s['location_in_ambiguity_set'])} | |",
              f"| false alarms on clean records (n={s['clean_n']}) | "
              f"{pct(s['false_alarm_rate_clean'])} | <= 5 % |",
              f"| clean records called unexplained | {pct(s['clean_unexplained_rate'])} | |",

@@ -71,8 +71,9 @@ def truth_scenario(maneuver: str, hides=(), perturb: float = DEFAULT_PERTURB, se
 
 
 def synth(maneuver: str, out, hides=(), noise: float = DEFAULT_NOISE,
-          perturb: float = DEFAULT_PERTURB, seed: int = 0, sets=(), rate_hz: float = DEFAULT_RATE_HZ,
-          channels=None, duration_s: float = None, bits: int = 12, progress: bool = False):
+          perturb: float = DEFAULT_PERTURB, seed: int = 0, sets=(),
+          rate_hz: float = DEFAULT_RATE_HZ, channels=None, duration_s: float = None,
+          bits: int = 12, progress: bool = False):
     """Write the record of ``maneuver`` to ``out`` (CSV; ``.parquet`` beside it if asked by the
     suffix). Returns (path, Truth)."""
     for name, v in (("--noise", noise), ("--perturb", perturb)):

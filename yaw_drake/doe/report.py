@@ -97,7 +97,8 @@ def write_report(plan, store, rows, runner) -> dict:
     worst = _worst_history(plan, store, y, runner)
     if worst is not None:
         s["worst_run"] = {"run_id": worst["run_id"], obj: worst["value"],
-                          "energy_peaks_J": {k: float(np.max(v)) for k, v in worst["energy"].items()}}
+                          "energy_peaks_J": {k: float(np.max(v))
+                                             for k, v in worst["energy"].items()}}
         plots += pd.history(worst, out / "worst_run_history.png", out / "worst_run_energy.png",
                             f"{study.name}: worst run {worst['run_id']} ({obj} "
                             f"{worst['value']:.4g} {unit})", _after_s(plan, obj))
@@ -242,7 +243,8 @@ def markdown(plan, s) -> str:
                                               if study.set else "") + ".", ""]
     info = plan.design.info
     lines.append(f"Design: {info['type']}, {info['runs']} runs" +
-                 (f", resolution {info['resolution_roman']}" if "resolution_roman" in info else "") + ".")
+                 (f", resolution {info['resolution_roman']}" if "resolution_roman" in info
+                  else "") + ".")
     if info.get("defining_relation"):
         lines.append(f"Defining relation: {info['defining_relation'][0]}; letters "
                      + ", ".join(f"{k} = {v}" for k, v in info["letters"].items()) + ".")
@@ -250,7 +252,8 @@ def markdown(plan, s) -> str:
         lines.append("Aliases: " + "; ".join(info["aliases"]) + ".")
     if "max_main_vs_2fi_correlation" in info:
         lines.append(f"Plackett-Burman: main effects partially aliased with two-factor "
-                     f"interactions (largest |correlation| {info['max_main_vs_2fi_correlation']:.2f}).")
+                     f"interactions (largest |correlation| "
+                     f"{info['max_main_vs_2fi_correlation']:.2f}).")
     lines += ["", "| factor | paths | levels / range |", "| --- | --- | --- |"]
     for f in study.factors:
         lv = f.levels if f.levels is not None else f"{f.range} ({f.scale})"
@@ -264,13 +267,15 @@ def markdown(plan, s) -> str:
         lines += [f"## Effects on `{obj}` ({unit}), ranked ours" + (" and the thesis' way" if has_t
                                                                     else ""), "",
                   f"Standard errors: {s['effects']['se_method']}."
-                  + (f" Interactions aliased and left out: {', '.join(s['effects']['aliased_left_out'])}."
+                  + (f" Interactions aliased and left out: "
+                     f"{', '.join(s['effects']['aliased_left_out'])}."
                      if s['effects']['aliased_left_out'] else ""), "",
                   "| term | effect | SE | rank | thesis effect | thesis rank |",
                   "| --- | --- | --- | --- | --- | --- |"]
         for r in s["ranking"]:
-            lines.append(f"| {r['term']} | {_fmt(r['effect'])} | {_fmt(r['se'], 2)} | {r['rank']} | "
-                         f"{_fmt(r.get('thesis_effect'))} | {_fmt(r.get('thesis_rank'))} |")
+            lines.append(f"| {r['term']} | {_fmt(r['effect'])} | {_fmt(r['se'], 2)} | "
+                         f"{r['rank']} | {_fmt(r.get('thesis_effect'))} | "
+                         f"{_fmt(r.get('thesis_rank'))} |")
         if has_t:
             by_thesis = sorted(s["ranking"], key=lambda r: r["thesis_rank"] or 99)
             lines += ["", "The thesis' ranking: " + " > ".join(r["term"] for r in by_thesis[:6])
@@ -300,7 +305,8 @@ def markdown(plan, s) -> str:
         for i, n in enumerate(sens["factors"]):
             lines.append(f"| {n} | " + " | ".join(_fmt(sens[k][i], 3) for k in keys) + " |")
         d = s["distribution"]
-        lines += ["", f"Distribution over {d.get('n', 0)} configurations: mean {_fmt(d.get('mean'))}, "
+        lines += ["", f"Distribution over {d.get('n', 0)} configurations: "
+                  f"mean {_fmt(d.get('mean'))}, "
                   f"5/50/95/99 % {_fmt(d.get('p05'))} / {_fmt(d.get('p50'))} / {_fmt(d.get('p95'))}"
                   f" / {_fmt(d.get('p99'))}, max {_fmt(d.get('max'))} {unit}."]
         band = s.get("tolerance_band")
@@ -317,12 +323,14 @@ def markdown(plan, s) -> str:
     lines += ["## Runs", ""]
     has_t = any("thesis" in r for r in s["runs"])
     names = [f.name for f in study.factors]
-    lines += ["| run | " + " | ".join(names) + f" | {obj} |" + (" thesis | difference |" if has_t else "")
-              + " status |", "| --- |" + " --- |" * (len(names) + 2 + 2 * has_t)]
+    lines += ["| run | " + " | ".join(names) + f" | {obj} |"
+              + (" thesis | difference |" if has_t else "") + " status |",
+              "| --- |" + " --- |" * (len(names) + 2 + 2 * has_t)]
     for r in s["runs"]:
         lines.append(f"| {r['run_id']} | " + " | ".join(_fmt(r["values"][n]) for n in names)
-                     + f" | {_fmt(r[obj])} |" + (f" {_fmt(r.get('thesis'))} | {_fmt(r.get('difference'))} |"
-                                                 if has_t else "") + f" {r['status']} |")
+                     + f" | {_fmt(r[obj])} |"
+                     + (f" {_fmt(r.get('thesis'))} | {_fmt(r.get('difference'))} |"
+                        if has_t else "") + f" {r['status']} |")
     if th.get("findings"):
         lines += ["", f"## What the thesis says ({th.get('source', '')})", ""]
         lines += [f"- {x}" for x in th["findings"]]
@@ -331,6 +339,7 @@ def markdown(plan, s) -> str:
         lines += [f"- run {f['run_id']} ({f['status']}): {f['message']}" for f in s["failures"]]
     if s.get("worst_run"):
         w = s["worst_run"]
-        lines += ["", f"Worst run: {w['run_id']} (`worst_run_history.png`, `worst_run_energy.png`)."]
+        lines += ["", f"Worst run: {w['run_id']} "
+                      f"(`worst_run_history.png`, `worst_run_energy.png`)."]
     lines += ["", "Plots: " + ", ".join(f"`{p.split('/')[-1]}`" for p in s["plots"]), ""]
     return "\n".join(lines)

@@ -34,7 +34,8 @@ from tqdm import tqdm
 
 from ..errors import InputError
 
-CONNECT_TIMEOUT_S = 10       # s: a scheduler on a loaded machine still answers; a dead address fails
+CONNECT_TIMEOUT_S = 10       # s: a scheduler on a loaded machine still answers;
+                             # a dead address fails
 
 log = logging.getLogger(__name__)
 
