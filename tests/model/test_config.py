@@ -32,6 +32,20 @@ def test_bad_overrides_name_the_field(override, match):
         load_scenario("default", overrides=[override])
 
 
+def test_retired_key_is_accepted_with_a_deprecation_warning(tmp_path, caplog):
+    """simulation.fuse_plant (retired: the fused form always fuses the plant) still loads,
+    from --set and from a file, with a DeprecationWarning and a logged warning naming it."""
+    with pytest.warns(DeprecationWarning, match=r"simulation\.fuse_plant is retired"):
+        sc = load_scenario("kick_and_rest", overrides=["simulation.fuse_plant=false"])
+    assert repr(sc) == repr(load_scenario("kick_and_rest"))     # SimulatorConfig has no ==
+    assert any("simulation.fuse_plant is retired" in r.getMessage() and r.levelname == "WARNING"
+               for r in caplog.records)
+    f = tmp_path / "mine.yaml"
+    f.write_text("simulation: {fuse_plant: true, duration_s: 2.0}\n")
+    with pytest.warns(DeprecationWarning, match=r"mine\.yaml: scenario\.simulation\.fuse_plant"):
+        assert load_scenario(str(f)).simulation.duration_s == 2.0
+
+
 def test_unknown_scenario_lists_known():
     with pytest.raises(InputError, match="known: .*static_sweep"):
         load_scenario("statik_sweep")

@@ -77,8 +77,9 @@ def test_plant_leaves_the_diagram_only_when_fused():
     names = lambda m: {s.get_name() for s in m.diagram.GetSystems()}   # noqa: E731
     assert "plant" not in names(build(sc))
     assert "plant" in names(build(sc, fused=False))
-    keep = load_scenario("kick_and_rest", overrides=["simulation.fuse_plant=false"])
-    assert "plant" in names(build(keep))
+    with pytest.warns(DeprecationWarning, match="simulation.fuse_plant"):   # retired: ignored
+        keep = load_scenario("kick_and_rest", overrides=["simulation.fuse_plant=false"])
+    assert "plant" not in names(build(keep))
     assert len(JOINTS) == 7
 
 

@@ -326,17 +326,17 @@ def add_replay(builder, sc: Scenario, rec: Recording, ins, prescribe_yaw_damper=
 
 def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = None,
           prescribe_yaw_damper: bool = True) -> Model:
-    """The diagram of ``sc``. ``fused`` (default ``sc.simulation.fused``): the Blocks as fused C++
-    systems; with ``sc.simulation.fuse_plant`` (and no ``meshcat``, which needs the plant's
-    poses) the plant's own equations join them (``LinkageDynamics``) and the MultibodyPlant is
-    the source of those equations rather than a system in the diagram.
+    """The diagram of ``sc``. ``fused`` (default ``sc.simulation.fused``): the Blocks and the
+    plant's own equations (``LinkageDynamics``) as one fused system, the MultibodyPlant the
+    source of those equations rather than a system in the diagram; else (and with ``meshcat``,
+    which needs the plant's poses) the readable form, the MultibodyPlant in the diagram.
     ``replay``: step 2 of the two-step replay: no aircraft, turbulence or yaw damper in the
     diagram; the linkage is driven by the recorded signals (``Recording``; the yaw-damper motion
     only with ``prescribe_yaw_damper``)."""
     fused = sc.simulation.fused if fused is None else fused
     builder = DiagramBuilder()
     gravity = (0.0, 0.0, -G0) if isinstance(sc.accelerations, OneGDown) else (0.0, 0.0, 0.0)
-    fuse_plant = fused and sc.simulation.fuse_plant and meshcat is None
+    fuse_plant = fused and meshcat is None
     prescribed = replay is not None
     if isinstance(sc.plant, TwoMassLinkage):     # thesis App. E's simplified plant
         plant = scene_graph = None
@@ -355,10 +355,7 @@ def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = No
         plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage, gravity)
         ji = JointIndex(plant)
         w = linkage_wiring(sc, ji, prescribed_mixer=prescribed)
-        if fused:
-            ins, outs, _ = w.build_fused(builder, compiled=sc.simulation.compiled)
-        else:
-            ins, outs = w.build_readable(builder)
+        ins, outs = w.build_readable(builder)
         state_port = plant.get_state_output_port()
         builder.Connect(state_port, ins["linkage_state"])
         builder.Connect(outs["generalized_force"], plant.get_applied_generalized_force_input_port())

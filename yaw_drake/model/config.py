@@ -10,7 +10,9 @@ valid name; then each parameters dataclass checks its values (``check(path)``).
 import dataclasses as dc
 import functools
 import difflib
+import logging
 import typing
+import warnings
 from importlib import resources
 from pathlib import Path
 
@@ -37,6 +39,8 @@ from ..systems.pcu import Actuator
 from ..systems.servo import IdealServo
 from ..systems.stops import StopParams
 from ..systems.two_mass import FullLinkage, Plant
+
+log = logging.getLogger(__name__)
 
 DATA_DIR = Path(resources.files("yaw_drake") / "data")   # package data (pyproject.toml)
 SCENARIOS_FILE = DATA_DIR / "scenarios.yaml"
@@ -168,13 +172,13 @@ class Simulation:
     # steps / 14.7k evaluations / 0.6 s against RK3 at 1e-4's 176k / 539k / 32 s, with the same
     # figures to 4 digits; on the 10 s pedal release 419 steps against RK3's 35.5k
     # (docs/performance.md, Drake's Simulator path)
-    fused: bool = True          # run the force Blocks traced into one fused system (same math)
-    fuse_plant: bool = True     # with fused: the plant's own equations (LinkageDynamics) join the
-                                # fused system; False keeps the MultibodyPlant as a diagram system
+    fused: bool = True          # run the force Blocks and the plant's own equations
+                                # (LinkageDynamics) traced into one fused system (same math);
+                                # False: the readable form, the MultibodyPlant in the diagram
     compiled: bool = True       # with fused: the fused expressions compiled by numba (yaw_drake.engine.compiled,
                                 # same math); False: evaluated by Drake's SymbolicVectorSystem
     state_scales: StateScales = dc.field(default_factory=StateScales)   # linkage state units the
-                                # integrator's error is measured in (fuse_plant only; default 1)
+                                # integrator's error is measured in (fused only; default 1)
     log_period_s: float = 0.0   # 0: log every integrator step (no step-size constraint)
     jacobian_refresh: JacobianRefresh = dc.field(default_factory=JacobianRefresh)
                                 # implicit schemes: refresh the Jacobian where steps crowd
@@ -378,8 +382,43 @@ def parse_yaml(text: str, where: str):
         raise InputError(f"{where}{line}", f"malformed YAML: {getattr(e, 'problem', e)}") from None
 
 
+# Keys a scenario may still hold that no longer do anything: dotted path -> why. Accepted with a
+# deprecation warning, and dropped before the keys are checked
+RETIRED_KEYS = {
+    "simulation.fuse_plant": "the fused form always fuses the plant's own equations; "
+                             "simulation.fused=false keeps the MultibodyPlant in the diagram",
+}
+
+
+def drop_retired_keys(data: dict, where: str, path: str = "scenario") -> dict:
+    """``data`` without the ``RETIRED_KEYS`` it holds (a copy where one is dropped), each named
+    in a DeprecationWarning and a logged warning."""
+    for key, why in RETIRED_KEYS.items():
+        parts = key.split(".")
+        node = data
+        for part in parts[:-1]:
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict) and parts[-1] in node:
+            msg = f"{where}: {path}.{key} is retired and ignored ({why})"
+            warnings.warn(msg, DeprecationWarning, stacklevel=3)
+            log.warning("%s", msg)
+            data = _without(data, parts)
+    return data
+
+
+def _without(data: dict, parts: list) -> dict:
+    """A copy of ``data`` without the dotted key ``parts`` (tags kept on the way)."""
+    out = _Tagged(data.tag, data) if isinstance(data, _Tagged) else dict(data)
+    if len(parts) == 1:
+        del out[parts[0]]
+    else:
+        out[parts[0]] = _without(out[parts[0]], parts[1:])
+    return out
+
+
 def scenario_from_mapping(data: dict, where: str, path: str = "scenario") -> Scenario:
     """A Scenario from a (tagged) mapping: keys checked, loaded by yaml_load_typed, values checked."""
+    data = drop_retired_keys(data or {}, where, path)
     check_keys(Scenario, data or {}, where, path)
     text = yaml.dump(data or {}, Dumper=_Dumper)
     try:
@@ -526,6 +565,7 @@ def set_path(data: dict, key: str, value) -> dict:
         node[p] = child
         node = child
     node[parts[-1]] = value
+    return data
 
 
 # ---------------------------------------------------------------------------
@@ -633,4 +673,3 @@ def _type_name(tp) -> str:
     if variants is not None:
         return " or ".join(getattr(v, "__name__", str(v)) for v in variants)
     return getattr(tp, "__name__", str(tp))
-    return data
