@@ -28,8 +28,8 @@ over ``yaw_drake/data/diagnosis_thresholds.json``.
 from __future__ import annotations
 
 import argparse
+import logging
 import math
-import sys
 import tempfile
 from pathlib import Path
 
@@ -47,6 +47,8 @@ from .evaluate import run_job
 from .fitting import Case, baseline_scenario, signature_size
 from .residuals import Problem
 from .synth import synth
+
+log = logging.getLogger(__name__)
 
 SEED0 = 5000
 SIGNATURES_AT = "signature_size"   # entries whose isolability used reference sizes are redone
@@ -282,9 +284,8 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
                     "decoys": _decoys(runner, man, dur, thr, name),
                     "isolability": _isolability(runner, man, dur, thr, det, name)}
                 _write(path, data)
-                if progress:
-                    print(f"{name}: threshold {thr:.3g} (clean median {np.median(exc):.3g}, max "
-                          f"{max(exc):.3g}, {len(exc)} records)", file=sys.stderr)
+                log.info("%s: threshold %.3g (clean median %.3g, max %.3g, %d records)", name,
+                         thr, np.median(exc), max(exc), len(exc))
     finally:
         if own:
             runner.close()

@@ -24,8 +24,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import math
-import sys
 import time
 from pathlib import Path
 
@@ -40,6 +40,8 @@ from .calibrate import calibrate, entry_name
 from .decoys import DECOYS, visible_decoys
 from .synth import synth
 from .workflow import Options, run_diagnosis
+
+log = logging.getLogger(__name__)
 
 P_EFFECTS = {0: 0.22, 1: 0.5, 2: 0.18}    # the rest (0.1): a decoy
 P_DECOY = 0.10
@@ -149,9 +151,7 @@ def run_suite(out, records=20, seed=0, maneuvers=MANEUVERS, scheduler=None, work
             cal = calibrate(missing, path=own_cal, runner=runner, progress=progress)
         specs = [draw(seed, i, list(maneuvers), cal) for i in range(records)]
         todo = [s for s in specs if s["id"] not in done]
-        if progress:
-            print(f"suite: {records} records, {len(done)} done, {len(todo)} to run",
-                  file=sys.stderr)
+        log.info("suite: %d records, %d done, %d to run", records, len(done), len(todo))
         items = [(s, str(out), cal) for s in todo]
         landed = runner.as_completed(run_record, items, "suite: records")
         for k, (_, row) in enumerate(landed, 1):       # each row stored as it lands
