@@ -13,6 +13,8 @@ import math
 import numpy as np
 import pytest
 
+# pytest fixtures from the helpers module. Ruff reads a test's parameter of the same name as
+# a redefinition of this unused import (F811), hence the noqa on those tests.
 from diagnose_helpers import client, estimate_at, hide_at, run_diagnosis  # noqa: F401 (fixture)
 from yaw_drake.model.config import load_scenario
 from yaw_drake.diagnose import effects as E
@@ -43,7 +45,7 @@ def test_cases_cover_the_vocabulary_twice():
 @pytest.mark.slow      # a diagnosis: a minute or more each
 @pytest.mark.parametrize("key,maneuver,duration", CASES,
                          ids=[f"{k}-{m}" for k, m, _ in CASES])
-def test_each_effect_named_sized_and_added(tmp_path, client, key, maneuver, duration):
+def test_each_effect_named_sized_and_added(tmp_path, client, key, maneuver, duration):  # noqa: F811
     hide, placed = hide_at(maneuver, key, 5.0, duration)
     rep, _ = run_diagnosis(tmp_path, client, maneuver, [hide], seed=11, duration=duration)
     assert rep["verdict"] == "named", (rep["verdict"], [c["key"] for c in rep["candidates"][:3]])
@@ -58,7 +60,7 @@ def test_each_effect_named_sized_and_added(tmp_path, client, key, maneuver, dura
 
 
 @pytest.mark.slow
-def test_clean_perturbed_noisy_record_names_nothing(tmp_path, client):
+def test_clean_perturbed_noisy_record_names_nothing(tmp_path, client):  # noqa: F811
     rep, truth = run_diagnosis(tmp_path, client, "pedal_release", seed=21, noise=0.003,
                                perturb=0.02)
     assert truth.perturbation and rep["verdict"] == "none" and rep["missing_effects"] == []
@@ -66,7 +68,7 @@ def test_clean_perturbed_noisy_record_names_nothing(tmp_path, client):
 
 
 @pytest.mark.slow
-def test_two_effects_both_named_and_the_report_written(tmp_path, client):
+def test_two_effects_both_named_and_the_report_written(tmp_path, client):  # noqa: F811
     a, pa = hide_at("pedal_release", "joint_friction@pedal", 5.0)
     b, pb = hide_at("pedal_release", "valve_deadband", 5.0)
     out = tmp_path / "out"
@@ -91,7 +93,7 @@ def test_two_effects_both_named_and_the_report_written(tmp_path, client):
 
 
 @pytest.mark.slow
-def test_decoy_is_unexplained_not_forced_onto_a_name(tmp_path, client):
+def test_decoy_is_unexplained_not_forced_onto_a_name(tmp_path, client):  # noqa: F811
     base = load_scenario("pedal_release_one_third")
     rep, _ = run_diagnosis(tmp_path, client, "pedal_release", seed=41,
                            sets=[f"feel.breakout_N={base.feel.breakout_N * 1.5!r}"])
@@ -100,7 +102,7 @@ def test_decoy_is_unexplained_not_forced_onto_a_name(tmp_path, client):
 
 
 @pytest.mark.slow
-def test_random_draws_hit_rate(tmp_path, client):
+def test_random_draws_hit_rate(tmp_path, client):  # noqa: F811
     """12 draws from a seed: a detectable candidate of pedal_release, its size log-uniform in
     3-6x its threshold; each record diagnosed in a worker (the suite's record task)."""
     from diagnose_helpers import threshold_size

@@ -13,6 +13,8 @@ import pytest
 
 from yaw_drake import cli
 from yaw_drake.doe.runner import run_study
+# pytest fixtures from the helpers module. Ruff reads a test's parameter of the same name as
+# a redefinition of this unused import (F811), hence the noqa on those tests.
 from doe_helpers import tiny, dask_client  # noqa: F401 (fixtures)
 
 
@@ -30,7 +32,7 @@ def snapshot(out):
         "results.parquet": (out / "results.parquet").stat().st_mtime_ns}
 
 
-def test_tiny_design_failure_recorded_and_resume(tmp_path, tiny, dask_client):
+def test_tiny_design_failure_recorded_and_resume(tmp_path, tiny, dask_client):  # noqa: F811
     study = tiny(tmp_path / "tiny.yaml", duration=0.3, failing=True)
     out = tmp_path / "out"
     s = run_study(str(study), out, client=dask_client, progress=False)
@@ -65,7 +67,7 @@ def test_tiny_design_failure_recorded_and_resume(tmp_path, tiny, dask_client):
     assert retried["runs_computed_now"] == 2 and retried["runs_failed"] == 2
 
 
-def test_worker_killed_mid_run_is_retried(tmp_path, tiny, dask_client):
+def test_worker_killed_mid_run_is_retried(tmp_path, tiny, dask_client):  # noqa: F811
     study = tiny(tmp_path / "tiny.yaml", duration=4.0, levels3=True)     # 8 runs, ~1-2 s each
     out = tmp_path / "out"
     result = {}
@@ -95,7 +97,7 @@ def test_worker_killed_mid_run_is_retried(tmp_path, tiny, dask_client):
     assert len(run_files(out)) == 8
 
 
-def test_bad_input_exits_2_and_keeps_the_store(tmp_path, tiny, dask_client, capsys):
+def test_bad_input_exits_2_and_keeps_the_store(tmp_path, tiny, dask_client, capsys):  # noqa: F811
     study = tiny(tmp_path / "tiny.yaml", duration=0.3)
     out = tmp_path / "out"
     run_study(str(study), out, client=dask_client, progress=False, report=False)

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import psutil
 import pytest
+# pytest fixtures from the helpers module. Ruff reads a test's parameter of the same name as
+# a redefinition of this unused import (F811), hence the noqa on those tests.
 from doe_helpers import tiny  # noqa: F401 (fixtures)
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -27,7 +29,7 @@ def finished_files(out):
 
 
 @pytest.mark.slow
-def test_driver_killed_half_way_resumes_every_run_exactly_once(tmp_path, tiny):
+def test_driver_killed_half_way_resumes_every_run_exactly_once(tmp_path, tiny):  # noqa: F811
     study = tiny(tmp_path / "tiny.yaml", duration=4.0, levels3=True)     # 8 runs
     out = tmp_path / "out"
     env = dict(os.environ, PYTHONPATH=str(ROOT))

@@ -5,6 +5,8 @@ import pytest
 from yaw_drake.doe.plan import make_plan
 from yaw_drake.doe.study import load_study, study_names
 from yaw_drake.errors import InputError
+# pytest fixtures from the helpers module. Ruff reads a test's parameter of the same name as
+# a redefinition of this unused import (F811), hence the noqa on those tests.
 from doe_helpers import tiny  # noqa: F401 (fixtures)
 
 
@@ -54,11 +56,11 @@ def test_study_inherits_its_base_and_can_clear_the_thesis(tmp_path):
 
 
 @pytest.fixture
-def bad(tmp_path, tiny):
+def bad(tmp_path, tiny):  # noqa: F811
     return lambda replace=None: _bad(tmp_path, tiny, replace)
 
 
-def _bad(tmp_path, tiny, replace=None):
+def _bad(tmp_path, tiny, replace=None):  # noqa: F811
     p = tiny(tmp_path / "bad.yaml")
     if replace:
         p.write_text(p.read_text().replace(*replace))
@@ -78,7 +80,7 @@ def test_unknown_top_level_path(bad):
     assert "did you mean 'feel'" in bad(("feel.damping", "feal.damping"))
 
 
-def test_range_with_low_above_high(tmp_path, tiny):
+def test_range_with_low_above_high(tmp_path, tiny):  # noqa: F811
     p = tiny(tmp_path / "mc.yaml")
     text = p.read_text().replace("{type: full_factorial}", "{type: latin_hypercube, samples: 4}")
     text = text.replace("levels: [2.0e-5, 2.6e-4]", "range: [2.6e-4, 2.0e-5]")
