@@ -7,16 +7,20 @@ augmented scenario and the suite all go through it.
 
 Every effect has a *size* >= 0, its departure from the baseline in the direction of the effect
 (0: the model as it is), so that a candidate is nested in the baseline and a fit runs over one
-positive number on a log scale:
+positive number on a log scale. Each effect, its scenario switch and its size:
 
-| effect | scenario switch | size |
-| --- | --- | --- |
-| ``joint_friction`` | ``friction.<location>`` (``!AdamsFriction``; Fig. 4.11 locations, referred to the pedal) | static friction added, N |
-| ``rod_end_backlash`` | ``rods.<location>`` (``!RodEndClearance``; Fig. 4.24 rod ends) | diametric clearance added, m |
-| ``cable_stretch`` | ``cables.stiffness_factor`` | compliance added: nominal / factor - 1 |
-| ``valve_deadband`` | ``actuator.hydraulics.overlap_m`` | spool overlap added (each side), m |
-| ``valve_friction`` | ``actuator.friction`` (``!ValveStiction``: a stick state, breakaway at ``static_N``) | static friction added on the control valve, N |
-| ``pcu_support_compliance`` | ``rods.pcu_attachment.stiffness_N_per_m`` | compliance added: nominal / stiffness - 1 |
+- ``joint_friction``: ``friction.<location>`` (``!AdamsFriction``; Fig. 4.11 locations,
+  referred to the pedal); size: static friction added, N.
+- ``rod_end_backlash``: ``rods.<location>`` (``!RodEndClearance``; Fig. 4.24 rod ends);
+  size: diametric clearance added, m.
+- ``cable_stretch``: ``cables.stiffness_factor``; size: compliance added,
+  nominal / factor - 1.
+- ``valve_deadband``: ``actuator.hydraulics.overlap_m``; size: spool overlap added (each
+  side), m.
+- ``valve_friction``: ``actuator.friction`` (``!ValveStiction``: a stick state, breakaway at
+  ``static_N``); size: static friction added on the control valve, N.
+- ``pcu_support_compliance``: ``rods.pcu_attachment.stiffness_N_per_m``; size: compliance
+  added, nominal / stiffness - 1.
 
 Parameters are reported with the interface keys (``static_N``, ``clearance_m``...): absolute
 values of the augmented model, not the departures. ``reference_size`` is a typical size
@@ -427,7 +431,8 @@ def parse_hide(text: str, sc, where: str = "--hide") -> Placed:
     size = placed.size(sc)
     if size < 0:
         raise InputError(where, f"{e.primary()} = {vals[e.primary()]:g} is on the wrong side of "
-                                f"the model's own {base[e.primary()]:g} ({e.size_doc}: must be >= 0)")
+                                f"the model's own {base[e.primary()]:g} "
+                                f"({e.size_doc}: must be >= 0)")
     if name == "joint_friction" and vals["ratio"] < 1.0:
         raise InputError(where, f"ratio must be >= 1 (static >= dynamic), got {vals['ratio']:g}")
     return placed

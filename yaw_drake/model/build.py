@@ -236,7 +236,8 @@ def linkage_wiring(sc: Scenario, ji: JointIndex, dynamics: LinkageDynamics = Non
 
 
 def _hinge_for_case(sc: Scenario):
-    """A linear hinge moment with no dynamic pressure of its own takes the scenario's flight case."""
+    """A linear hinge moment with no dynamic pressure of its own takes the scenario's flight
+    case."""
     hm = sc.hinge_moment
     if (isinstance(hm, LinearHingeMoment) and not hm.flight_case and hm.dynamic_pressure_Pa == 0
             and sc.flight_case != "ground"):

@@ -145,7 +145,8 @@ class _TwoMassWiring:
             w.connect(self.scaled("aft_mass_at_pedal", 1.0 / k.aft_per_pedal,
                                   self.coord("aft_mass")), "front_play.reference")
             y1 = "front_play.output"
-        w.connect(self.scaled("forward_quadrant", k.ratio1_rad_per_m, y1), "cables.forward_quadrant")
+        w.connect(self.scaled("forward_quadrant", k.ratio1_rad_per_m, y1),
+                  "cables.forward_quadrant")
         # virtual work, dtheta1/dx1 = ratio1 (beyond the gap; inside it the cable carries nothing)
         self.on(self.lever("front_cable_force", k.ratio1_rad_per_m,
                            "cables.forward_quadrant_torque"), "front_mass")
@@ -201,7 +202,8 @@ class _TwoMassWiring:
         sc, w, k = self.sc, self.w, self.k
         yd = not isinstance(sc.yaw_damper, NoYawDamper)
         w.add("command_point", CommandPoint(k.command_per_aft_m, yd or self.prescribed_mixer))
-        w.connect(self.gap("aft_play", k.aft_play_m, self.coord("aft_mass")), "command_point.motion")
+        w.connect(self.gap("aft_play", k.aft_play_m, self.coord("aft_mass")),
+                  "command_point.motion")
         if self.prescribed_mixer:          # the two-step replay prescribes the mixer offset
             w.export_input("mixer_offset", 2, "command_point.offset")
         elif yd:
