@@ -1,3 +1,5 @@
+import logging
+
 import numpy as np
 import pytest
 
@@ -49,3 +51,16 @@ def fused_equals_readable(make_block, inputs: dict, t=0.0, x=None, rtol=1e-9):
 def static_sweep_result():
     from yaw_drake.studies.validate import run_static_sweep
     return run_static_sweep()
+
+
+@pytest.fixture
+def restore_logging(monkeypatch):
+    """The logging state ``cli.main`` sets (levels, its stderr handler, Dask's variable) put
+    back after the test: other tests expect theirs."""
+    monkeypatch.delenv("DASK_LOGGING__DISTRIBUTED", raising=False)   # restored after the test
+    root, ours = logging.getLogger(), logging.getLogger("yaw_drake")
+    saved = (list(root.handlers), root.level, ours.level)
+    yield
+    root.handlers[:] = saved[0]
+    root.setLevel(saved[1])
+    ours.setLevel(saved[2])

@@ -14,17 +14,6 @@ from yaw_drake.model import measured
 SHORT = ["simulate", "kick_and_rest", "--set", "simulation.duration_s=1"]
 
 
-@pytest.fixture
-def restore_logging():
-    """The logging state cli.main changes, put back (other tests expect theirs)."""
-    root, ours = logging.getLogger(), logging.getLogger("yaw_drake")
-    saved = (list(root.handlers), root.level, ours.level)
-    yield
-    root.handlers[:] = saved[0]
-    root.setLevel(saved[1])
-    ours.setLevel(saved[2])
-
-
 def simulate(flag, capsys):
     assert cli.main(SHORT + ([flag] if flag else [])) == 0
     cap = capsys.readouterr()

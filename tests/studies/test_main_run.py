@@ -150,3 +150,37 @@ def test_table_groups_the_simplified_plants_kick_figures():
     assert "dutch_roll.yd_on.zeta, ch5_kick (3 figures), ch5_kick_closed_loop (2 figures)" in \
         " ".join(ln.strip() for ln in lines)
     assert "ch5_kick.a" not in text
+
+
+def fake_stages(monkeypatch):
+    """Every stage of run_all replaced by a stand-in that returns at once."""
+    from types import SimpleNamespace
+    from yaw_drake.app import main_run
+    res = SimpleNamespace(steps=1, derivative_evals=2, wall_s=0.1)
+    fakes = {"validate": lambda ov: ({}, {}), "simplified_validation": lambda f, r, ov: ({}, {}),
+             "write_simplified_outputs": lambda r, s, out: [], "write_outputs": lambda f, r, o: [],
+             "rig_plots": lambda out: [], "run_study": lambda d: {},
+             "bench": lambda case, out_dir: {"plot": "bench.png"},
+             "load_scenario": lambda name, overrides=(): name, "run": lambda sc, progress: res,
+             "write_replay": lambda r, path: {"path": str(path)},
+             "run_for_make": lambda out: {"results_path": "results.parquet", "plots": []},
+             "run_demo": lambda out, progress: {"report": "report.json", "plots": []},
+             "table": lambda summary: "THE TABLE"}
+    for name, fake in fakes.items():
+        monkeypatch.setattr(main_run, name, fake)
+
+
+@pytest.mark.parametrize("flag", [None, "--quiet"])
+def test_run_shows_each_stage_on_stderr_unless_quiet(flag, monkeypatch, capsys, tmp_path,
+                                                      restore_logging):
+    from yaw_drake import cli
+    fake_stages(monkeypatch)
+    assert cli.main(["run", "--out", str(tmp_path)] + ([flag] if flag else [])) == 0
+    cap = capsys.readouterr()
+    assert cap.out == "THE TABLE\n"
+    stages = [ln for ln in cap.err.splitlines() if ln.startswith("[")]
+    if flag == "--quiet":
+        assert cap.err == ""
+    else:
+        assert [ln.split("]")[0] + "]" for ln in stages] == [f"[{n}/7]" for n in range(1, 8)]
+        assert cap.err.count("done in") == 7
