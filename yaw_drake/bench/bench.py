@@ -207,8 +207,6 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
     cfg = sc.simulation.integrator
     load0 = os.getloadavg()
 
-    def say(name, what):
-        log.info("bench %s: %s (%s)", case, name, what)
     runs = {}
     plan = (("run", sc, None), ("default", with_backend(sc, "drake"), SimulatorConfig()),
             ("reference", sc, tighter(cfg)),
@@ -218,9 +216,10 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         c = ig or s.simulation.integrator
         if s.simulation.backend == "cvode":
             rtol, _ = s.simulation.cvode.tolerances(c.accuracy)
-            say(name, f"CVODE, rtol {rtol:g}")
+            log.info("bench %s: %s (CVODE, rtol %g)", case, name, rtol)
         else:
-            say(name, f"Drake's {c.integration_scheme}, accuracy {c.accuracy:g}")
+            log.info("bench %s: %s (Drake's %s, accuracy %g)", case, name,
+                     c.integration_scheme, c.accuracy)
         runs[name] = run_figures(s, ig, runner)
     main, ref, dflt, tight = (runs[k] for k in ("run", "reference", "default", "tight_reference"))
     err_tight = rudder_error_deg(main, tight)
@@ -247,7 +246,8 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
                                                          "tight_reference")},
     }
     if simplified and isinstance(sc.plant, FullLinkage):
-        say("simplified plant", f"{cfg.integration_scheme}, accuracy {cfg.accuracy:g}")
+        log.info("bench %s: simplified plant (%s, accuracy %g)", case, cfg.integration_scheme,
+                 cfg.accuracy)
         runs["simplified"] = run_figures(simplified_scenario(sc), None, runner)
         out["simplified"] = simplified_section(runs)
     if peers:
@@ -263,7 +263,8 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
             out["peers"]["lsoda"] = _summary(lsoda)
             out["speedup_vs_lsoda"] = lsoda["wall_s"] / main["wall_s"]
             out["speedup_vs_lsoda_cpu"] = lsoda["cpu_s"] / main["cpu_s"]
-            say("lsoda_compiled", f"LSODA rtol {lsoda['rtol']:g} on the compiled ODE")
+            log.info("bench %s: lsoda_compiled (LSODA rtol %g on the compiled ODE)", case,
+                     lsoda["rtol"])
             lc = lsoda_figures(sc, lsoda["rtol"], lsoda["atol"], on="compiled")
             lc["rudder_error_vs_tight_reference_deg"] = rudder_error_deg(lc, tight)
             lc["rudder_error_vs_reference_deg"] = lc["rudder_error_vs_tight_reference_deg"]

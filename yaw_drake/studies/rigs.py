@@ -380,20 +380,16 @@ def table_5_2_factorial(f_dynamic=0.9, ratios=(1.1, 1.5), presliding=(1e-6, 5e-6
 def write_plots(out_dir, factorial=True):
     """Run the rigs and write all plots; returns the list of PNG paths. Logs one line (INFO)
     per rig as it starts."""
-
-    def say(what):
-        log.info("  rig: %s", what)
-
-    say("stick-slip, sec. 4.4.2 (ADAMS friction)")
+    log.info("  rig: stick-slip, sec. 4.4.2 (ADAMS friction)")
     paths = [pf.plot_stick_slip(stick_slip_simple(), out_dir)]
-    say("stick-slip, App. E.3 (LuGre)")
+    log.info("  rig: stick-slip, App. E.3 (LuGre)")
     paths.append(pf.plot_stick_slip(lugre_stick_slip(), out_dir, "lugre_stick_slip.png",
                                     "LuGre stick-slip (App. E.3)"))
-    say("pre-sliding hysteresis, sec. 4.4.2")
+    log.info("  rig: pre-sliding hysteresis, sec. 4.4.2")
     paths.append(pf.plot_hysteresis(presliding_hysteresis(), out_dir))
-    say("three-rod linkage with one clearance, sec. 4.4.1")
+    log.info("  rig: three-rod linkage with one clearance, sec. 4.4.1")
     paths.append(pf.plot_backlash(three_rod_clearance(), out_dir))
     if factorial:
-        say("Table 5.2 factorial (2^3 runs of the mass-spring rig)")
+        log.info("  rig: Table 5.2 factorial (2^3 runs of the mass-spring rig)")
         paths.append(pf.plot_main_effects(table_5_2_factorial(), out_dir))
     return paths

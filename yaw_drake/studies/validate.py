@@ -322,21 +322,17 @@ def validate(overrides=()) -> dict:
     """Ground validation. The kinematics come from the frictionless sweep (the test's gearing);
     the static sweep figures from the sweep with the friction of Fig. 4.11 distributed.
     Logs one line (INFO) per test as it starts."""
-
-    def say(what):
-        log.info("  validate: %s", what)
-
-    say("static sweep, frictionless (kinematics, 60 s)")
+    log.info("  validate: static sweep, frictionless (kinematics, 60 s)")
     sweep = run_static_sweep(overrides)
-    say("static sweep with the Fig. 4.11 friction")
+    log.info("  validate: static sweep with the Fig. 4.11 friction")
     sweep_f = run_static_sweep_friction(overrides)
     kin = kinematic_figures(sweep)
-    say("sec. 4.4.2 stick-slip rig (30 s)")
+    log.info("  validate: sec. 4.4.2 stick-slip rig (30 s)")
     rig = stick_slip_simple()
     releases = {}
-    say("pedal releases at 1/3 and 2/3 (Table 4.11)")
+    log.info("  validate: pedal releases at 1/3 and 2/3 (Table 4.11)")
     release_figures = run_pedal_release(overrides, releases)
-    say("Dutch roll of the linearized closed loop, yaw damper off and on")
+    log.info("  validate: Dutch roll of the linearized closed loop, yaw damper off and on")
     out = {"kinematic_gradient_deg_per_in": kin["gradient_deg_per_in"],
            "kinematics": kin,
            "kinematics_with_friction": kinematic_figures(sweep_f),
@@ -346,9 +342,9 @@ def validate(overrides=()) -> dict:
            "dutch_roll": dutch_roll_figures(),
            "stick_slip_simple": stick_slip_figures(rig),
            "targets": TARGETS}
-    say("PCU stall load and rate; take-off rudder sweep (Fig. 4.36)")
+    log.info("  validate: PCU stall load and rate; take-off rudder sweep (Fig. 4.36)")
     out["pcu"], takeoff = pcu_figures(overrides)
-    say("0.5 deg rudder steps, aircraft alone")
+    log.info("  validate: 0.5 deg rudder steps, aircraft alone")
     steps = rudder_step_figures()
     out["rudder_step_0p5deg_peak_ay_g"] = steps["yaw_kick"]["peak_ay_g"]
     out["rudder_step_0p5deg_jolt_ay_g"] = steps["yaw_kick"]["jolt_ay_g"]
