@@ -86,9 +86,9 @@ def test_doe_screen_option_runs_both_plants(monkeypatch, tmp_path):
     """``yaw-drake doe --screen``: the study on the full linkage and, with the simplified plant's
     --set added after the user's, on the two-mass plant; then their comparison."""
     from yaw_drake import cli
-    from yaw_drake.doe import compare as cmp, runner, screening
+    from yaw_drake.doe import screening
     calls = []
-    monkeypatch.setattr(runner, "run_study", lambda study, out, overrides=(), **kw:
+    monkeypatch.setattr(screening, "run_study", lambda study, out, overrides=(), **kw:
                         calls.append((study, out.name, list(overrides))) or {"out": str(out)})
     fake = {"labels": ["full", "simplified"], "column": "x", "rank_correlation_of_runs": None,
             "runs": [{"run_id": 1, "full": 1.0, "simplified": 1.1}],
@@ -97,7 +97,7 @@ def test_doe_screen_option_runs_both_plants(monkeypatch, tmp_path):
     def fake_compare(a, b, out, labels):
         out.mkdir(parents=True)
         return fake
-    monkeypatch.setattr(cmp, "compare", fake_compare)
+    monkeypatch.setattr(screening, "compare", fake_compare)     # the names screening calls
     args = cli.parser().parse_args(["doe", "--study", "demo", "--out", str(tmp_path), "--screen",
                                     "--set", "simulation.duration_s=1.0"])
     out = args.func(args)
