@@ -125,13 +125,13 @@ def cmd_synth(args):
 
 def cmd_diagnose(args):
     from .diagnose.report import print_summary
-    from .diagnose.workflow import Options, diagnose
+    from .diagnose.workflow import Options, run_diagnosis
     opts = Options(nuisance=args.nuisance, input_mode=args.input, max_effects=args.max_effects,
                    workers=args.workers, scheduler=args.scheduler, baseline_sets=args.set,
                    thresholds=args.thresholds)
-    rep = diagnose(args.files, out=args.out, options=opts)
-    print_summary(rep)
-    return rep
+    result = run_diagnosis(args.files, out=args.out, options=opts)
+    print_summary(result.report)
+    return result.report
 
 
 def _refuse_set(args, why):

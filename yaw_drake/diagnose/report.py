@@ -1,6 +1,7 @@
 """The diagnosis report: ``report.json`` (the keys of docs/interfaces.md and more), the augmented
-scenario, the plots and the human summary; the output directory written whole or not at all
-(a temporary sibling directory renamed into place)."""
+scenario, the plots and the human summary, made of a ``result.DiagnosisResult`` alone; the
+output directory written whole or not at all (a temporary sibling directory renamed into
+place)."""
 from __future__ import annotations
 
 import json
@@ -15,6 +16,7 @@ from ..model.config import scenario_text
 from ..plots import diagnosis as plot
 from ..runtime import outputs
 from . import decide, effects as E, isolability
+from .result import DiagnosisResult
 from .fitting import baseline_scenario, calibrated_part, interval, overrides_for
 from .residuals import full_residual, whiteness, window_gaps
 
@@ -60,7 +62,7 @@ def _named_entry(d, m, rnd_infos):
              "baseline_parameters": base}
     # confidence: BIC weights of the round that named it, the a priori group sharing its score
     info = next((r for r in rnd_infos if key in r["candidates"] and r["best"] == key), None)
-    group = isolability.group_of(d.iso, key)
+    group = isolability.group_of(d.isolability, key)
     if info is not None:
         dbic = {k: v["delta_bic"] for k, v in info["candidates"].items()}
         for g in group:
@@ -178,7 +180,7 @@ def _identifiability(d, m, fit, iv, amb):
         sep = {}
         for k in others:
             a, b = sorted([k, E.key_of(*m[:2])])
-            sep[k] = d.iso["separating_channels"].get(f"{a} | {b}", [])
+            sep[k] = d.isolability["separating_channels"].get(f"{a} | {b}", [])
         out["separated_by_channels"] = sep
         out["separated_by_maneuvers"] = _maneuvers_separating(E.key_of(*m[:2]), others,
                                                               d.calibration)
@@ -198,24 +200,18 @@ def _maneuvers_separating(key, others, cal) -> dict:
     return out
 
 
-def build(d, final) -> dict:
-    res0 = d._residuals(d.base)
-    res1 = d._residuals(final)
-    for p, r in zip(d.problems, res1):
-        p.set_n_eff(r)
-    E1 = [p.excess(r) for p, r in zip(d.problems, res1)]
+def build(d: DiagnosisResult) -> dict:
+    """report.json's dict (the keys of docs/interfaces.md and more) of the diagnosis ``d``."""
+    res0, res1 = d.residuals_before, d.residuals_after
+    E1 = d.excess_after
     gaps0 = [p.gap(r) for p, r in zip(d.problems, res0)]
     gaps1 = [p.gap(r) for p, r in zip(d.problems, res1)]
     named = [_named_entry(d, m, d.rounds) for m in d.model]
-    if d.model:
-        verdict = ("named" if decide.explained(E1, d.E0, d.tau, d.thr[0].nuisance)
-                   else "unexplained")
-    else:
-        verdict = "unexplained" if any(e > t for e, t in zip(d.E0, d.tau)) else "none"
+    verdict = d.verdict
     files, windows = [], []
-    for ci, (rec, drv, p) in enumerate(zip(d.recs, d.drives, d.problems)):
-        full0 = {c: full_residual(p, c, d.base[ci]["y"][c]) for c in p.channels}
-        full1 = {c: full_residual(p, c, final[ci]["y"][c]) for c in p.channels}
+    for ci, (rec, drv, p) in enumerate(zip(d.records, d.drives, d.problems)):
+        full0 = {c: full_residual(p, c, d.base_outputs[ci]["y"][c]) for c in p.channels}
+        full1 = {c: full_residual(p, c, d.final_outputs[ci]["y"][c]) for c in p.channels}
         wg0 = window_gaps(p, d.windows[ci], full0)
         wg1 = window_gaps(p, d.windows[ci], full1)
         for w, a, b in zip(d.windows[ci], wg0, wg1):
@@ -231,13 +227,13 @@ def build(d, final) -> dict:
             "channels": p.channels, "samples": len(p.t),
             "gap_before": gaps0[ci], "gap_after": gaps1[ci], "noise_floor": p.noise_floor(),
             "raw_gap_before": p.raw_gap(res0[ci]), "raw_gap_after": p.raw_gap(res1[ci]),
-            "excess_before": d.E0[ci], "excess_after": E1[ci],
-            "excess_threshold": d.tau[ci],
+            "excess_before": d.excess_before[ci], "excess_after": E1[ci],
+            "excess_threshold": d.excess_threshold[ci],
             "channel_gap_before": p.channel_gaps(res0[ci]),
             "channel_gap_after": p.channel_gaps(res1[ci]),
             "effective_samples_after": dict(p.n_eff),
             "whiteness_after": {c: whiteness(res1[ci][c]) for c in p.channels},
-            "thresholds": d.thr[ci].to_json()})
+            "thresholds": d.thresholds[ci].to_json()})
     cands = _candidates(d)
     rep = {
         "verdict": verdict,
@@ -251,24 +247,25 @@ def build(d, final) -> dict:
         "windows": windows,
         "candidates": cands,
         "ambiguity_sets": [n["ambiguity_set"] for n in named if len(n["ambiguity_set"]) > 1],
-        "isolability": {k: d.iso[k] for k in ("magnitude_over_threshold", "candidates",
+        "isolability": {k: d.isolability[k] for k in ("magnitude_over_threshold", "candidates",
                                               "detectable", "inseparable_pairs", "groups",
                                               "separating_channels")},
-        "thresholds": {"excess": d.tau, "strong_support_delta_bic": decide.STRONG_SUPPORT,
-                       "explained_fraction_left": decide.explained_fraction(d.thr[0].nuisance),
-                       "calibration": d.thr[0].to_json(),
+        "thresholds": {"excess": d.excess_threshold,
+                       "strong_support_delta_bic": decide.STRONG_SUPPORT,
+                       "explained_fraction_left": decide.explained_fraction(d.nuisance),
+                       "calibration": d.thresholds[0].to_json(),
                        "calibration_file": d.calibration_file or "packaged defaults",
                        "rules": decide.__doc__.split("Decision rules")[1].strip()},
-        "unexplained_where": ([w for w in windows if w["gap_after"] > math.sqrt(d.tau[0])]
+        "unexplained_where": ([w for w in windows
+                               if w["gap_after"] > math.sqrt(d.excess_threshold[0])]
                               if verdict == "unexplained" else []),
         "files": files,
         "rounds": [{"screened": r["screened"], "fitted": r["candidates"], "best": r["best"]}
                    for r in d.rounds],
-        "cost": {"model_runs": d.runs, "derivative_evals": d.model_evals, "wall_s": None,
+        "cost": {"model_runs": d.model_runs, "derivative_evals": d.derivative_evals,
+                 "wall_s": d.wall_s,
                  "note": "derivative evaluations of runs made now (memoized runs count 0)"},
     }
-    import time
-    rep["cost"]["wall_s"] = time.perf_counter() - d.wall0
     return jsonable(rep)
 
 
@@ -280,7 +277,7 @@ def _candidates(d) -> list:
                 continue
             seen.add((k, rnd))
             res = r["results"][k]
-            gaps = [p.gap(x) for p, x in zip(d.problems, d._residuals(res["outputs"]))]
+            gaps = [p.gap(x) for p, x in zip(d.problems, d.residuals_of(res["outputs"]))]
             eff, loc = E.split_key(k)
             rows.append({"name": eff, "location": loc, "key": k, "round": rnd + 1,
                          "fitted": True, "score": v["delta_bic"], "gap_after": _rms_gap(gaps),
@@ -334,20 +331,21 @@ def check_out(out, files):
         outputs.check(Path(out) / name)
 
 
-def write(d, rep, out) -> Path:
-    """Write the plots, the augmented scenario(s) and, last, the report into ``out``: each file
-    atomic, none over a file diagnose did not write, nothing else in ``out`` touched (the record
-    itself may sit there): ``runtime.outputs``."""
+def write(d: DiagnosisResult, out) -> Path:
+    """Write the plots, the augmented scenario(s) and, last, the report (``d.report``, which
+    gains ``outputs``) into ``out``: each file atomic, none over a file diagnose did not write,
+    nothing else in ``out`` touched (the record itself may sit there): ``runtime.outputs``."""
+    rep = d.report
     out = Path(out)
-    check_out(out, [r.path for r in d.recs])
+    check_out(out, [r.path for r in d.records])
     plots = _plots(d, rep, out)
     added = ", ".join(e["key"] for e in rep["missing_effects"] + rep["partial_effects"])
     for ci, drv in enumerate(d.drives):
         text = scenario_text(drv.scenario_name, overrides_for(drv, d.model, d.drives[0]),
-                             f"augmented by yaw-drake diagnose of {d.recs[ci].path}: "
+                             f"augmented by yaw-drake diagnose of {d.records[ci].path}: "
                              f"{added or 'nothing added'} (verdict {rep['verdict']})")
         name = "augmented_scenario.yaml" if ci == 0 else \
-            f"augmented_{Path(d.recs[ci].path).stem}.yaml"
+            f"augmented_{Path(d.records[ci].path).stem}.yaml"
         outputs.write_text(out, name, text)
     rep["outputs"] = {"report": str(out / "report.json"),
                       "augmented_scenario": str(out / "augmented_scenario.yaml"),
@@ -356,19 +354,20 @@ def write(d, rep, out) -> Path:
     return out
 
 
-def _plots(d, rep, out: Path) -> list:
+def _plots(d: DiagnosisResult, rep, out: Path) -> list:
     files = []
-    for ci, (rec, p) in enumerate(zip(d.recs, d.problems)):
+    base, final = d.base_outputs, d.final_outputs
+    for ci, (rec, p) in enumerate(zip(d.records, d.problems)):
         stem = Path(rec.path).stem
         ch, rs = {}, {}
         for c in p.channels:
-            a0, b0, _ = p.calibrate(c, d.base[ci]["y"][c])
-            a1, b1, _ = p.calibrate(c, d.final[ci]["y"][c])
-            base = (1 + a0) * np.asarray(d.base[ci]["y"][c]) + b0
-            aug = (1 + a1) * np.asarray(d.final[ci]["y"][c]) + b1 if d.model else None
-            ch[c] = (p.y[c], base, aug, p.masks[c])
-            rs[c] = (full_residual(p, c, d.base[ci]["y"][c]),
-                     full_residual(p, c, d.final[ci]["y"][c]) if d.model else None, p.spans[c])
+            a0, b0, _ = p.calibrate(c, base[ci]["y"][c])
+            a1, b1, _ = p.calibrate(c, final[ci]["y"][c])
+            y0 = (1 + a0) * np.asarray(base[ci]["y"][c]) + b0
+            aug = (1 + a1) * np.asarray(final[ci]["y"][c]) + b1 if d.model else None
+            ch[c] = (p.y[c], y0, aug, p.masks[c])
+            rs[c] = (full_residual(p, c, base[ci]["y"][c]),
+                     full_residual(p, c, final[ci]["y"][c]) if d.model else None, p.spans[c])
         title = (f"{rec.path}: {rep['verdict']}; gap {rep['files'][ci]['gap_before']:.4f} -> "
                  f"{rep['files'][ci]['gap_after']:.4f}")
         files.append(plot.traces(p.t, ch, d.windows[ci], out / f"traces_{stem}.png", title))

@@ -15,7 +15,8 @@
 5. Run the augmented model: the gap before and after per record, channel and window, the
    whiteness of what remains, 95 % intervals, identifiability, ambiguity sets, the verdict.
 
-``diagnose(files, out, options)`` returns the report (``report.build`` keys); with ``out`` the
+``run_diagnosis(files, out, options)`` returns what was found (``result.DiagnosisResult``, with
+its report, ``report.build``'s keys; ``diagnose`` returns that report); with ``out`` the
 directory is written whole or not at all (``report.write``).
 """
 from __future__ import annotations
@@ -39,6 +40,7 @@ from . import uncertainty as U
 from .nuisance import perturbation
 from .report import build, check_out, write
 from .residuals import Problem, regimes, windows
+from .result import DiagnosisResult
 
 log = logging.getLogger(__name__)
 
@@ -67,7 +69,8 @@ class Options:
 
 
 class Diagnosis:
-    """The state of one diagnosis (module doc); ``run()`` returns the report dict."""
+    """The state of one diagnosis (module doc); ``run()`` returns what it found
+    (``result.DiagnosisResult``)."""
 
     def __init__(self, files, opts: Options):
         self.opts = opts
@@ -119,7 +122,7 @@ class Diagnosis:
         return sum(p.m2ll(r) for p, r in zip(self.problems, self._residuals(outs)))
 
     # ------------------------------------------------------------------
-    def run(self) -> dict:
+    def run(self) -> DiagnosisResult:
         opts = self.opts
         with Runner(opts.scheduler, opts.workers, opts.progress, opts.client) as self.runner:
             return self._run()
@@ -214,7 +217,7 @@ class Diagnosis:
         final = self._run_models([model], "augmented model")[0] if model else base
         self.final = final
         self.uncertainty = self._uncertainty(model, final) if model else None
-        return self._report(final)
+        return self._result(final)
 
     def _uncertainty(self, model, final):
         """The nuisance spread of the named sizes (``uncertainty``): sensitivity runs and
@@ -467,17 +470,42 @@ class Diagnosis:
     def _units(self, exc):
         return ", ".join(f"{e / t:.2f}" for e, t in zip(exc, self.tau))
 
-    def _report(self, final) -> dict:
-        return build(self, final)
+    def _result(self, final) -> DiagnosisResult:
+        """What the diagnosis found, for the report and the suite (``result``): the residuals
+        before and after, the effective sample sizes of the final residual, the verdict."""
+        res0, res1 = self._residuals(self.base), self._residuals(final)
+        for p, r in zip(self.problems, res1):
+            p.set_n_eff(r)
+        E1 = [p.excess(r) for p, r in zip(self.problems, res1)]
+        if self.model:
+            verdict = ("named" if decide.explained(E1, self.E0, self.tau, self.thr[0].nuisance)
+                       else "unexplained")
+        else:
+            verdict = "unexplained" if any(e > t for e, t in zip(self.E0, self.tau)) else "none"
+        return DiagnosisResult(
+            records=self.recs, drives=self.drives, problems=self.problems, thresholds=self.thr,
+            excess_threshold=self.tau, calibration=self.calibration,
+            calibration_file=self.calibration_file, base_outputs=self.base, final_outputs=final,
+            residuals_before=res0, residuals_after=res1, excess_before=self.E0, excess_after=E1,
+            windows=self.windows, isolability=self.iso, rounds=self.rounds, model=self.model,
+            named_fits=self.named_fits, uncertainty=self.uncertainty, verdict=verdict,
+            model_runs=self.runs, derivative_evals=self.model_evals,
+            wall_s=time.perf_counter() - self.wall0)
 
 
-def diagnose(files, out=None, options: Options = None) -> dict:
-    """Diagnose ``files`` (CSV records of one unit); write ``out`` when given (report module)."""
+def run_diagnosis(files, out=None, options: Options = None) -> DiagnosisResult:
+    """Diagnose ``files`` (records of one unit): the ``DiagnosisResult``, with its ``report``
+    built (``report.build``); ``out`` written when given (``report.write``)."""
     opts = options or Options()
     if out is not None:                   # a user's file in the way: exit 2 before the work
         check_out(out, files)
-    d = Diagnosis(list(files), opts)
-    rep = d.run()
+    result = Diagnosis(list(files), opts).run()
+    result.report = build(result)
     if out is not None:
-        write(d, rep, out)
-    return rep
+        write(result, out)
+    return result
+
+
+def diagnose(files, out=None, options: Options = None) -> dict:
+    """The report of ``run_diagnosis`` (``report.build``'s keys), for scripts."""
+    return run_diagnosis(files, out, options).report
