@@ -20,6 +20,7 @@ Modules, in the order the workflow uses them:
 * ``fitting``: screening, bounded fits, profile intervals, identifiability;
 * ``decide``: thresholds, the verdict, ambiguity sets;
 * ``workflow``: the whole diagnosis (iteration, backward pass, several files);
+* ``result``: what it found (``DiagnosisResult``), all the report, the suite and the CLI read;
 * ``report``: report.json, augmented_scenario.yaml, the summary; plots in
   ``yaw_drake.plots.diagnosis``;
 * ``suite``, ``calibrate``, ``demo``: the diagnosis suite, the threshold calibration, the
