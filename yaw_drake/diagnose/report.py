@@ -133,9 +133,10 @@ def _with_nuisance(d, key, size, iv, bounds):
     ub = math.log(size)
     lo_b, hi_b = (math.log(b) for b in bounds)
     out = dict(iv)
-    out.update({"low": math.exp(max(ub - mult * sd, lo_b)), "high": math.exp(min(ub + mult * sd,
-                                                                                hi_b)),
-                "sd_log": sd, "sd_log_statistical": iv["sd_log"], "sd_log_nuisance": math.sqrt(var_n),
+    out.update({"low": math.exp(max(ub - mult * sd, lo_b)),
+                "high": math.exp(min(ub + mult * sd, hi_b)),
+                "sd_log": sd, "sd_log_statistical": iv["sd_log"],
+                "sd_log_nuisance": math.sqrt(var_n),
                 "multiplier": mult, "dof": dof,
                 "flat": bool(mult * sd > math.log(10.0)),
                 "method": (f"95 % in log(size): statistical part from the profile of -2 log L_eff "
