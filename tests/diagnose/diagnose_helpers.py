@@ -1,6 +1,6 @@
 """Helpers of the diagnosis tests: hide effects with synth (seeded) and diagnose the record;
-the ``client`` fixture (one local Dask cluster per module; a helpers module, not a conftest, so
-as not to shadow tests/conftest.py, which other test files import by name)."""
+the ``client`` fixture (one local Dask cluster per module that imports it: a helpers module,
+not a conftest, so that only the modules that need a cluster start one)."""
 import pytest
 
 from yaw_drake.diagnose import decide, effects as E

@@ -1,12 +1,8 @@
 """The diagnosis demonstration's line in the `yaw-drake run` table (the run itself takes
 minutes: not run here; ``diagnose.demo`` runs the same workflow the other tests check)."""
-import sys
-from pathlib import Path
+from yaw_drake.app.main_run import table
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "studies"))
-
-from test_main_run import fake_summary  # noqa: E402
-from yaw_drake.app.main_run import table  # noqa: E402
+from ..studies.test_main_run import fake_summary
 
 
 def test_table_has_the_demo_line_hidden_named_and_the_gap():

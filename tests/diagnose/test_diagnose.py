@@ -15,7 +15,7 @@ import pytest
 
 # pytest fixtures from the helpers module. Ruff reads a test's parameter of the same name as
 # a redefinition of this unused import (F811), hence the noqa on those tests.
-from diagnose_helpers import client, estimate_at, hide_at, run_diagnosis  # noqa: F401 (fixture)
+from .diagnose_helpers import client, estimate_at, hide_at, run_diagnosis  # noqa: F401 (fixture)
 from yaw_drake.model.config import load_scenario
 from yaw_drake.diagnose import effects as E
 
@@ -105,7 +105,7 @@ def test_decoy_is_unexplained_not_forced_onto_a_name(tmp_path, client):  # noqa:
 def test_random_draws_hit_rate(tmp_path, client):  # noqa: F811
     """12 draws from a seed: a detectable candidate of pedal_release, its size log-uniform in
     3-6x its threshold; each record diagnosed in a worker (the suite's record task)."""
-    from diagnose_helpers import threshold_size
+    from .diagnose_helpers import threshold_size
     from yaw_drake.diagnose import decide, suite
     entry = decide.load_calibration()["maneuvers"]["pedal_release"]
     keys = sorted(k for k, v in entry["detection_thresholds"].items()

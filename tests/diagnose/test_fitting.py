@@ -9,7 +9,7 @@ from yaw_drake.diagnose.fitting import JointTask, fit_joint, score
 from yaw_drake.diagnose.synth import synth
 from yaw_drake.diagnose.workflow import Diagnosis, Options
 
-from diagnose_helpers import hide_at, threshold_size
+from .diagnose_helpers import hide_at, threshold_size
 
 # a clearance and a friction whose sizes the static sweep correlates (fitted one at a time on
 # a suite record they came out 37 % and 7 % off; the coordinate steps did not move them)

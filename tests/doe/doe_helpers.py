@@ -1,6 +1,6 @@
-"""Shared by the DOE tests (imported by them; not a conftest, whose module name would shadow
-the top-level tests/conftest.py): tiny study files (a ground scenario, short horizon) and one
-real two-worker Dask LocalCluster for the Dask tests' module (a start costs seconds)."""
+"""Shared by the DOE tests (imported by them as ``.doe_helpers``): tiny study files (a ground
+scenario, short horizon) and one real two-worker Dask LocalCluster for the Dask tests' module
+(a start costs seconds)."""
 import textwrap
 
 import pytest

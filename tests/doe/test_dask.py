@@ -15,7 +15,7 @@ from yaw_drake import cli
 from yaw_drake.doe.runner import run_study
 # pytest fixtures from the helpers module. Ruff reads a test's parameter of the same name as
 # a redefinition of this unused import (F811), hence the noqa on those tests.
-from doe_helpers import tiny, dask_client  # noqa: F401 (fixtures)
+from .doe_helpers import tiny, dask_client  # noqa: F401 (fixtures)
 
 
 def rows_of(out):

@@ -3,7 +3,7 @@ levels gives exactly what ``run_kick`` gives for that scenario, the reference (t
 recording) computed once and passed as plain data."""
 import pytest
 
-kick = pytest.importorskip("yaw_drake.model.kick")
+from yaw_drake.model import kick
 
 
 @pytest.mark.slow

@@ -13,7 +13,7 @@ import psutil
 import pytest
 # pytest fixtures from the helpers module. Ruff reads a test's parameter of the same name as
 # a redefinition of this unused import (F811), hence the noqa on those tests.
-from doe_helpers import tiny  # noqa: F401 (fixtures)
+from .doe_helpers import tiny  # noqa: F401 (fixtures)
 
 ROOT = Path(__file__).resolve().parents[2]
 

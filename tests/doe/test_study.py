@@ -7,19 +7,11 @@ from yaw_drake.doe.study import load_study, study_names
 from yaw_drake.errors import InputError
 # pytest fixtures from the helpers module. Ruff reads a test's parameter of the same name as
 # a redefinition of this unused import (F811), hence the noqa on those tests.
-from doe_helpers import tiny  # noqa: F401 (fixtures)
+from .doe_helpers import tiny  # noqa: F401 (fixtures)
 
 
 NAMED = ("clearance_screening", "friction_full", "combined", "combined_open_loop",
          "combined_yd_off", "combined_gravity", "monte_carlo")
-
-
-def _has_ch5():
-    try:
-        import yaw_drake.model.kick  # noqa: F401
-        return True
-    except ImportError:
-        return False
 
 
 def test_named_studies_exist():
@@ -28,10 +20,6 @@ def test_named_studies_exist():
 
 @pytest.mark.parametrize("name", NAMED)
 def test_named_study_loads_and_plans(name):
-    if not _has_ch5():
-        with pytest.raises(InputError):      # the chapter 5 kick responses are issue 11's
-            make_plan(load_study(name))
-        pytest.skip("yaw_drake.model.kick (issue 11) not on this branch")
     plan = make_plan(load_study(name))
     runs = {"clearance_screening": 8, "friction_full": 8, "monte_carlo": 1000}.get(name, 16)
     assert len(plan.runs) == runs
@@ -49,8 +37,6 @@ def test_study_inherits_its_base_and_can_clear_the_thesis(tmp_path):
     (tmp_path / "child.yaml").write_text(
         "base: combined_open_loop\nscenario: kick_and_rest\n"
         "thesis: {runs: [], main_effects: null, interactions: null, findings: [x]}\n")
-    if not _has_ch5():
-        pytest.skip("the base uses the kick responses (issue 11)")
     s = load_study(str(tmp_path / "child.yaml"))
     assert [f.name for f in s.factors][0] == "cable_ratio" and s.thesis.main_effects == {}
 

@@ -7,7 +7,7 @@ from yaw_drake.engine.compiled import compile_functions, generate_function
 from yaw_drake.engine.jacobian import generate_jacobian
 from yaw_drake.engine.tape import Tape
 
-from test_compiled import _every_kind, t, x, y, z
+from .test_compiled import _every_kind, t, x, y, z
 
 NAMES = {t.get_id(): "t", x.get_id(): "x[0]", y.get_id(): "x[1]", z.get_id(): "x[2]"}
 ARGS = "t, x, w, p, out"

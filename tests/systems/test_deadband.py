@@ -3,7 +3,7 @@ gap, the relative form, width 0 = identity, fused = readable, variants."""
 import numpy as np
 import pytest
 
-from conftest import eval_block, fused_equals_readable
+from tests.helpers import eval_block, fused_equals_readable
 from yaw_drake.errors import InputError
 from yaw_drake.systems.deadband import (ClearanceLaw, DeadBands, DeadZone, DeadZoneForce,
                                         NoBacklash, RelativeDeadZone)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from conftest import eval_block, fused_equals_readable
+from tests.helpers import eval_block, fused_equals_readable
 from yaw_drake.errors import InputError
 from yaw_drake.systems.feel import FeelParams, FeelUnit
 

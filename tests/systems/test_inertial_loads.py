@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from conftest import eval_block, fused_equals_readable
+from tests.helpers import eval_block, fused_equals_readable
 from yaw_drake.model.config import load_scenario
 from yaw_drake.systems.inertial_loads import LinkageInertialLoads
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import eval_block, fused_equals_readable
+from tests.helpers import eval_block, fused_equals_readable
 from yaw_drake.model.build import build
 from yaw_drake.model.config import load_scenario
 from yaw_drake.errors import InputError

@@ -2,7 +2,7 @@
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 
-from conftest import eval_block, fused_equals_readable
+from tests.helpers import eval_block, fused_equals_readable
 from yaw_drake.model.linkage import JointIndex, LinkageGeometry, add_linkage_plant
 from yaw_drake.systems.plant_io import GeneralizedForces, JointStates
 

@@ -1,7 +1,7 @@
 """EndStop (BISTOP law of App. B)."""
 import pytest
 
-from conftest import eval_block, fused_equals_readable
+from tests.helpers import eval_block, fused_equals_readable
 from yaw_drake.systems.clearance import Bistop, bistop_force
 from yaw_drake.systems.stops import EndStop, StopParams
 

@@ -3,7 +3,7 @@ the gaps ClearanceLaw takes from the rods, parameter checks."""
 import numpy as np
 import pytest
 
-from conftest import eval_block, fused_equals_readable
+from tests.helpers import eval_block, fused_equals_readable
 from yaw_drake.errors import InputError
 from yaw_drake.model.linkage import LinkageGeometry
 from yaw_drake.systems.deadband import ClearanceLaw, NoBacklash
