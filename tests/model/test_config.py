@@ -1,16 +1,25 @@
 """Scenario loading: named scenarios, overrides, and bad input named precisely."""
+import numpy as np
 import pytest
 
 from yaw_drake.model.config import Scenario, load_scenario, scenario_names
+from yaw_drake.model.simulate import run
 from yaw_drake.errors import InputError
 from yaw_drake.systems.clearance import RodEndClearance
 
 
 def test_every_named_scenario_loads():
+    """Every named scenario loads, builds and runs (0.1 s, on its own backend): every signal
+    finite, the run at its end."""
     names = scenario_names()
     assert {"static_sweep", "pedal_release_one_third", "pedal_release_two_thirds"} <= set(names)
     for n in names:
-        assert isinstance(load_scenario(n), Scenario)
+        sc = load_scenario(n)
+        assert isinstance(sc, Scenario)
+        res = run(sc, duration_s=0.1)
+        assert len(res.t) > 1 and res.t[-1] == pytest.approx(0.1, abs=1e-9), n
+        bad = [k for k, v in res.signals.items() if not np.isfinite(np.asarray(v, float)).all()]
+        assert not bad, f"{n}: non-finite {bad}"
 
 
 def test_override_switches_an_effect_by_tag():
