@@ -1,10 +1,10 @@
 """Out-of-library differences for the diagnosis suite (``suite``): a truth the library cannot
 name, put in through ``--set``, which a diagnosis must report as ``unexplained``.
 
-``DECOYS``: name -> (needs flight?, function(base scenario) -> --set strings). ``calibrate.decoy_visibility``
-(a Dask task) measures, like an effect's detection threshold, whether a
-maneuver can show a decoy at all: its noise-free excess over the nominal baseline against the
-maneuver's threshold. The suite draws decoys only among the visible ones of the maneuver.
+``DECOYS``: name -> (needs flight?, function(base scenario) -> --set strings).
+``calibrate.decoy_visibility`` (a Dask task) measures, like an effect's detection threshold,
+whether a maneuver can show a decoy at all: its noise-free excess over the nominal baseline against
+the maneuver's threshold. The suite draws decoys only among the visible ones of the maneuver.
 """
 from __future__ import annotations
 
