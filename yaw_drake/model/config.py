@@ -50,7 +50,8 @@ SCENARIOS_FILE = DATA_DIR / "scenarios.yaml"
 class RodsConfig:
     """The push-pull connections, at the clearance locations of thesis Fig. 4.24."""
     front: Connection = dc.field(default_factory=RigidConnection)    # pedal / forward quadrant rod
-    summing: Connection = dc.field(default_factory=RigidConnection)  # aft quadrant / summing (lumped)
+    summing: Connection = dc.field(default_factory=RigidConnection)  # aft quadrant / summing
+                                                                     # (lumped)
     input: Connection = dc.field(default_factory=RigidConnection)    # torque tube / PCU input link
     pcu_attachment: Connection = dc.field(default_factory=lambda: RigidConnection(
         stiffness_N_per_m=5.0e7, damping_N_s_per_m=2.0e4))
@@ -100,7 +101,8 @@ class FrictionConfig:
     # constant preload at the forward quadrant (sec. 4.2.5.6: not tension dependent)
     aft_cable: Friction = dc.field(default_factory=NullFriction)      # the same at the aft quadrant
     pedal: Friction = dc.field(default_factory=NullFriction)          # pedal pivot and front rods
-    summing: Friction = dc.field(default_factory=NullFriction)        # summing mechanism/torque tube
+    summing: Friction = dc.field(default_factory=NullFriction)        # summing mechanism /
+                                                                      # torque tube
     input_link: Friction = dc.field(default_factory=NullFriction)     # PCU input mechanism
     # (the control valve's friction is the actuator's: actuator.friction, one switch)
     referred_to: str = "pedal"    # "pedal" or "joint" (velocity and deformation fields local
@@ -155,8 +157,8 @@ class PcuCentering:
     """PCU centering spring on the input link (sec. 3.2.2.7), at the command point."""
     stiffness_N_per_m: float = 500.0   # assumed: a light spring that recentres a disconnected input
     damping_N_s_per_m: float = 20.0    # assumed: light damping of the input link
-    rudder_hinge_damping_N_m_s_per_rad: float = 0.0  # viscous damping at the rudder hinge (bearings,
-    # seals lumped on the rudder side of the attachment); 0: none
+    rudder_hinge_damping_N_m_s_per_rad: float = 0.0  # viscous damping at the rudder hinge
+    # (bearings, seals lumped on the rudder side of the attachment); 0: none
 
     def check(self, path):
         require_positive(self, path, "stiffness_N_per_m", "damping_N_s_per_m",
@@ -175,8 +177,9 @@ class Simulation:
     fused: bool = True          # run the force Blocks and the plant's own equations
                                 # (LinkageDynamics) traced into one fused system (same math);
                                 # False: the readable form, the MultibodyPlant in the diagram
-    compiled: bool = True       # with fused: the fused expressions compiled by numba (yaw_drake.engine.compiled,
-                                # same math); False: evaluated by Drake's SymbolicVectorSystem
+    compiled: bool = True       # with fused: the fused expressions compiled by numba
+                                # (yaw_drake.engine.compiled, same math); False: evaluated by
+                                # Drake's SymbolicVectorSystem
     state_scales: StateScales = dc.field(default_factory=StateScales)   # linkage state units the
                                 # integrator's error is measured in (fused only; default 1)
     log_period_s: float = 0.0   # 0: log every integrator step (no step-size constraint)
@@ -245,7 +248,8 @@ class Scenario:
     friction: FrictionConfig = dc.field(default_factory=FrictionConfig)
     pcu_centering: PcuCentering = dc.field(default_factory=PcuCentering)
     actuator: Actuator = dc.field(default_factory=lambda: IdealServo(servo_damping_N_s_per_m=2.0e4))
-    # assumed: 2e4 N*s/m keeps the servo pole -c/m_piston near -4.4e3 1/s; static stiffness c/tau 5e5 N/m
+    # assumed: 2e4 N*s/m keeps the servo pole -c/m_piston near -4.4e3 1/s; static stiffness
+    # c/tau 5e5 N/m
     pilot: PilotProfile = dc.field(default_factory=PedalPositionProfile)
     flight_case: str = "ground"   # "ground" (no aircraft loop) or a case of systems/aircraft.py
     aircraft_derivative_factors: typing.Dict[str, float] = dc.field(default_factory=dict)
@@ -256,7 +260,8 @@ class Scenario:
     accelerations: Accelerations = dc.field(default_factory=NoGravity)
     simulation: Simulation = dc.field(default_factory=Simulation)
     plant: Plant = dc.field(default_factory=FullLinkage)   # !FullLinkage (the MultibodyPlant) or
-    # !TwoMassLinkage (thesis App. E's simplified model, the fast screening plant: systems/two_mass.py)
+    # !TwoMassLinkage (thesis App. E's simplified model, the fast screening plant:
+    # systems/two_mass.py)
     kick: typing.Optional[KickConfig] = None   # the ch. 5 kick responses and how the "without"
                                                # twin is made (None: the scenario defines none)
 
@@ -361,14 +366,16 @@ def check_keys(schema, data, where: str, path: str):
         if not isinstance(data, dict):
             raise InputError(f"{where}: {path}", f"expected a mapping, got {data!r}")
         if isinstance(data, _Tagged) and data.tag != schema.__name__:
-            raise InputError(f"{where}: {path}", f"tag !{data.tag} where !{schema.__name__} belongs")
+            raise InputError(f"{where}: {path}",
+                             f"tag !{data.tag} where !{schema.__name__} belongs")
         hints = _hints(schema)
         fields = {f.name for f in dc.fields(schema)}
         for key, value in data.items():
             if key not in fields:
                 close = difflib.get_close_matches(str(key), sorted(fields), n=1)
                 hint = f"; did you mean '{close[0]}'?" if close else ""
-                raise InputError(f"{where}: {path}.{key}", f"unknown key for {schema.__name__}{hint}")
+                raise InputError(f"{where}: {path}.{key}",
+                                 f"unknown key for {schema.__name__}{hint}")
             check_keys(hints[key], value, where, f"{path}.{key}")
     return None
 
@@ -417,7 +424,8 @@ def _without(data: dict, parts: list) -> dict:
 
 
 def scenario_from_mapping(data: dict, where: str, path: str = "scenario") -> Scenario:
-    """A Scenario from a (tagged) mapping: keys checked, loaded by yaml_load_typed, values checked."""
+    """A Scenario from a (tagged) mapping: keys checked, loaded by yaml_load_typed, values
+    checked."""
     data = drop_retired_keys(data or {}, where, path)
     check_keys(Scenario, data or {}, where, path)
     text = yaml.dump(data or {}, Dumper=_Dumper)
@@ -446,8 +454,8 @@ def _scenario_file(file: Path):
     return data
 
 
-def load_scenario(name: str, file: typing.Optional[Path] = None, overrides: typing.Sequence[str] = ()) \
-        -> Scenario:
+def load_scenario(name: str, file: typing.Optional[Path] = None,
+                  overrides: typing.Sequence[str] = ()) -> Scenario:
     """Scenario ``name`` from ``file`` (default: the package's scenarios.yaml).
 
     ``name`` may also be a path to a YAML file holding one scenario mapping.
@@ -472,7 +480,8 @@ def scenario_mapping(name: str, file: typing.Optional[Path] = None,
         if name not in scenarios:
             close = difflib.get_close_matches(name, list(scenarios), n=1)
             hint = f"; did you mean '{close[0]}'?" if close else ""
-            raise InputError(str(file), f"no scenario '{name}'{hint} (known: {', '.join(scenarios)})")
+            raise InputError(str(file),
+                             f"no scenario '{name}'{hint} (known: {', '.join(scenarios)})")
         data, where = _resolve_base(scenarios, name, str(file)), f"{file} [{name}]"
     for ov in overrides:
         data = apply_override(data, ov, where)
