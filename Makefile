@@ -1,5 +1,5 @@
 # Two commands matter: `make run` (set up, then run the main job) and
-# `make test` (set up, then run the tests). Both install what they need.
+# `make test` (set up, lint with ruff, then run the tests). Both install what they need.
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -31,10 +31,13 @@ install: sysdeps $(STAMP)
 run: sysdeps $(STAMP)
 	$(BIN)/yaw-drake run --out $(OUT)
 
+# Both test targets lint first ([tool.ruff] in pyproject.toml): a lint failure fails the run.
 test: sysdeps $(STAMP)
+	$(BIN)/ruff check .
 	$(BIN)/python -m pytest
 
 test-quick: sysdeps $(STAMP)
+	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -m "not slow"
 
 bench: $(STAMP)
