@@ -32,6 +32,7 @@ class Row:
     clash: str                    # a file the command writes (the first, where that is cheap)
     slow: tuple = ()              # which of "survive", "clash", "fail" are slow
     fail_at: int = 2              # the write (into its folder) at which bad input is injected
+    kinds: tuple = ("survive", "clash", "fail")   # the checks run on this command
 
 
 ROWS = [
@@ -54,20 +55,23 @@ ROWS = [
         clash="bench_kick_and_rest.json", slow=("survive", "clash", "fail")),
     Row("study yaw-damper", lambda d, rec: ["study", "yaw-damper", "--out", str(d)],
         clash="cruise_doublet.png", slow=("survive", "clash", "fail")),
+    # validate and run write their first file after minutes of work: the user's folder
+    # surviving is checked on them; a refusal and a failure take the same session and
+    # writers that the rows above check (each would be another full run in make test)
     Row("validate", lambda d, rec: ["validate", "--out", str(d)],
-        clash="static_sweep.png", slow=("survive", "clash", "fail")),
+        clash="static_sweep.png", slow=("survive",), kinds=("survive",)),
     Row("diagnosis-calibrate", lambda d, rec: [
         "diagnosis-calibrate", "--records", "2", "--maneuver", "pedal_release", "--workers",
         "0", "--out", str(d / "thresholds.json")],
         clash="thresholds.json", slow=("survive", "fail"), fail_at=1),
     Row("run", lambda d, rec: ["run", "--out", str(d)], clash="simplified_vs_full.png",
-        slow=("survive", "clash", "fail")),
+        slow=("survive",), kinds=("survive",)),
 ]
 
 
 def cases(kind):
     return [pytest.param(r, id=r.name, marks=[pytest.mark.slow] if kind in r.slow else [])
-            for r in ROWS]
+            for r in ROWS if kind in r.kinds]
 
 
 def sha(p: Path) -> str:
