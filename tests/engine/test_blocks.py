@@ -100,7 +100,7 @@ def test_step_matches_adams_definition():
     assert m.step(-1, 0, 1, 1, 3) == 1 and m.step(2, 0, 1, 1, 3) == 3
 
 
-# ---- build_fused(cse=True): shared subexpressions evaluated once, same numbers ----------------
+# ---- build_fused (compiled): shared subexpressions computed once, the readable form's numbers --
 class Shared(Block):
     """One costly subexpression used by two outputs and a derivative."""
 
@@ -120,17 +120,25 @@ class Shared(Block):
 
 
 def _state_names(diagram):
-    """Names of the diagram's continuous states in state-vector order."""
+    """Names of the diagram's continuous states in state-vector order (a readable Block's
+    ``block.state``, as the fused form names them)."""
     names = []
     for s in diagram.GetSystems():
         n = s.num_continuous_states()
-        names += list(getattr(s, "_yaw_state_names", [f"{s.get_name()}[{i}]" for i in range(n)]))
+        if isinstance(s, Block):
+            names += [f"{s.get_name()}.{v}" for v in s.state_names[:n]]
+        else:
+            names += list(getattr(s, "_yaw_state_names",
+                                  [f"{s.get_name()}[{i}]" for i in range(n)]))
     return names
 
 
-def _fused_diagram(wiring, cse):
+def _diagram(wiring, fused):
     b = DiagramBuilder()
-    ins, outs, holder = wiring.build_fused(b, cse=cse)
+    if fused:
+        ins, outs, holder = wiring.build_fused(b)
+    else:
+        (ins, outs), holder = wiring.build_readable(b), None
     for n, p in ins.items():
         b.ExportInput(p, n)
     for n, p in outs.items():
@@ -158,9 +166,9 @@ def _eval_fused(d, t, states: dict, inputs: dict):
     return outs, xdot
 
 
-def _compare_cse_plain(make_wiring, points, rtol=1e-9):
-    (dp, hp), (dc, hc) = _fused_diagram(make_wiring(), False), _fused_diagram(make_wiring(), True)
-    assert len(hc._yaw_state_names) == len(hp._yaw_state_names)
+def _compare_fused_readable(make_wiring, points, rtol=1e-9):
+    (dp, _), (dc, hc) = _diagram(make_wiring(), False), _diagram(make_wiring(), True)
+    assert sorted(hc._yaw_state_names) == sorted(_state_names(dp))
     for t, states, inputs in points:
         op, xp = _eval_fused(dp, t, states, inputs)
         oc, xc = _eval_fused(dc, t, states, inputs)
@@ -168,10 +176,9 @@ def _compare_cse_plain(make_wiring, points, rtol=1e-9):
         for n in op:
             np.testing.assert_allclose(oc[n], op[n], rtol=rtol,
                                        atol=1e-9 * (1 + np.abs(op[n]).max()), err_msg=n)
+        assert set(xc) == set(xp)
         for n, v in xp.items():
             assert xc[n] == pytest.approx(v, rel=rtol, abs=1e-9 * (1 + abs(v))), n
-        for n in set(xc) - set(xp):          # a stage's constant placeholder state
-            assert xc[n] == 0.0
     return dp, dc
 
 
@@ -194,18 +201,19 @@ def _tanh_nodes(e):
     return own + sum(_tanh_nodes(a) for a in args if isinstance(a, (sym.Expression, sym.Formula)))
 
 
-def test_cse_shared_subexpression_evaluated_once():
+def test_fused_shared_subexpression_computed_once():
+    import pydrake.symbolic as sym
     from yaw_drake.bench import perf
+    from yaw_drake.engine.cse import Dag
     points = [(t, {"s.z": z}, {"u": np.array([u])}) for t, z, u in
               [(0.3, 0.5, -0.2), (1.5, -1.2, 0.7), (2.0, 2.0, 3.0)]]
-    dp, dc = _compare_cse_plain(_shared_wiring, points)
-    stages = [s for s in perf.fused_systems(dc) if hasattr(s, "_yaw_exprs")]
-    assert stages                                          # the staged form was built
-    exprs = [e for s in stages for e in s._yaw_exprs]
-    _, _, _, xdot, outs, _ = _shared_wiring().trace()
-    plain = list(xdot) + [e for v in outs.values() for e in v]
-    assert sum(_tanh_nodes(e) for e in plain) == 3          # traced: once per use
-    assert sum(_tanh_nodes(e) for e in exprs) == 1          # fused with CSE: once
+    dp, dc = _compare_fused_readable(_shared_wiring, points)
+    fused = perf.fused_systems(dc)
+    assert fused and not perf.fused_systems(dp)             # the compiled form was built
+    exprs = [e for s in fused for e in s._yaw_exprs]
+    assert sum(_tanh_nodes(e) for e in exprs) == 3          # traced: once per use
+    dag = Dag(exprs)                                        # what the compiled code computes
+    assert sum(1 for n in dag.nodes if n.is_expr and n.kind == sym.ExpressionKind.Tanh) == 1
 
 
 def _linkage():
@@ -216,7 +224,7 @@ def _linkage():
     return sc, ji, (lambda: linkage_wiring(sc, ji))
 
 
-def test_cse_linkage_matches_plain_at_random_points():
+def test_fused_linkage_matches_readable_at_random_points():
     _, ji, make = _linkage()
     w = make()
     _, states, in_vars, _, _, x0 = w.trace()
@@ -227,40 +235,26 @@ def test_cse_linkage_matches_plain_at_random_points():
               for v, x0i in zip(states, x0)}
         ins = {n: 0.02 * rng.standard_normal(len(v)) for n, v in in_vars.items()}
         points.append((0.5 * k, st, ins))
-    _compare_cse_plain(make, points, rtol=1e-8)
+    _compare_fused_readable(make, points, rtol=1e-8)
 
 
-def test_cse_linkage_evaluates_each_distinct_node_once():
-    from yaw_drake.engine import cse
+def test_linkage_dag_shares_what_the_trees_repeat():
     from yaw_drake.bench.perf import expression_nodes
+    from yaw_drake.engine import cse
     _, _, make = _linkage()
     w = make()
     _, _, _, xdot, outs, _ = w.trace()
     roots = list(xdot) + [e for v in outs.values() for e in v]
-    res = cse.eliminate(roots)                 # every shared subexpression a temporary
-    dag = res.dag
-    distinct = sum(1 for i in range(len(dag.nodes)) if not dag.is_leaf(i))
-    exprs = [e for _, e, _ in res.temps] + res.roots
-    non_leaf = sum(cse.tree_nodes(e) - _leaves(e) for e in exprs)
+    dag = cse.Dag(roots)                       # what the compiled code computes, once each
     tree_total = expression_nodes(w)["total"]
+    assert tree_total == sum(cse.tree_nodes(e) for e in roots)
     assert tree_total > 3 * len(dag.nodes)     # the traced trees repeat a lot
-    assert non_leaf <= distinct                # each distinct operation evaluated at most once
-    st = cse.best_stages(res, 2)
-    assert cse.stage_nodes(st) < 0.6 * tree_total
+    assert sum(dag.nodes[r].size for r in dag.roots) == tree_total
 
 
-def _leaves(e):
-    import pydrake.symbolic as sym
-    if isinstance(e, sym.Expression) and e.get_kind() in (sym.ExpressionKind.Var,
-                                                          sym.ExpressionKind.Constant):
-        return 1
-    _, args = e.Unapply()
-    return sum(_leaves(a) for a in args if isinstance(a, (sym.Expression, sym.Formula)))
-
-
-def test_fused_nodes_counts_the_stages():
+def test_fused_nodes_counts_the_compiled_systems():
     from yaw_drake.bench import perf
-    dp, dc = _fused_diagram(_shared_wiring(), False)[0], _fused_diagram(_shared_wiring(), True)[0]
-    assert perf.fused_nodes(dp)["total"] == 0                 # the plain form has no stages
+    dp, dc = _diagram(_shared_wiring(), False)[0], _diagram(_shared_wiring(), True)[0]
+    assert perf.fused_nodes(dp)["total"] == 0                 # the readable form has none
     n = perf.fused_nodes(dc)
     assert n["total"] > 0 and n["total"] == sum(v for k, v in n.items() if k != "total")

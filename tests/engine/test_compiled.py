@@ -1,4 +1,5 @@
-"""The numba-compiled form of the fused expressions equals Drake's symbolic evaluation."""
+"""The numba-compiled form of the fused expressions equals Drake's symbolic evaluation and the
+readable form."""
 import dataclasses as dc
 
 import numpy as np
@@ -9,7 +10,7 @@ from pydrake.systems.primitives import MatrixGain
 
 from yaw_drake.bench import perf
 from yaw_drake.bench.bench import case_scenario
-from yaw_drake.engine.blocks import set_fused_default_state
+from yaw_drake.engine.blocks import Block, set_fused_default_state
 from yaw_drake.model.build import build
 from yaw_drake.engine.compiled import CompiledVectorSystem, add_state_function, generate
 from yaw_drake.model.simulate import make_simulator, run
@@ -118,15 +119,35 @@ def test_state_functions_linear_gain_else_compiled():
 
 
 def _closed_loop(compiled: bool, duration=60.0):
+    """kick_and_rest, compiled or (``simulation.compiled=false``) readable."""
     sc = case_scenario("kick_and_rest", duration)
     return dc.replace(sc, simulation=dc.replace(sc.simulation, compiled=compiled))
 
 
-def test_closed_loop_derivatives_equal_symbolic():
+def _state_names(model):
+    """``perf.state_names``, the readable form's named as the fused form names them: the
+    plant's states as LinkageDynamics', each Block's ``block.state`` (other systems' alike)."""
+    names = perf.state_names(model)
+    if not model.plant_in_diagram:
+        return names
+    plant = set(model.plant.GetStateNames(False))
+    blocks = {s.get_name(): s for s in model.diagram.GetSystems() if isinstance(s, Block)}
+
+    def fused_name(n):
+        if n in plant:
+            return f"linkage_dynamics.{n}"
+        block, _, i = n[:-1].rpartition("[")
+        return f"{block}.{blocks[block].state_names[int(i)]}" if block in blocks else n
+    return [fused_name(n) for n in names]
+
+
+def test_closed_loop_derivatives_equal_readable():
     """Full kick_and_rest model: the whole diagram's derivatives at states
     along a run (mid-kick, in the rest) agree to rounding; states matched by name."""
     models = {c: build(_closed_loop(c)) for c in (False, True)}
-    names = {c: perf.state_names(m) for c, m in models.items()}
+    assert not models[True].plant_in_diagram and models[False].plant_in_diagram
+    names = {c: _state_names(m) for c, m in models.items()}
+    assert sorted(names[False]) == sorted(names[True])
     ctxs = {}
     for c, m in models.items():
         ctxs[c] = m.diagram.CreateDefaultContext()
@@ -151,10 +172,10 @@ def test_closed_loop_derivatives_equal_symbolic():
                 assert a == pytest.approx(b, rel=1e-9, abs=1e-9 * (1 + abs(b))), n
 
 
-def test_closed_loop_run_matches_symbolic():
+def test_closed_loop_run_matches_readable():
     """2 s of kick_and_rest: the error-controlled runs of both forms agree within the run's
-    accuracy. Their step sequences part at the first rounding difference (the symbolic form
-    also integrates placeholder states), so the tolerance is the accuracy of a run, 3e-3 deg:
+    accuracy. Their step sequences part at the first rounding difference (the readable form
+    runs on Drake's Simulator), so the tolerance is the accuracy of a run, 3e-3 deg:
     the 60 s bench measures 2.4e-3 deg between a run and its 10x tighter reference (5e-4 before
     the friction law broke away at the static force; measured here: 1.04e-3)."""
     a = run(_closed_loop(True, 2.0)).resample(0.01)

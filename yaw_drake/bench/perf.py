@@ -2,12 +2,12 @@
 
 * ``eval_costs(model)``: microseconds per derivative evaluation of the whole diagram, of the
   MultibodyPlant alone (None on the simplified plant, which has none) and of each fused
-  (symbolic or compiled) part, with the caches
+  (compiled) part, with the caches
   invalidated between calls as they are inside an integrator;
-* ``expression_nodes(wiring)``: the size of the traced expression trees (what one
-  ``SymbolicVectorSystem`` walks on every evaluation: it does not share common subtrees);
-  ``fused_nodes(diagram)``: the nodes the built fused stages walk per evaluation (with
-  ``build_fused(cse=True)`` each shared subexpression once);
+* ``expression_nodes(wiring)``: the size of the traced expression trees (what a tree walk
+  evaluates: it does not share common subtrees); ``fused_nodes(diagram)``: the same count over
+  the expressions of the built fused systems (their compiled code computes each shared
+  subexpression once, ``yaw_drake.engine.cse.Dag``);
 * ``jacobian(model, context)`` / ``stiff_modes(...)``: the linearized diagram by central
   finite differences, its fastest eigenvalues and the states each mode lives in;
 * ``step_profile(...)``: integrator steps and evaluations per window of simulated time.
@@ -20,7 +20,6 @@ import time
 import numpy as np
 import pydrake.symbolic as sym
 from pydrake.systems.framework import Diagram
-from pydrake.systems.primitives import SymbolicVectorSystem
 
 from ..engine.blocks import set_fused_default_state
 from ..engine.compiled import CompiledVectorSystem
@@ -36,10 +35,10 @@ def _per_call_us(fn, n):
 
 
 def fused_systems(diagram):
-    """The fused systems (SymbolicVectorSystem or CompiledVectorSystem) in ``diagram``."""
+    """The fused systems (CompiledVectorSystem) in ``diagram``."""
     found = []
     for s in diagram.GetSystems():
-        if isinstance(s, (SymbolicVectorSystem, CompiledVectorSystem)):
+        if isinstance(s, CompiledVectorSystem):
             found.append(s)
         elif isinstance(s, Diagram):
             found += fused_systems(s)
@@ -161,7 +160,7 @@ def expression_nodes(wiring) -> dict:
 
 
 def fused_nodes(diagram) -> dict:
-    """Tree nodes per evaluation of each staged fused system (``build_fused(cse=True)``)."""
+    """Tree nodes of each fused system's expressions, as a tree walk would evaluate them."""
     res = {s.get_name(): sum(tree_nodes(e) for e in s._yaw_exprs)
            for s in fused_systems(diagram) if hasattr(s, "_yaw_exprs")}
     res["total"] = sum(res.values())

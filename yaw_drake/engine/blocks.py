@@ -10,8 +10,8 @@ to a ``DiagramBuilder`` in two equivalent forms:
 * ``build_readable``: every Block as its own Python LeafSystem (easy to
   inspect, one port per signal, the form the unit tests check);
 * ``build_fused``: the same equations traced once into ``pydrake.symbolic``
-  and added as a single ``SymbolicVectorSystem`` that Drake evaluates in C++,
-  with no Python callback inside the integrator loop.
+  and compiled by numba into one system (``yaw_drake.engine.compiled``), which
+  the CVODE backend flattens into one compiled ODE (``yaw_drake.engine.ode``).
 
 Both forms expose the same exported input and output ports (by name), so the
 rest of the diagram does not know which one it got; ``tests/engine/test_blocks.py``
@@ -24,15 +24,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pydrake.symbolic as sym
 from pydrake.systems.framework import BasicVector, LeafSystem
-from pydrake.systems.primitives import (Demultiplexer, Multiplexer, PassThrough,
-                                        SymbolicVectorSystem)
+from pydrake.systems.primitives import Demultiplexer, PassThrough
 
-from . import cse as _cse
 from .compiled import add_compiled_system, add_state_function
-
-
-CSE_STAGES = 2        # stages of build_fused(cse=True) (measured, see build_fused)
-CSE_MIN_GAIN = 10     # nodes a temporary must save: (uses - 1) * (nodes - 1)
 
 
 class Inputs:
@@ -273,93 +267,33 @@ class Wiring:
         outs = {name: out_expr(b, p) for name, (b, p) in self.exported_outputs.items()}
         return t, states, in_vars, xdot, outs, np.array(x0, dtype=float)
 
-    def build_fused(self, builder, name="fused_linkage_forces", cse=True, stages=None,
-                    alone=("linkage_state",), compiled=False):
-        """Add all Blocks as fused C++ systems. Returns (inputs, outputs, system).
+    def build_fused(self, builder, name="fused_linkage_forces", alone=("linkage_state",)):
+        """Add all Blocks fused: traced once and compiled by numba (``yaw_drake.engine.compiled``,
+        every shared subexpression computed once). Returns (inputs, outputs, system).
 
-        ``cse=False``: ONE SymbolicVectorSystem holding the states, every derivative and output
-        a separate expression tree. ``cse=True`` (default, faster): every subexpression shared
-        by several trees is evaluated once (``yaw_drake.engine.cse``): the states in an
-        ``Integrator`` (the returned system) and the expressions in ``stages``
-        (default ``CSE_STAGES``) stateless SymbolicVectorSystems, each fed by the states,
-        the exported inputs and the earlier stages' temporaries, each with one constant placeholder
-        state (Drake's Diagram asks every subsystem for derivatives). Either way the returned system
-        holds the states and carries ``_yaw_default_state`` / ``_yaw_state_names``
-        (stages carry theirs).
-
-        Measured (full-effects linkage / kick_and_rest closed loop, us per diagram evaluation,
-        perf.eval_costs, best of 5): plain 65 / 63, 2 stages 46 / 50, 3 stages 46 / 52, 4 stages
-        71; nodes per evaluation 5524 plain, 2536 with 2 stages (min gain 10), 2044 with 3.
-        Each stage input costs ~50 ns per variable per evaluation, hence few stages and
-        ``CSE_MIN_GAIN``.
-
-        ``compiled=True`` (with cse): the same expressions compiled by numba
-        (``yaw_drake.engine.compiled``) into one stateless system instead of the stages."""
+        The states are in one ``Integrator`` (the returned system, carrying
+        ``_yaw_default_state`` / ``_yaw_state_names``), the derivatives and the outputs that
+        read an exported input in one stateless ``CompiledVectorSystem`` fed by the states and
+        the exported inputs. Outputs that read no exported input come from their own system
+        fed by the states alone, so that they carry no direct feedthrough; an output named in
+        ``alone`` gets its own, so that the loop reading it does not compute the others (the
+        logged outputs share one system, evaluated at publish only)."""
         t, states, in_vars, xdot, outs, x0 = self.trace()
-        in_names = list(in_vars)
-        u_all = [v for n in in_names for v in in_vars[n]]
-        out_names = list(outs)
-        y_all = [e for n in out_names for e in outs[n]]
-        if not states:   # SymbolicVectorSystem needs a state to be integrated; a constant one
+        if not states:   # an Integrator of no state cannot be integrated: a constant one
             states, xdot = [sym.Variable(f"{name}.unused")], [sym.Expression(0.0)]
             x0 = np.zeros(1)
-        if cse:
-            return self._build_staged(builder, name, t, states, in_vars, xdot, outs, x0, stages,
-                                      alone, compiled)
-        kwargs = dict(time=t, input=u_all, output=y_all, state=states, dynamics=xdot)
-        svs = builder.AddNamedSystem(name, SymbolicVectorSystem(**kwargs))
-        svs._yaw_default_state = x0
-        svs._yaw_state_names = [v.get_name() for v in states]   # for profiling
-                                                                # (yaw_drake.bench.perf)
-        inputs = {}
-        if in_names:
-            mux = builder.AddNamedSystem(f"{name}_inputs", Multiplexer(
-                [len(in_vars[n]) for n in in_names]))
-            builder.Connect(mux.get_output_port(), svs.get_input_port())
-            inputs = {n: mux.get_input_port(i) for i, n in enumerate(in_names)}
-        demux = builder.AddNamedSystem(f"{name}_outputs", Demultiplexer(
-            [len(outs[n]) for n in out_names]))
-        builder.Connect(svs.get_output_port(), demux.get_input_port())
-        outputs = {n: demux.get_output_port(i) for i, n in enumerate(out_names)}
-        return inputs, outputs, svs
-
-
-    def _build_staged(self, builder, name, t, states, in_vars, xdot, outs, x0, stages, alone,
-                      compiled=False):
-        """build_fused(cse=True): see its doc. Outputs that read no exported input come from
-        their own system fed by the states alone, so that they carry no direct feedthrough
-        (the staged systems' single input port mixes states and inputs)."""
         u_all = [v for n in in_vars for v in in_vars[n]]
         free = [n for n in outs if not (u_all and _reads_any(list(outs[n]), u_all))]
         fed = [n for n in outs if n not in free]
-        out_sizes = {n: len(outs[n]) for n in fed}
-        if compiled:
-            inputs, outputs, system = add_compiled_system(
-                builder, name, t, states, in_vars, out_sizes,
-                list(xdot) + [e for n in fed for e in outs[n]])
-        else:
-            c = _cse.eliminate(list(xdot) + [e for n in fed for e in outs[n]],
-                               min_gain=CSE_MIN_GAIN)
-            plan = _cse.best_stages(c, CSE_STAGES if stages is None else stages)
-            inputs, outputs, system = _cse.add_staged_systems(
-                builder, name, t, states, in_vars, out_sizes, plan)
-        # the logged outputs share one system (evaluated at publish only); an output named in
-        # ``alone`` gets its own, so that the loop reading it does not compute the others
+        inputs, outputs, system = add_compiled_system(
+            builder, name, t, states, in_vars, {n: len(outs[n]) for n in fed},
+            list(xdot) + [e for n in fed for e in outs[n]])
         groups = [[n] for n in free if n in alone] + [[n for n in free if n not in alone]]
         for k, group in enumerate(g for g in groups if g):
             sname = f"{name}_state_outputs{k}"
-            exprs = [e for n in group for e in outs[n]]
-            if compiled:
-                port = add_state_function(builder, sname, t, states, exprs,
-                                          system.get_output_port())
-            else:
-                dummy = sym.Variable(f"{sname}.unused")
-                svs = builder.AddNamedSystem(sname, SymbolicVectorSystem(
-                    time=t, state=[dummy], dynamics=[sym.Expression(0.0)], input=list(states),
-                    output=exprs))
-                svs._yaw_state_names = [dummy.get_name()]
-                builder.Connect(system.get_output_port(), svs.get_input_port())
-                port = svs.get_output_port()
+            port = add_state_function(builder, sname, t, states,
+                                      [e for n in group for e in outs[n]],
+                                      system.get_output_port())
             demux = builder.AddNamedSystem(f"{sname}_split", Demultiplexer(
                 [len(outs[n]) for n in group]))
             builder.Connect(port, demux.get_input_port())

@@ -1,8 +1,8 @@
 """The fused Blocks' traced expressions compiled to machine code by numba: the same math, faster.
 
 ``Wiring.build_fused`` traces every Block into ``pydrake.symbolic`` expressions. Drake's
-``SymbolicVectorSystem`` evaluates those by walking their trees (~13 ns per node, ~2,600 nodes
-per evaluation of the full closed loop: ~35 us); here the same expressions, hash-consed into
+``SymbolicVectorSystem`` would evaluate those by walking their trees (~13 ns per node, ~2,600
+nodes per evaluation of the full closed loop: ~35 us); here the same expressions, hash-consed into
 one DAG (``yaw_drake.engine.cse.Dag``, every shared subexpression computed once), are written out as
 straight-line Python and compiled by ``numba.njit``. The system evaluating them is a stateless
 Python ``LeafSystem`` with one vector input and one vector output, so each evaluation costs one
@@ -17,7 +17,8 @@ Semantics kept from Drake's evaluation: ``if_then_else`` returns the branch its 
 picks (both are computed; numba's ``error_model="numpy"`` makes an untaken branch's sqrt of a
 negative number or division by zero a NaN that is discarded, never an exception); ``min``,
 ``max``, ``abs``, ``pow`` and the elementary functions are C's. ``tests/engine/test_compiled.py``
-checks the compiled and symbolic forms agree at random states and in a closed-loop run.
+checks the compiled and symbolic forms agree at random states, and the compiled and readable
+forms in a closed-loop run.
 """
 from __future__ import annotations
 
@@ -183,8 +184,8 @@ class _Writer:
                 return "True"
             if k == _FK.False_:
                 return "False"
-        raise ValueError(f"compiled: no code for {k} (fused=True, compiled=False evaluates it "
-                         f"symbolically)")
+        raise ValueError(f"compiled: no code for {k} (simulation.fused=false runs the Blocks "
+                         f"readable)")
 
 
 def generate(name: str, t, inputs, roots) -> tuple[str, np.ndarray]:
@@ -280,8 +281,7 @@ _EMPTY = np.zeros(0)
 def add_compiled_system(builder, name, t, states, in_vars: dict, out_sizes: dict, roots):
     """The states in one ``Integrator`` (named ``name``), their derivatives and the exported
     outputs ``roots`` = [xdot..., outputs...] in one ``CompiledVectorSystem`` fed by
-    [x, exported inputs]. The same ports as ``cse.add_staged_systems``: returns
-    (inputs, outputs, integrator)."""
+    [x, exported inputs]. Returns (inputs, outputs, integrator)."""
     nx = len(states)
     integ = builder.AddNamedSystem(name, Integrator(nx))
     in_names = list(in_vars)

@@ -2,8 +2,8 @@
 
 Pedal input -> linkage plant (rods, cables, feel, stops, friction, clearance) -> PCU ->
 rudder. The force Blocks are held in one ``Wiring`` and added either readable (one Python
-LeafSystem each) or fused (traced once: numba-compiled by default, ``simulation.compiled``, or
-Drake's SymbolicVectorSystem); ``scenario.simulation.fused`` chooses.
+LeafSystem each) or fused (traced once and compiled by numba); ``scenario.simulation.fused``
+chooses, and ``simulation.compiled=false`` asks for the readable form too.
 """
 import dataclasses as dc
 
@@ -333,8 +333,9 @@ def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = No
     which needs the plant's poses) the readable form, the MultibodyPlant in the diagram.
     ``replay``: step 2 of the two-step replay: no aircraft, turbulence or yaw damper in the
     diagram; the linkage is driven by the recorded signals (``Recording``; the yaw-damper motion
-    only with ``prescribe_yaw_damper``)."""
-    fused = sc.simulation.fused if fused is None else fused
+    only with ``prescribe_yaw_damper``). ``sc.simulation.compiled=false`` (Drake's own
+    evaluation of the Blocks) is the readable form whatever ``fused`` says."""
+    fused = (sc.simulation.fused if fused is None else fused) and sc.simulation.compiled
     builder = DiagramBuilder()
     gravity = (0.0, 0.0, -G0) if isinstance(sc.accelerations, OneGDown) else (0.0, 0.0, 0.0)
     fuse_plant = fused and meshcat is None
@@ -350,7 +351,7 @@ def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = No
         ji = JointIndex(plant)
         w = linkage_wiring(sc, ji, LinkageDynamics(plant, plant_context, ji,
                                                    sc.simulation.state_scales), prescribed)
-        ins, outs, _ = w.build_fused(builder, compiled=sc.simulation.compiled)
+        ins, outs, _ = w.build_fused(builder)
         state_port = outs["linkage_state"]
     else:
         plant, scene_graph, _ = add_linkage_plant(builder, sc.linkage, gravity)

@@ -321,8 +321,7 @@ def add_two_mass_plant(builder, sc: Scenario, fused: bool, hinge, stations,
     idx = two_mass_index(sc)
     w = two_mass_wiring(sc, idx, hinge, stations, prescribed_mixer)
     if fused:
-        ins, outs, _ = w.build_fused(builder, name="fused_two_mass",
-                                     compiled=sc.simulation.compiled)
+        ins, outs, _ = w.build_fused(builder, name="fused_two_mass")
     else:
         ins, outs = w.build_readable(builder)
     return idx, w, ins, outs, outs["linkage_state"]

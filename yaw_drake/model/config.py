@@ -177,9 +177,9 @@ class Simulation:
     fused: bool = True          # run the force Blocks and the plant's own equations
                                 # (LinkageDynamics) traced into one fused system (same math);
                                 # False: the readable form, the MultibodyPlant in the diagram
-    compiled: bool = True       # with fused: the fused expressions compiled by numba
-                                # (yaw_drake.engine.compiled, same math); False: evaluated by
-                                # Drake's SymbolicVectorSystem
+    compiled: bool = True       # the fused form is compiled by numba (yaw_drake.engine.compiled);
+                                # False: Drake's own evaluation of the Blocks, i.e. the
+                                # readable form (as fused=false; once Drake's SymbolicVectorSystem)
     state_scales: StateScales = dc.field(default_factory=StateScales)   # linkage state units the
                                 # integrator's error is measured in (fused only; default 1)
     log_period_s: float = 0.0   # 0: log every integrator step (no step-size constraint)

@@ -11,10 +11,11 @@
   simple rig, objective max kinetic energy.
 
 Each rig is a ``Wiring`` of Blocks (a 1-DOF body Block with 2 states plus the
-friction or clearance Block under test), built fused into one C++
-``SymbolicVectorSystem`` by default (``fused=False`` gives the readable form),
-run with an error-controlled integrator; every result dict carries
-``steps`` and ``derivative_evaluations`` of that integrator.
+friction or clearance Block under test), built fused (traced and compiled by
+numba, ``yaw_drake.engine.compiled``) by default (``fused=False`` gives the
+readable form), run on Drake's Simulator with an error-controlled integrator;
+every result dict carries ``steps`` and ``derivative_evaluations`` of that
+integrator.
 """
 
 import itertools
