@@ -67,6 +67,7 @@ FRICTION_JOINTS = {"forward_cable": "forward_quadrant_pivot", "aft_cable": "aft_
                    "pedal": "pedal_pivot", "summing": "torque_tube_pivot",
                    "input_link": "pcu_input_link_pivot"}   # friction location -> its joint
 
+
 def stiction_damping_from_ratio(p: Friction, referred_inertia, path: str) -> Friction:
     """``p`` with, when its ``stiction_damping_ratio`` > 0, its stiction damping that fraction of
     critical for the body it acts on (``referred_inertia()``: kg, that body's inertia referred
@@ -80,7 +81,6 @@ def stiction_damping_from_ratio(p: Friction, referred_inertia, path: str) -> Fri
     p.check(path)
     return dc.replace(p, stiction_damping=p.stiction_damping_ratio *
                       critical_stiction_damping(p, referred_inertia()))
-
 
 
 @dc.dataclass
@@ -312,6 +312,7 @@ class _Dumper(yaml.SafeDumper):
 
 _Dumper.add_representer(_Tagged, lambda d, data: d.represent_mapping("!" + data.tag, dict(data)))
 
+
 def _represent_value(dumper, obj):
     """A parameters dataclass as a mapping of its fields, tagged ``!ClassName`` where it is one
     variant of a choice (``variant_classes``); Drake's serializable structs (SimulatorConfig) as
@@ -327,7 +328,6 @@ def _represent_value(dumper, obj):
 
 
 _Dumper.add_multi_representer(object, _represent_value)
-
 
 
 class _FastDumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):
