@@ -467,7 +467,9 @@ def _configure_logging(args):
     root.addHandler(_StderrHandler())
     root.setLevel(logging.INFO if args.verbose else logging.WARNING)
     logging.getLogger("yaw_drake").setLevel(level)
-    if not args.verbose:
+    if args.verbose:                # asked for: also where an earlier call set "warning"
+        os.environ["DASK_LOGGING__DISTRIBUTED"] = "info"
+    else:
         os.environ.setdefault("DASK_LOGGING__DISTRIBUTED", "warning")
         logging.getLogger("distributed").setLevel(logging.WARNING)
 

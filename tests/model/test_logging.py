@@ -3,6 +3,7 @@ warnings only under ``--quiet``, DEBUG lines too under ``--verbose``; Dask's INF
 under ``--verbose``. The command's product (the JSON on stdout) is the same at every level."""
 import json
 import logging
+import os
 import subprocess
 import sys
 
@@ -67,8 +68,9 @@ def test_dask_info_lines_only_under_verbose(tmp_path):
     runs = {}
     for flag in ("", "--verbose"):
         argv = ["doe", "--study", "demo", "--out", str(tmp_path / (flag or "default"))]
+        env = {k: v for k, v in os.environ.items() if k != "DASK_LOGGING__DISTRIBUTED"}
         p = subprocess.run([sys.executable, "-m", "yaw_drake", *argv] + ([flag] if flag else []),
-                           capture_output=True, text=True, timeout=900)
+                           capture_output=True, text=True, timeout=900, env=env)
         assert p.returncode == 0, p.stderr[-3000:]
         runs[flag] = p.stderr
     assert dask_info_lines(runs[""]) == [], runs[""]
