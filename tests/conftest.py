@@ -10,10 +10,11 @@ def static_sweep_result():
     return run_static_sweep()
 
 
-@pytest.fixture
+@pytest.fixture(autouse=True)
 def restore_logging(monkeypatch):
     """The logging state ``cli.main`` sets (levels, its stderr handler, Dask's variable) put
-    back after the test: other tests expect theirs."""
+    back after every test: other tests expect theirs (a handler left on the root logger writes
+    a later test's log lines into the stream that test watches)."""
     monkeypatch.delenv("DASK_LOGGING__DISTRIBUTED", raising=False)   # restored after the test
     root, ours = logging.getLogger(), logging.getLogger("yaw_drake")
     saved = (list(root.handlers), root.level, ours.level)
