@@ -3,6 +3,8 @@ import logging
 
 import pytest
 
+from yaw_drake import cli
+
 
 @pytest.fixture(scope="session")
 def static_sweep_result():
@@ -13,11 +15,14 @@ def static_sweep_result():
 @pytest.fixture(autouse=True)
 def restore_logging(monkeypatch):
     """The logging state ``cli.main`` sets (levels, its stderr handler, Dask's variable) put
-    back after every test: other tests expect theirs (a handler left on the root logger writes
-    a later test's log lines into the stream that test watches)."""
+    back after every test, and its stderr handler taken off before each (a module-scoped
+    fixture calling ``cli.main`` adds one before this runs): a handler left on the root logger
+    writes a later test's log lines into the stream that test watches."""
     monkeypatch.delenv("DASK_LOGGING__DISTRIBUTED", raising=False)   # restored after the test
     root, ours = logging.getLogger(), logging.getLogger("yaw_drake")
-    saved = (list(root.handlers), root.level, ours.level)
+    saved = ([h for h in root.handlers if not isinstance(h, cli._StderrHandler)], root.level,
+             ours.level)
+    root.handlers[:] = saved[0]
     yield
     root.handlers[:] = saved[0]
     root.setLevel(saved[1])
