@@ -61,7 +61,7 @@ UNITS = {
 }
 # the measured-data vocabulary (docs/interfaces.md): channel -> the unit of its column
 CHANNELS = {"pedal_force": "N", "pedal_pos": "m", "rudder": "deg", "pcu_xa": "m",
-            "yaw_rate": "radps", "beta": "rad", "ay": "mps2", "yd_cmd": "m"}
+            "yaw_rate": "radps", "beta": "rad", "ay": "mps2", "yd_cmd": "m", "aileron": "deg"}
 CHANNEL_COLUMNS = tuple(f"{k}_{u}" for k, u in CHANNELS.items())    # t_s aside
 INPUTS = ("pedal_force_N", "pedal_pos_m")          # at least one of them drives the maneuver
 METADATA_KEYS = ("maneuver", "flight_case", "yaw_damper", "turbulence", "source")
@@ -381,7 +381,8 @@ _JOINT_UNITS = {"pcu_piston_slide": ("m", "mps"), "front_mass": ("m", "mps"),
 # vector signals of a Result: per element, the name of what it is and its unit (SI)
 _ELEMENTS = {
     # systems/aircraft.py, input u = [aileron (rad), rudder (rad), side gust (m/s)]
-    "aircraft_input": (("aileron", "rad"), ("aircraft_rudder", "rad"), ("side_gust", "mps")),
+    "aircraft_input": (("aircraft_aileron", "rad"), ("aircraft_rudder", "rad"),
+                       ("side_gust", "mps")),   # "aileron_rad" would read as aileron_deg
 }
 
 
