@@ -29,7 +29,8 @@ def registry():
     if _REGISTRY is None:
         import pint
         _REGISTRY = pint.UnitRegistry()
-        _REGISTRY.define("percent = 0.01 = %")  # '%' as a unit (pint >= 0.21 knows 'percent')
+        if "%" not in _REGISTRY:    # '%' as a unit (pint >= 0.21 knows it; redefining warns)
+            _REGISTRY.define("percent = 0.01 = %")
     return _REGISTRY
 
 

@@ -20,7 +20,11 @@ condition, as the thesis' Excel worksheet did (App. E.4):
     L_beta = q S b C_l_beta / Ixx,   L_p = q S b^2 C_l_p / (2 U0 Ixx), ...
 with the product of inertia folded in (primed derivatives; Ixz = 0 by default).
 
-Derivation of the cruise coefficients (documented in ``CRUISE_DERIVATIVES``): the
+The flight cases (condition and derivatives, every value with its source) are YAML
+files, read by ``flight_cases.py``: the built-in cruise and yaw_kick in
+yaw_drake/data/flight_cases, or a user's (docs/flight-cases.md).
+
+Derivation of the cruise coefficients (yaw_drake/data/flight_cases/cruise.yaml): the
 legible entries of the thesis' A (Y_beta -0.14, g/U0 0.045, -0.99, L_p -2.39,
 N_r -0.22) and B were converted with the assumed geometry below. L_beta, L_r,
 N_beta, N_p are illegible in the OCR; they were solved numerically so that A has
@@ -36,152 +40,106 @@ coefficients" (sec. 2.1.3.4); C_y_r = 1.86 (from the -0.99) is large for the sam
 """
 
 import dataclasses as dc
+import logging
 import math
 
 import numpy as np
 from pydrake.systems.primitives import LinearSystem
 
-from ..errors import InputError, require, require_positive
+from ..engine.linearize import zeta_wn
+from ..errors import require
 from ..units import FOOT, G0, KNOT
+from .flight_cases import (FlightCase, FlightCondition, StabilityDerivatives,  # noqa: F401
+                           cas_from_tas, isa, known_cases, read_case, speed_of_sound,
+                           tas_from_cas)
+# ^ FlightCondition, isa, tas_from_cas and known_cases: re-exported, the flight case's API
+
+log = logging.getLogger(__name__)
 
 STATE_NAMES = ["beta", "phi", "p", "psi", "r"]
 INPUT_NAMES = ["aileron", "rudder", "side_gust"]
 OUTPUT_NAMES = STATE_NAMES + ["ay_cg", "ay_sensor"]
-_R_AIR = 287.05287  # J/(kg K), ISA
-_GAMMA = 1.4
 
 
-def isa(altitude_m: float):
-    """ISA temperature (K), pressure (Pa), density (kg/m^3) up to 20 km."""
-    require(-500.0 <= altitude_m <= 20000.0, "altitude_m", f"outside ISA 0-20 km: {altitude_m}")
-    if altitude_m <= 11000.0:
-        t = 288.15 - 0.0065 * altitude_m
-        p = 101325.0 * (t / 288.15) ** (G0 / (0.0065 * _R_AIR))
-    else:
-        t = 216.65
-        p = 22632.06 * math.exp(-G0 * (altitude_m - 11000.0) / (_R_AIR * t))
-    return t, p, p / (_R_AIR * t)
+def flight_case(value: str, where: str = "flight_case") -> FlightCase:
+    """The flight case ``value`` (a fresh copy): a built-in name (``known_cases()``: cruise,
+    yaw_kick) or the path of a flight-case YAML file (docs/flight-cases.md; relative: to the
+    current folder). The first time a file is read in a process, its airspeed, altitude, mass
+    and lateral modes are logged at INFO, to compare with what one knows of the aircraft.
+    Unknown names, missing or bad files raise InputError (naming ``where``, or the file and
+    the key)."""
+    case, first = read_case(value, where)
+    if first:
+        for line in summary_lines(case_summary(case)):
+            log.info("%s", line)
+        for name, rule in case.derivatives.violations():
+            log.warning("flight case %s: derivatives.%s %s, got %g: the model refuses it "
+                        "unless allow_unstable", case.name, name, rule,
+                        getattr(case.derivatives, name))
+    return case
 
 
-def tas_from_cas(cas_m_per_s: float, altitude_m: float) -> float:
-    """True airspeed (m/s) from calibrated airspeed, ISA, subsonic compressible flow."""
-    a0 = math.sqrt(_GAMMA * _R_AIR * 288.15)
-    t, p, _ = isa(altitude_m)
-    qc = 101325.0 * ((1.0 + 0.2 * (cas_m_per_s / a0) ** 2) ** 3.5 - 1.0)
-    mach = math.sqrt(5.0 * ((qc / p + 1.0) ** (2.0 / 7.0) - 1.0))
-    return mach * math.sqrt(_GAMMA * _R_AIR * t)
+def case_summary(case: FlightCase) -> dict:
+    """What a user checks a flight case by: its airspeeds, altitude, mass, inertias and the
+    lateral modes of its A matrix (``lateral_modes``; ``modes`` None when the eigenvalues are
+    not 3 real ones and a complex pair). Times in s, frequencies in rad/s and Hz."""
+    fc = case.condition
+    A = dimensional_matrices(case)[0]
+    ev = sorted(np.linalg.eigvals(A), key=lambda e: (e.real, e.imag))
+    tas, alt, rho = fc.true_airspeed_m_per_s, fc.altitude_m, fc.density()
+    out = {"name": case.name, "description": case.description, "file": case.file,
+           "true_airspeed_m_per_s": tas, "true_airspeed_kt": tas / KNOT,
+           "calibrated_airspeed_kt": cas_from_tas(tas, alt) / KNOT,
+           "equivalent_airspeed_kt": tas * math.sqrt(rho / isa(0.0)[2]) / KNOT,
+           "mach": tas / speed_of_sound(alt), "dynamic_pressure_Pa": fc.dynamic_pressure(),
+           "altitude_m": alt, "altitude_ft": alt / FOOT, "density_kg_per_m3": rho,
+           "mass_kg": fc.mass_kg, "Ixx_kg_m2": fc.Ixx_kg_m2, "Izz_kg_m2": fc.Izz_kg_m2,
+           "Ixz_kg_m2": fc.Ixz_kg_m2, "eigenvalues": [[float(e.real), float(e.imag)] for e in ev],
+           "modes": None,
+           "sign_rules_broken": [f"{n} {rule}" for n, rule in case.derivatives.violations()]}
+    try:
+        modes = lateral_modes(A)
+    except ValueError:
+        return out
+    dr = modes["dutch_roll"]
+    zeta, wn = zeta_wn(dr)
+    spiral, roll = modes["spiral"], modes["roll"]
+    out["modes"] = {
+        "dutch_roll": {"eigenvalue": [dr.real, dr.imag], "natural_frequency_rad_per_s": wn,
+                       "natural_frequency_hz": wn / (2 * math.pi), "damping_ratio": zeta,
+                       "period_s": 2 * math.pi / dr.imag},
+        "roll": {"eigenvalue": roll, "time_constant_s": -1.0 / roll if roll < 0 else None},
+        "spiral": {"eigenvalue": spiral,
+                   "time_constant_s": -1.0 / spiral if spiral < 0 else None,
+                   "time_to_double_s": math.log(2.0) / spiral if spiral > 0 else None},
+        "heading": modes["heading"]}
+    return out
 
 
-@dc.dataclass
-class StabilityDerivatives:
-    """Non-dimensional lateral derivatives, per rad; p and r made non-dimensional by b/(2 U0).
-
-    Defaults: the cruise set back-computed from the thesis' A and B (see the module
-    docstring); ``source`` of each value is in the comment.
-    """
-    C_y_beta: float = -1.169   # from A[beta,beta] = -0.14 (legible)
-    C_y_p: float = 0.0         # from A[beta,p] = 0 (legible)
-    C_y_r: float = 1.857       # from A[beta,r] = -0.99 (legible) = C_y_r term - 1;
-                               # large, see docstring
-    C_y_da: float = 0.03649    # from B[beta,aileron] = 0.00437 (legible)
-    C_y_dr: float = 0.2714     # from B[beta,rudder] = 0.0325 (legible)
-    C_l_beta: float = -0.1435  # solved: L_beta = -12.51 1/s^2 (illegible in the OCR)
-    C_l_p: float = -0.6097     # from A[p,p] = -2.39 (legible)
-    C_l_r: float = 0.6760      # solved: L_r = 2.65 1/s (illegible); large, see docstring
-    C_l_da: float = 0.1094     # from B[p,aileron] ~ 9.538 (partly legible)
-    C_l_dr: float = 0.04427    # from B[p,rudder] ~ 3.86 (doubtful reading)
-    C_n_beta: float = 0.07079  # solved: N_beta = 1.852 1/s^2 (illegible)
-    C_n_p: float = -0.2109     # solved: N_p = -0.248 1/s (illegible)
-    C_n_r: float = -0.1871     # from A[r,r] = -0.22 (legible)
-    C_n_da: float = 0.002531   # from B[r,aileron] ~ 0.0662 (doubtful reading, sign as printed)
-    C_n_dr: float = -0.1032    # from B[r,rudder] = -2.7 (legible)
-
-    def check(self, path):
-        """Flag nonsense (sign conventions of the module docstring)."""
-        rules = [("C_y_beta", self.C_y_beta < 0, "must be < 0 (side force opposes sideslip)"),
-                 ("C_l_p", self.C_l_p < 0, "must be < 0 (roll damping)"),
-                 ("C_n_r", self.C_n_r < 0, "must be < 0 (yaw damping)"),
-                 ("C_n_beta", self.C_n_beta > 0, "must be > 0 (weathercock stability)"),
-                 ("C_l_beta", self.C_l_beta <= 0, "must be <= 0 (stable dihedral effect)"),
-                 ("C_n_dr", self.C_n_dr < 0,
-                  "must be < 0 (rudder trailing edge left yaws nose left)"),
-                 ("C_y_dr", self.C_y_dr >= 0,
-                  "must be >= 0 (rudder trailing edge left pushes the fin right)")]
-        for name, ok, what in rules:
-            require(ok, f"{path}.{name}", f"{what}, got {getattr(self, name)!r}")
-
-
-@dc.dataclass
-class FlightCondition:
-    """Mass, inertia, geometry and flight state. Geometry and inertias are assumed (documented)."""
-    altitude_m: float = 11278.0             # App. E.2 (36,000 ft)
-    true_airspeed_m_per_s: float = 218.1    # App. E.2; g/U0 = 0.045 in A confirms it
-                                            # (ISA Mach 0.74; thesis says 0.8)
-    density_kg_per_m3: float = 0.0          # 0: ISA at altitude_m (0.3483 kg/m^3 at 11,278 m)
-    mass_kg: float = 15321.9                # App. E.2 Table E.2, medium weight
-    Ixx_kg_m2: float = 9.0e4                # assumed: radius of gyration 0.25 b/2, business jet
-                                            # (Roskam Part V range)
-    Izz_kg_m2: float = 3.0e5                # assumed: radius of gyration ~0.44 (b+l)/4
-    Ixz_kg_m2: float = 0.0                  # assumed: principal stability axes
-                                            # (the thesis' A has no coupling)
-    wing_area_m2: float = 48.31             # assumed: Challenger-600-class business jet
-    span_m: float = 19.61                   # assumed: same class
-    theta0_rad: float = 0.0                 # assumed: level flight, stability axes
-    sensor_station_m: list = dc.field(default_factory=lambda: [8.0, 0.0, -0.5])
-    # ^ assumed pilot seat relative to c.g., body axes (x fwd, y right, z down), m
-
-    def check(self, path):
-        require_positive(self, path, "true_airspeed_m_per_s", "mass_kg", "Ixx_kg_m2", "Izz_kg_m2",
-                         "wing_area_m2", "span_m")
-        require_positive(self, path, "density_kg_per_m3", allow_zero=True)
-        require(self.Ixz_kg_m2 ** 2 < self.Ixx_kg_m2 * self.Izz_kg_m2, f"{path}.Ixz_kg_m2",
-                "Ixz^2 must be < Ixx*Izz")
-        require(len(self.sensor_station_m) == 3, f"{path}.sensor_station_m", "needs [x, y, z] in m")
-
-    def density(self) -> float:
-        return self.density_kg_per_m3 if self.density_kg_per_m3 > 0 else isa(self.altitude_m)[2]
-
-    def dynamic_pressure(self) -> float:
-        return 0.5 * self.density() * self.true_airspeed_m_per_s ** 2
-
-
-@dc.dataclass
-class FlightCase:
-    """A named flight case: condition + derivatives."""
-    name: str = "cruise"
-    description: str = ""
-    condition: FlightCondition = dc.field(default_factory=FlightCondition)
-    derivatives: StabilityDerivatives = dc.field(default_factory=StabilityDerivatives)
-
-    def check(self, path):
-        self.condition.check(f"{path}.condition")
-        self.derivatives.check(f"{path}.derivatives")
-
-
-_YAW_KICK_ALT = 15000.0 * FOOT
-_CASES = {
-    "cruise": FlightCase(
-        "cruise",
-        "36,000 ft, Mach 0.8 (App. E.2: 11,278 m, 218.1 m/s), medium weight; thesis A, B"),
-    "yaw_kick": FlightCase(
-        "yaw_kick", "275 KCAS at 15,000 ft ISA (sec. 5.2.2) = 175.6 m/s TAS (341 KTAS, M 0.545); "
-        "same mass, geometry and non-dimensional derivatives as cruise (Mach effects neglected)",
-        FlightCondition(altitude_m=_YAW_KICK_ALT,
-                        true_airspeed_m_per_s=tas_from_cas(275.0 * KNOT, _YAW_KICK_ALT))),
-}
-
-
-def known_cases():
-    return sorted(_CASES)
-
-
-def flight_case(case_name: str) -> FlightCase:
-    """The named flight case (a fresh copy).
-    Unknown names raise InputError listing the known ones."""
-    if case_name not in _CASES:
-        raise InputError("flight_case", f"unknown flight case {case_name!r}; "
-                                        f"known: {', '.join(known_cases())}")
-    return dc.replace(_CASES[case_name])
+def summary_lines(s: dict) -> list:
+    """``case_summary`` as the lines a person reads (what loading a case logs)."""
+    lines = [f"flight case {s['name']} ({s['file']}): TAS {s['true_airspeed_m_per_s']:.1f} m/s "
+             f"({s['true_airspeed_kt']:.1f} kt, CAS {s['calibrated_airspeed_kt']:.1f} kt, "
+             f"EAS {s['equivalent_airspeed_kt']:.1f} kt, Mach {s['mach']:.3f}), altitude "
+             f"{s['altitude_m']:.0f} m ({s['altitude_ft']:.0f} ft), mass {s['mass_kg']:.0f} kg, "
+             f"q {s['dynamic_pressure_Pa']:.0f} Pa"]
+    m = s["modes"]
+    if m is None:
+        ev = ", ".join(f"{re_:.4g}{im:+.4g}i" for re_, im in s["eigenvalues"])
+        return lines + [f"  lateral modes not separable (not 3 real eigenvalues and a complex "
+                        f"pair): {ev}"]
+    dr, roll, sp = m["dutch_roll"], m["roll"], m["spiral"]
+    lines.append(f"  Dutch roll: natural frequency {dr['natural_frequency_rad_per_s']:.3f} rad/s "
+                 f"({dr['natural_frequency_hz']:.3f} Hz), damping ratio "
+                 f"{dr['damping_ratio']:.3f}, period {dr['period_s']:.2f} s")
+    lines.append("  roll mode: " + (f"time constant {roll['time_constant_s']:.3f} s"
+                                    if roll["time_constant_s"] else
+                                    f"unstable ({roll['eigenvalue']:.4g} 1/s)"))
+    lines.append("  spiral mode: " + (
+        f"time constant {sp['time_constant_s']:.1f} s (convergent)" if sp["time_constant_s"]
+        else f"divergent, time to double {sp['time_to_double_s']:.1f} s"
+        if sp["time_to_double_s"] else "neutral"))
+    return lines
 
 
 def dimensional_matrices(case: FlightCase):
