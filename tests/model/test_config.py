@@ -129,3 +129,114 @@ def test_stiction_damping_ratio_and_its_null():
     off = load_scenario("ch5_kick", overrides=["friction.forward_cable.stiction_damping_ratio=0.0",
                                                "friction.forward_cable.stiction_damping=123.0"])
     assert off.friction.resolved("forward_cable", g).stiction_damping == 123.0
+
+
+def test_user_file_base_names_package_scenarios(tmp_path):
+    """A one-scenario file's ``base:`` (a name or a list) names package scenarios, merged in
+    order under the file's own keys, tags and all; the same with --set on top."""
+    from yaw_drake.model.config import same_scenario
+    f = tmp_path / "mine.yaml"
+    f.write_text("base: [kick_and_rest]\nsimulation: {duration_s: 5.0}\n"
+                 "rods: {front: !RigidConnection {}}\n")
+    sc = load_scenario(str(f))
+    ref = load_scenario("kick_and_rest", overrides=["simulation.duration_s=5.0",
+                                                    "rods.front=!RigidConnection {}"])
+    assert same_scenario(sc, ref)
+    assert isinstance(sc.rods.summing, RodEndClearance)       # kept from the base
+    assert sc.simulation.integrator.max_step_size == 0.01     # merged below, not replaced
+    f.write_text("base: pedal_release_one_third\n")
+    assert same_scenario(load_scenario(str(f), overrides=["feel.breakout_N=40"]),
+                         load_scenario("pedal_release_one_third", overrides=["feel.breakout_N=40"]))
+
+
+def test_user_file_of_named_scenarios_bases_in_the_file_first(tmp_path):
+    """In a file of named scenarios a base resolves in the file first (a name the package also
+    has is the file's), then in the package; FILE.yaml:NAME picks one, FILE.yaml alone takes
+    a file's single scenario."""
+    f = tmp_path / "mine.yaml"
+    f.write_text("nominal_friction:\n  description: mine\n  feel: {breakout_N: 41.0}\n"
+                 "rig:\n  base: [ground, nominal_friction]\n  simulation: {duration_s: 4.0}\n")
+    rig = load_scenario(f"{f}:rig")
+    assert rig.feel.breakout_N == 41.0 and rig.simulation.duration_s == 4.0
+    assert type(rig.actuator).__name__ == "HydraulicPcu"            # the package's ground
+    assert rig.friction.pedal == load_scenario("ground").friction.pedal
+    assert load_scenario(f"{f}:nominal_friction").description == "mine"
+    one = tmp_path / "one.yaml"
+    one.write_text("rig:\n  base: flight\n  simulation: {duration_s: 4.0}\n")
+    sc = load_scenario(str(one))
+    assert sc.flight_case == "yaw_kick" and sc.simulation.duration_s == 4.0
+
+
+@pytest.mark.parametrize("text,ref,match", [
+    ("base: nominal_frictoin\n", "{f}", r"mine\.yaml: scenario\.base: no scenario "
+                                        r"'nominal_frictoin'.*did you mean 'nominal_friction'"),
+    ("base: {a: 1}\n", "{f}", r"mine\.yaml: scenario\.base: must be a scenario name"),
+    ("a:\n  base: b\nb:\n  base: a\n", "{f}:a", r"mine\.yaml \[.\]\.base: inheritance loop"),
+    ("a:\n  base: nowhere\n", "{f}:a", r"mine\.yaml \[a\]\.base: no scenario 'nowhere'"),
+    ("a: {}\nb: {}\n", "{f}", r"mine\.yaml: holds 2 scenarios \(a, b\): name one as"),
+    ("a: {}\n", "{f}:c", r"mine\.yaml: no scenario 'c'"),
+    ("feel: {breakout_N: 30}\n", "{f}:a", r"mine\.yaml:a: the file holds one scenario mapping"),
+    ("a:\n  base: ground\n  pilto: !PedalForceProfile {}\n", "{f}:a",
+     r"mine\.yaml \[a\]: scenario\.pilto: unknown key.*did you mean 'pilot'"),
+    ("- 1\n", "{f}", r"mine\.yaml: expected a mapping"),
+])
+def test_user_file_bad_base_names_file_and_key(tmp_path, text, ref, match):
+    f = tmp_path / "mine.yaml"
+    f.write_text(text)
+    with pytest.raises(InputError, match=match):
+        load_scenario(ref.format(f=f))
+
+
+def test_scenario_file_refs_and_record_maneuver(tmp_path):
+    """What names a scenario file, and the maneuver a record of a scenario says: a package
+    scenario's name, else ground or flight by whether it flies."""
+    from yaw_drake.model.config import record_maneuver, scenario_file_ref
+    from pathlib import Path
+    assert scenario_file_ref("a/b.yaml") == (Path("a/b.yaml"), None)
+    assert scenario_file_ref("a/b.YML:rig") == (Path("a/b.YML"), "rig")
+    assert scenario_file_ref("kick_and_rest") is None and scenario_file_ref("x:y") is None
+    f = tmp_path / "mine.yaml"
+    f.write_text("base: kick_and_rest\n")
+    assert record_maneuver("kick_and_rest", load_scenario("kick_and_rest")) == "kick_and_rest"
+    assert record_maneuver(str(f), load_scenario(str(f))) == "flight"
+    f.write_text("base: pedal_release_one_third\n")
+    assert record_maneuver(str(f), load_scenario(str(f))) == "ground"
+
+
+def test_ground_and_flight_rigs_have_no_schedule():
+    """ground: the pedal-release rig (nominal friction, hydraulic PCUs, no aircraft) with the
+    pedal held at neutral, never released; flight: kick_and_rest's closed loop, feet off,
+    no turbulence, no clearance. Both are maneuvers a record may name."""
+    from yaw_drake.model import measured
+    from yaw_drake.systems.pilot import PedalForceProfile, PedalPositionProfile
+    from yaw_drake.systems.turbulence import NoTurbulence
+    from yaw_drake.systems.yaw_damper import NoYawDamper, YawDamper
+    from yaw_drake.systems.clearance import RigidConnection
+    ground, flight = load_scenario("ground"), load_scenario("flight")
+    rig = load_scenario("pedal_release_one_third")
+    assert ground.flight_case == "ground" and isinstance(ground.yaw_damper, NoYawDamper)
+    assert ground.friction == rig.friction and ground.actuator == rig.actuator
+    assert isinstance(ground.pilot, PedalPositionProfile) and ground.pilot.positions_m == [0.0]
+    assert ground.pilot.release_time_s == float("inf")
+    assert ground.pilot.leg_stiffness_N_per_m == rig.pilot.leg_stiffness_N_per_m
+    kick = load_scenario("kick_and_rest")
+    assert flight.flight_case == kick.flight_case and flight.friction == kick.friction
+    assert flight.actuator == kick.actuator and flight.hinge_moment == kick.hinge_moment
+    assert isinstance(flight.yaw_damper, YawDamper) and isinstance(flight.turbulence, NoTurbulence)
+    assert isinstance(flight.pilot, PedalForceProfile) and flight.pilot.forces_N == [0.0]
+    assert isinstance(flight.rods.front, RigidConnection)
+    assert {"ground", "flight"} <= set(measured.known_maneuvers())
+
+
+def test_aileron_needs_a_flight_and_is_switchable():
+    from yaw_drake.systems.aileron import AileronProfile, NoAileron
+    assert isinstance(load_scenario("flight").aileron, NoAileron)
+    sc = load_scenario("flight", overrides=[
+        "aileron=!AileronProfile {times_s: [0, 1], angles_rad: [0, 0.05]}"])
+    assert sc.aileron == AileronProfile(times_s=[0.0, 1.0], angles_rad=[0.0, 0.05])
+    with pytest.raises(InputError, match=r"scenario\.aileron: needs a flight case"):
+        load_scenario("ground", overrides=["aileron=!AileronProfile {times_s: [0], "
+                                           "angles_rad: [0.1]}"])
+    with pytest.raises(InputError, match=r"aileron\.angles_rad: must be in rad"):
+        load_scenario("flight", overrides=["aileron=!AileronProfile {times_s: [0], "
+                                           "angles_rad: [5.0]}"])

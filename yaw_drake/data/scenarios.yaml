@@ -146,6 +146,43 @@ rudder_sweep_takeoff:
     integrator: {integration_scheme: radau3, accuracy: 1.0e-3, max_step_size: 0.1, use_error_control: true}
 
 # ---------------------------------------------------------------------------------------------
+# Generic rigs for records of the user's (``# maneuver: ground`` / ``flight``): no schedule of
+# their own; the record's measured pilot input (and aileron, where measured) drives them.
+ground:
+  description: >
+    The validated ground rig of the pedal-release tests (thesis 4.4.6; pedal_release_one_third
+    without its schedule): nominal friction, hydraulic PCUs as the thesis' tripled force, no
+    aircraft (flight_case ground, no yaw damper, turbulence or gravity). The pedal is held at
+    neutral by the rig's leg (position-driven, never released): a record's measured pedal
+    input replaces it.
+  base: nominal_friction
+  actuator: !HydraulicPcu {}
+  pilot: !PedalPositionProfile {times_s: [0.0], positions_m: [0.0]}
+  flight_case: ground
+  yaw_damper: !NoYawDamper {}
+  turbulence: !NoTurbulence {}
+  accelerations: !NoGravity {}
+  aileron: !NoAileron {}
+  simulation: {duration_s: 3.0}
+
+flight:
+  description: >
+    The closed loop of a flight case (kick_and_rest without its schedule, clearances and
+    turbulence): 275 kt at 15,000 ft (yaw_kick case unless flight_case is overridden), nominal
+    friction, hydraulic PCU, hinge moment with its sideslip term, both yaw dampers on,
+    turbulence off, ailerons neutral. Feet off the pedals (zero pedal force): a record's
+    measured pilot input (and aileron) replaces it.
+  base: nominal_friction
+  flight_case: yaw_kick
+  pilot: !PedalForceProfile {times_s: [0.0], forces_N: [0.0]}
+  actuator: !HydraulicPcu {}
+  hinge_moment: !LinearHingeMoment {}
+  yaw_damper: !YawDamper {}
+  turbulence: !NoTurbulence {}
+  aileron: !NoAileron {}
+  simulation: {duration_s: 10.0}
+
+# ---------------------------------------------------------------------------------------------
 # Thesis chapter 5 (the yaw-kick study, docs/chapter5.md): scenarios that define the kick responses
 # (kick: ..., yaw_drake/model/kick.py). Every amplitude and duration the thesis does not print
 # is assumed and says so.

@@ -21,7 +21,7 @@ from .config import FRICTION_JOINTS, Scenario, stiction_damping_from_ratio
 from .logged import LOGGED, YAW_DAMPER_LOGGED, add_yaw_damper, export_logged
 from .linkage import (JointIndex, LinkageGeometry, add_linkage_plant, apply_inertia_overrides,
                       joint_inertias, shared_linkage_plant)
-from ..units import G0
+from ..units import DEG, G0
 from ..systems.cable import CableRuns
 from ..systems.feel import FeelUnit
 from ..systems.accelerations import AircraftAccelerations, OneGDown, StationAcceleration
@@ -31,6 +31,7 @@ from ..systems.hinge_moment import HingeMomentBlock, LinearHingeMoment, NullHing
 from ..systems.turbulence import add_turbulence
 from ..systems.yaw_damper import NoYawDamper
 from ..systems.pilot import PilotInput
+from ..systems.aileron import AileronInput, NoAileron
 from ..systems.linkage_dynamics import LinkageDynamics
 from ..systems.plant_io import GeneralizedForces, JointStates
 from ..systems.rod import JointSpring, Lever, PushPullRod, Scale
@@ -252,10 +253,26 @@ def _selector(n, *rows):
     return MatrixGain(s)
 
 
-def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
-    """The lateral aircraft in the loop: rudder from the plant state, gust from the turbulence,
-    sideslip to the hinge moment, yaw rate to the yaw damper. Returns the aircraft system and
-    the multiplexer of its input [aileron, rudder, gust]."""
+def add_aileron(builder, sc: Scenario, loggers: dict):
+    """The aileron input (rad, ``sc.aileron``): neutral (``NoAileron``, a constant 0), or the
+    profile's Block (``AileronInput``), its deflection logged in deg into ``loggers`` as
+    ``aileron_deg`` (the vocabulary's channel). Returns the output port."""
+    if isinstance(sc.aileron, NoAileron):
+        return builder.AddNamedSystem("aileron_neutral",
+                                      ConstantVectorSource(np.zeros(1))).get_output_port()
+    aileron = builder.AddNamedSystem("aileron", AileronInput(sc.aileron)).get_output_port()
+    deg = builder.AddNamedSystem("aileron_in_deg", MatrixGain(np.array([[1.0 / DEG]])))
+    builder.Connect(aileron, deg.get_input_port())
+    loggers["aileron_deg"] = LogVectorOutput(deg.get_output_port(), builder,
+                                             sc.simulation.log_period_s)
+    return aileron
+
+
+def add_aircraft(builder, sc: Scenario, state_port, ji, ins, loggers: dict):
+    """The lateral aircraft in the loop: aileron from ``sc.aileron`` (``add_aileron``, its
+    logger into ``loggers``), rudder from the plant state, gust from the turbulence, sideslip
+    to the hinge moment, yaw rate to the yaw damper. Returns the aircraft system and the
+    multiplexer of its input [aileron, rudder, gust]."""
     case = flight_case(sc.flight_case)
     aircraft = builder.AddNamedSystem("aircraft", make_aircraft(
         sc.flight_case, derivative_factors=sc.aircraft_derivative_factors))
@@ -263,8 +280,7 @@ def add_aircraft(builder, sc: Scenario, state_port, ji, ins):
     rudder = builder.AddNamedSystem("rudder_to_aircraft", _selector(nx, ji.q["rudder_hinge"]))
     builder.Connect(state_port, rudder.get_input_port())
     u = builder.AddNamedSystem("aircraft_inputs", Multiplexer([1, 1, 1]))
-    aileron = builder.AddNamedSystem("aileron_neutral", ConstantVectorSource(np.zeros(1)))
-    builder.Connect(aileron.get_output_port(), u.get_input_port(0))
+    builder.Connect(add_aileron(builder, sc, loggers), u.get_input_port(0))
     builder.Connect(rudder.get_output_port(), u.get_input_port(1))
     gust = add_turbulence(builder, sc.turbulence, case.condition.true_airspeed_m_per_s,
                           duration_s=sc.simulation.duration_s)
@@ -370,8 +386,13 @@ def build(sc: Scenario, fused: bool = None, meshcat=None, replay: Recording = No
         out_src, in_src = add_replay(builder, sc, replay, ins, prescribe_yaw_damper)
         loggers["aircraft"] = LogVectorOutput(out_src.get_output_port(), builder, period)
         loggers["aircraft_input"] = LogVectorOutput(in_src.get_output_port(), builder, period)
+        if not isinstance(sc.aileron, NoAileron):     # the recorded aileron, as step 1 logs it
+            deg = builder.AddNamedSystem("aileron_in_deg", MatrixGain(np.array([[1.0 / DEG,
+                                                                                 0.0, 0.0]])))
+            builder.Connect(in_src.get_output_port(), deg.get_input_port())
+            loggers["aileron_deg"] = LogVectorOutput(deg.get_output_port(), builder, period)
     elif sc.flight_case != "ground":
-        aircraft, u = add_aircraft(builder, sc, state_port, ji, ins)
+        aircraft, u = add_aircraft(builder, sc, state_port, ji, ins, loggers)
         loggers["aircraft"] = LogVectorOutput(aircraft.get_output_port(), builder, period)
         loggers["aircraft_input"] = LogVectorOutput(u.get_output_port(), builder, period)
     elif "sideslip" in ins:

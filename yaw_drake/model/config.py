@@ -35,6 +35,7 @@ from ..systems.hinge_moment import HingeMoment, NullHingeMoment
 from ..systems.turbulence import NoTurbulence, Turbulence, VonKarmanLateral
 from ..systems.yaw_damper import NoYawDamper, YawDamper, YawDamperParams
 from ..systems.pilot import PedalPositionProfile, PilotProfile
+from ..systems.aileron import Aileron, AileronProfile, NoAileron
 from ..systems.pcu import Actuator
 from ..systems.servo import IdealServo
 from ..systems.stops import StopParams
@@ -251,7 +252,10 @@ class Scenario:
     # assumed: 2e4 N*s/m keeps the servo pole -c/m_piston near -4.4e3 1/s; static stiffness
     # c/tau 5e5 N/m
     pilot: PilotProfile = dc.field(default_factory=PedalPositionProfile)
-    flight_case: str = "ground"   # "ground" (no aircraft loop) or a case of systems/aircraft.py
+    aileron: Aileron = dc.field(default_factory=NoAileron)   # the aircraft's aileron input u[0]
+    # (systems/aileron.py): !NoAileron {} neutral, or !AileronProfile {times_s, angles_rad}
+    flight_case: str = "ground"   # "ground" (no aircraft loop), a built-in flight case (cruise,
+    # yaw_kick) or the path of a flight-case YAML file (docs/flight-cases.md)
     aircraft_derivative_factors: typing.Dict[str, float] = dc.field(default_factory=dict)
     # stability derivative name -> factor on the flight case's value (tolerances, a model error)
     hinge_moment: HingeMoment = dc.field(default_factory=NullHingeMoment)
@@ -267,13 +271,14 @@ class Scenario:
 
     def check(self, path="scenario"):
         if self.flight_case != "ground":
-            with_derivative_factors(flight_case(self.flight_case),   # unknown names -> InputError
+            with_derivative_factors(flight_case(self.flight_case, f"{path}.flight_case"),
                                     self.aircraft_derivative_factors,
                                     f"{path}.aircraft_derivative_factors")
         else:
-            for name in ("yaw_damper", "turbulence", "accelerations"):
+            for name in ("yaw_damper", "turbulence", "accelerations", "aileron"):
                 v = getattr(self, name)
-                require(not isinstance(v, (YawDamper, VonKarmanLateral, AircraftAccelerations)),
+                require(not isinstance(v, (YawDamper, VonKarmanLateral, AircraftAccelerations,
+                                           AileronProfile)),
                         f"{path}.{name}",
                         f"needs a flight case (flight_case is 'ground'; known: "
                         f"{', '.join(known_cases())})")
@@ -458,22 +463,52 @@ def load_scenario(name: str, file: typing.Optional[Path] = None,
                   overrides: typing.Sequence[str] = ()) -> Scenario:
     """Scenario ``name`` from ``file`` (default: the package's scenarios.yaml).
 
-    ``name`` may also be a path to a YAML file holding one scenario mapping.
+    ``name`` may also be a scenario YAML file of the user's (``scenario_file_ref``): ``FILE.yaml``
+    holding one scenario mapping (or a mapping of scenario names with one scenario in it), or
+    ``FILE.yaml:NAME``, scenario NAME of a file of named scenarios. ``base:`` in a user's file
+    names scenarios of the same file first, then the package's.
     ``overrides``: strings ``key.path=value`` (YAML value, tags allowed) applied on top.
     """
     data, where = scenario_mapping(name, file, overrides)
     return scenario_from_mapping(data, where)
 
 
+YAML_SUFFIXES = (".yaml", ".yml")
+
+
+def scenario_file_ref(ref: str) -> typing.Optional[typing.Tuple[Path, typing.Optional[str]]]:
+    """(file, scenario name or None) when ``ref`` names a scenario YAML file: ``FILE.yaml``
+    (None: the file's one scenario) or ``FILE.yaml:NAME``; None for a package scenario name."""
+    ref = str(ref)
+    if Path(ref).suffix.lower() in YAML_SUFFIXES:
+        return Path(ref), None
+    head, sep, tail = ref.rpartition(":")
+    if sep and tail and Path(head).suffix.lower() in YAML_SUFFIXES:
+        return Path(head), tail
+    return None
+
+
+def is_package_scenario(ref: str) -> bool:
+    """Whether ``ref`` is the name of a scenario of the package's scenarios.yaml."""
+    return scenario_file_ref(ref) is None and ref in _scenario_file(SCENARIOS_FILE)
+
+
+def record_maneuver(ref: str, sc: Scenario) -> str:
+    """The ``# maneuver:`` a record of scenario ``ref`` (run as ``sc``) carries: the package
+    scenario's name, else the generic rig it is: ``flight`` when it flies
+    (``flight_case`` not ``ground``), else ``ground``."""
+    if is_package_scenario(ref):
+        return ref
+    return "ground" if sc.flight_case == "ground" else "flight"
+
+
 def scenario_mapping(name: str, file: typing.Optional[Path] = None,
                      overrides: typing.Sequence[str] = ()) -> typing.Tuple[dict, str]:
     """The (tagged) mapping of scenario ``name`` with its bases merged and ``overrides`` applied,
     not yet loaded, and where it came from (for messages): what ``load_scenario`` loads."""
-    if file is None and Path(name).suffix in (".yaml", ".yml"):
-        path = Path(name)
-        if not path.is_file():
-            raise InputError(str(path), "scenario file not found")
-        data, where = parse_yaml(path.read_text(), str(path)) or {}, str(path)
+    ref = scenario_file_ref(name) if file is None else None
+    if ref is not None:
+        data, where = _user_scenario(*ref)
     else:
         file = Path(file) if file else SCENARIOS_FILE
         scenarios = _scenario_file(file)
@@ -482,10 +517,54 @@ def scenario_mapping(name: str, file: typing.Optional[Path] = None,
             hint = f"; did you mean '{close[0]}'?" if close else ""
             raise InputError(str(file),
                              f"no scenario '{name}'{hint} (known: {', '.join(scenarios)})")
-        data, where = _resolve_base(scenarios, name, str(file)), f"{file} [{name}]"
+        package = None if file == SCENARIOS_FILE else _scenario_file(SCENARIOS_FILE)
+        data = _resolve_base(scenarios, name, str(file), fallback=package)
+        where = f"{file} [{name}]"
     for ov in overrides:
         data = apply_override(data, ov, where)
     return data, where
+
+
+def _one_scenario(data: dict) -> bool:
+    """Whether a user file's top-level mapping is one scenario's keys (else: scenario names ->
+    scenarios): a key of ``Scenario`` or ``base`` among them, or a value that is no untagged
+    mapping (a tagged or a scalar value belongs to a scenario key, a typo's included)."""
+    fields = {f.name for f in dc.fields(Scenario)} | {"base"}
+    return any(k in fields for k in data) or not all(
+        v is None or (isinstance(v, dict) and not isinstance(v, _Tagged)) for v in data.values())
+
+
+def _user_scenario(path: Path, name: typing.Optional[str]) -> typing.Tuple[dict, str]:
+    """(mapping with its bases merged, where) of a scenario in a user's YAML file
+    (``scenario_file_ref``); bases resolve in the file first, then in the package."""
+    if not path.is_file():
+        raise InputError(str(path), "scenario file not found")
+    data = parse_yaml(path.read_text(), str(path))
+    data = {} if data is None else data
+    if not isinstance(data, dict):
+        raise InputError(str(path), "expected a mapping: one scenario's keys, or scenario names "
+                                    "-> scenarios")
+    package = _scenario_file(SCENARIOS_FILE)
+    if _one_scenario(data):
+        if name is not None:
+            raise InputError(f"{path}:{name}", "the file holds one scenario mapping, not named "
+                                               "scenarios: give the file alone")
+        return (_resolve_base({_ONE: data}, _ONE, str(path), fallback=package,
+                              key=f"{path}: scenario.base"), str(path))
+    if name is None:
+        if len(data) != 1:
+            raise InputError(str(path), f"holds {len(data)} scenarios ({', '.join(map(str, data))})"
+                                        f": name one as {path}:NAME")
+        name = next(iter(data))
+    if name not in data:
+        close = difflib.get_close_matches(name, [str(k) for k in data], n=1)
+        hint = f"; did you mean '{close[0]}'?" if close else ""
+        raise InputError(str(path), f"no scenario '{name}'{hint} (known: "
+                                    f"{', '.join(map(str, data))})")
+    return _resolve_base(data, name, str(path), fallback=package), f"{path} [{name}]"
+
+
+_ONE = object()     # the scenario of a one-scenario file, as a name no scenario has
 
 
 def scenario_from_yaml(text: str, where: str) -> Scenario:
@@ -524,20 +603,34 @@ def same_scenario(a: Scenario, b: Scenario) -> bool:
     return yaml_value(a) == yaml_value(b)
 
 
-def _resolve_base(scenarios: dict, name: str, where: str, seen=()) -> dict:
+def _resolve_base(scenarios: dict, name, where: str, seen=(), fallback: dict = None,
+                  key: str = None) -> dict:
     """A scenario's mapping with its ``base:`` scenarios (a name or a list, merged in order)
-    underneath it."""
+    underneath it. A base not in ``scenarios`` is looked up in ``fallback`` (the package's
+    scenarios, for a user's file), resolved there. ``key``: where the ``base`` key is, for
+    messages (default ``WHERE [NAME].base``)."""
     data = dict(scenarios[name] or {})
     bases = data.pop("base", None)
     if bases is None:
         return data
+    key = key or f"{where} [{name}].base"
+    names = [bases] if isinstance(bases, str) else bases
+    if not isinstance(names, list) or not all(isinstance(b, str) for b in names):
+        raise InputError(key, f"must be a scenario name or a list of names, got {bases!r}")
     merged = {}
-    for base in [bases] if isinstance(bases, str) else list(bases):
-        if base not in scenarios:
-            raise InputError(f"{where} [{name}].base", f"no scenario '{base}' to inherit from")
+    for base in names:
         if base in seen or base == name:
-            raise InputError(f"{where} [{name}].base", f"inheritance loop through '{base}'")
-        merged = deep_merge(merged, _resolve_base(scenarios, base, where, seen + (name,)))
+            raise InputError(key, f"inheritance loop through '{base}'")
+        if base in scenarios:
+            below = _resolve_base(scenarios, base, where, seen + (name,), fallback)
+        elif fallback is not None and base in fallback:
+            below = _resolve_base(fallback, base, str(SCENARIOS_FILE))
+        else:
+            known = [str(k) for k in scenarios if k is not _ONE] + list(fallback or ())
+            close = difflib.get_close_matches(base, known, n=1)
+            hint = f"; did you mean '{close[0]}'?" if close else ""
+            raise InputError(key, f"no scenario '{base}' to inherit from{hint}")
+        merged = deep_merge(merged, below)
     return deep_merge(merged, data)
 
 
