@@ -37,7 +37,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..runtime import outputs
-from ..systems.aircraft import known_cases
+from ..systems.aircraft import flight_case, known_cases
+from ..systems.flight_cases import case_reference, is_case_file
 from ..systems.turbulence import NoTurbulence
 from ..systems.yaw_damper import NoYawDamper
 from ..units import DEG, FOOT, G0, INCH, LBF, PSI
@@ -111,7 +112,10 @@ def maneuver_scenario(maneuver: str) -> str:
     return MANEUVER_ALIASES.get(maneuver, maneuver)
 
 
-def _check_metadata(where, key, value, meta):
+def _check_metadata(where, key, value, meta, base_dir=None):
+    """``value`` of metadata ``key`` checked, as the record keeps it: a ``flight_case`` file
+    path made absolute against ``base_dir`` (default: the folder of the file ``where`` starts
+    with, the record's)."""
     if key not in METADATA_KEYS:
         raise InputError(where, f"unknown metadata key '{key}' "
                                 f"(allowed: {', '.join(METADATA_KEYS)};"
@@ -124,9 +128,26 @@ def _check_metadata(where, key, value, meta):
         raise InputError(where, f"unknown maneuver '{value}' (known: "
                                 f"{', '.join(known_maneuvers())})")
     if key == "flight_case" and value != "ground":
-        if value not in known_cases():
+        ref = case_reference(value, base_dir if base_dir is not None else _file_folder(where))
+        if not is_case_file(value) and value not in known_cases():
             raise InputError(where, f"unknown flight_case '{value}' (known: ground, "
-                                    f"{', '.join(known_cases())})")
+                                    f"{', '.join(known_cases())}, or a flight-case .yaml file)")
+        try:
+            flight_case(ref, where)                     # the file read and checked
+        except InputError as e:
+            raise InputError(e.where, e.what if e.where == where else
+                             f"{e.what} (the flight case of {where})") from None
+        return ref
+    return value
+
+
+def _file_folder(where: str) -> Path:
+    """The folder of the longest existing file that ``where`` ("FILE: row N") starts with."""
+    parts = where.split(": ")
+    for n in range(len(parts), 0, -1):
+        if Path(": ".join(parts[:n])).is_file():
+            return Path(": ".join(parts[:n])).resolve().parent
+    return Path.cwd()
 
 
 @dc.dataclass
@@ -172,8 +193,7 @@ def _csv_table(path) -> _Table:
                 raise InputError(f"{path}: row {lineno}",
                                  f"metadata line must read '# key: value', got {line!r}")
             key, value = key.strip(), value.strip()
-            _check_metadata(f"{path}: row {lineno}", key, value, meta)
-            meta[key] = value
+            meta[key] = _check_metadata(f"{path}: row {lineno}", key, value, meta)
         elif header is None:
             header, header_line = [c.strip() for c in line.split(",")], lineno
         else:
@@ -220,8 +240,7 @@ def _parquet_table(path) -> _Table:
     for k, v in (table.schema.metadata or {}).items():
         key, value = k.decode(errors="replace"), v.decode(errors="replace").strip()
         if key not in _PARQUET_OWN_KEYS:
-            _check_metadata(f"{where} metadata", key, value, meta)
-            meta[key] = value
+            meta[key] = _check_metadata(f"{where} metadata", key, value, meta)
     header = [str(n).strip() for n in table.column_names]
     cols = []
     for name, col in zip(header, table.columns):
