@@ -170,6 +170,14 @@ def cmd_diagnosis_calibrate(args):
                           for k, v in data["maneuvers"].items()}}
 
 
+def cmd_flight_case(args):
+    """A flight case (a built-in name or a flight-case YAML file) read and summarized: the
+    loading logs the readable lines on stderr; the summary is the result."""
+    _refuse_set(args, "it reads a flight case, not a scenario")
+    from .systems.aircraft import case_summary, flight_case
+    return case_summary(flight_case(args.case, where="flight-case"))
+
+
 def cmd_run(args):
     """The main job (make run): every study into --out, summary.json there."""
     from .app.main_run import run_all
@@ -407,6 +415,14 @@ def parser() -> argparse.ArgumentParser:
                    "write, resumed if it exists (default: in the user data directory)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--scheduler", default=None)
+    p = add("flight-case", cmd_flight_case, "read a flight case and show its lateral modes",
+            "Read a flight case, a built-in name (cruise, yaw_kick) or a flight-case YAML file "
+            "(docs/flight-cases.md), strictly, and report its airspeeds (TAS, CAS, EAS, Mach), "
+            "altitude, mass, inertias and the lateral modes of its linear model: the Dutch "
+            "roll's natural frequency (rad/s, Hz), damping ratio and period, the roll and "
+            "spiral modes' time constants (a divergent spiral's time to double).",
+            set_help="refused (exit 2): a flight case is not a scenario")
+    p.add_argument("case", metavar="FILE_OR_NAME", help="cruise, yaw_kick or a .yaml file")
     return ap
 
 

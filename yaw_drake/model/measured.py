@@ -132,6 +132,9 @@ def _check_metadata(where, key, value, meta, base_dir=None):
         if not is_case_file(value) and value not in known_cases():
             raise InputError(where, f"unknown flight_case '{value}' (known: ground, "
                                     f"{', '.join(known_cases())}, or a flight-case .yaml file)")
+        if is_case_file(value) and not Path(ref).is_file():
+            raise InputError(where, f"no flight-case file '{value}' (relative to the record's "
+                                    f"folder: {ref})")
         try:
             flight_case(ref, where)                     # the file read and checked
         except InputError as e:
