@@ -66,13 +66,17 @@ def cmd_simulate(args):
                        replay_rudder_indicator_gain=rep["rudder_indicator_gain"])
     if args.out:
         from .model import measured
+        from .model.config import record_maneuver, scenario_file_ref
+        from .diagnose.synth import record_metadata
         out = Path(args.out)
-        stem = Path(args.scenario).stem
+        ref = scenario_file_ref(args.scenario)     # a user's file: named by its scenario
+        stem = args.scenario if ref is None else ref[1] or ref[0].stem
         plots.time_histories(res, ["pedal_force_N", "pedal_pos_m", "rudder_deg", "pcu_xa_m"],
                              out / f"{stem}.png", title=args.scenario)
         summary["plot"] = str(out / f"{stem}.png")
         cols = measured.result_columns(res)
-        meta = measured.result_metadata(sc, stem)
+        # the package scenario's name, else the generic rig (ground / flight) it is
+        meta = record_metadata(sc, record_maneuver(args.scenario, sc), "yaw-drake simulate")
         summary["csv"] = str(measured.write(out / f"{stem}.csv", res.t, cols, meta))
         summary["parquet"] = str(measured.write_parquet(out / f"{stem}.parquet", res.t, cols, meta))
     return summary
@@ -270,7 +274,8 @@ def parser() -> argparse.ArgumentParser:
     p = add("simulate", cmd_simulate, "run one named scenario (or a YAML file)",
             "Integrate one scenario with its error-controlled integrator and report steps, "
             "derivative evaluations and wall time. Scenarios: " + _scenario_names() + ".")
-    p.add_argument("scenario", help="a scenario name or a YAML scenario file")
+    p.add_argument("scenario", help="a scenario name or a YAML scenario file (FILE.yaml, or "
+                   "FILE.yaml:NAME of a file of named scenarios)")
     p.add_argument("--replay", default=None, metavar="FILE.html",
                    help="also write a self-contained Meshcat replay of the run (opens offline "
                         "in a browser): the linkage framed pedals to rudder, a rudder gauge")
@@ -341,7 +346,9 @@ def parser() -> argparse.ArgumentParser:
             "--set applies to the truth only (a difference no library holds).",
             set_help="override a field of the truth model only (a difference no library holds)")
     p.add_argument("--maneuver", required=True, help="static_sweep, pedal_release, kick_and_rest, "
-                   "rudder_doublet or any scenario name")
+                   "rudder_doublet, ground, flight or any scenario name; or a scenario YAML "
+                   "file (FILE.yaml, or FILE.yaml:NAME of a file of named scenarios): the "
+                   "record then says maneuver ground or flight")
     p.add_argument("--hide", action="append", default=[], metavar="EFFECT[:k=v,...]",
                    help="an effect of the vocabulary, e.g. rod_end_backlash:clearance_m=8e-4,"
                         "location=front (repeatable)")

@@ -76,3 +76,74 @@ def test_bad_synth_input(tmp_path, kw, needle):
 def test_unknown_maneuver(tmp_path):
     with pytest.raises(InputError, match="unknown maneuver"):
         synth("barrel_roll", tmp_path / "x.csv")
+
+
+def test_scenario_file_maneuver_says_ground_with_its_conditions(tmp_path):
+    """synth --maneuver FILE.yaml: the scenario of the file (base: allowed), effects hidden in
+    it as in a named maneuver; the record says maneuver ground (it does not fly), its flight
+    case and yaw damper / turbulence off, and holds the pilot input channels."""
+    f = tmp_path / "rig.yaml"
+    f.write_text("base: pedal_release_one_third\nsimulation: {duration_s: 2.0}\n")
+    kw = dict(noise=0.0, perturb=0.0, bits=0)
+    clean, _ = synth(str(f), tmp_path / "clean.csv", **kw)
+    hid, truth = synth(str(f), tmp_path / "hid.csv",
+                       hides=["rod_end_backlash:clearance_m=8e-4,location=front"], **kw)
+    a, b = measured.read(clean), measured.read(hid)
+    assert a.metadata == {"maneuver": "ground", "flight_case": "ground", "yaw_damper": "off",
+                          "turbulence": "off", "source": "yaw-drake synth"}
+    assert truth.maneuver == "ground" and truth.scenario == str(f)
+    assert truth.hidden[0].key == "rod_end_backlash@front"
+    assert {"pedal_force_N", "pedal_pos_m"} <= set(a.channels)
+    assert a.t[-1] == pytest.approx(2.0)
+    # the file's scenario is the named maneuver's here: the same record; the hidden effect shows
+    named, _ = synth("pedal_release_one_third", tmp_path / "named.csv", duration_s=2.0, **kw)
+    np.testing.assert_array_equal(measured.read(named)["rudder_deg"], a["rudder_deg"])
+    assert np.max(np.abs(b["rudder_deg"] - a["rudder_deg"])) > 0.01
+
+
+def test_named_scenario_of_a_file_flies_with_an_aileron_profile(tmp_path):
+    """FILE.yaml:NAME of a file of named scenarios (a base in the file, then the package's):
+    the record says maneuver flight, the flight case and the yaw damper on, and carries the
+    aileron profile as aileron_deg next to the pilot input channels."""
+    f = tmp_path / "mine.yaml"
+    f.write_text("roll:\n  base: flight\n  simulation: {duration_s: 1.0}\n"
+                 "  aileron: !AileronProfile {times_s: [0.0, 0.2, 0.4], "
+                 "angles_rad: [0.0, 0.0, 0.03]}\n"
+                 "other:\n  base: roll\n")
+    path, truth = synth(f"{f}:roll", tmp_path / "roll.csv", noise=0.0, perturb=0.0, bits=0)
+    rec = measured.read(path)
+    assert rec.metadata["maneuver"] == "flight" and rec.metadata["flight_case"] == "yaw_kick"
+    assert rec.metadata["yaw_damper"] == "on" and rec.metadata["turbulence"] == "off"
+    assert {"pedal_force_N", "pedal_pos_m", "aileron_deg", "yaw_rate_radps"} <= set(rec.channels)
+    want = np.interp(rec.t, [0.0, 0.2, 0.4], [0.0, 0.0, 0.03]) / np.deg2rad(1.0)
+    # the run's steps interpolated at the samples: exact but next to a knot (0.3 % of the step)
+    np.testing.assert_allclose(rec["aileron_deg"], want, atol=0.005)
+    assert rec["aileron_deg"][-1] == pytest.approx(0.03 / np.deg2rad(1.0), rel=1e-9)
+    assert truth.maneuver == "flight"
+
+
+def test_ground_and_flight_rigs_write_the_pilot_input(tmp_path):
+    """The generic rigs themselves are maneuvers: ground with a pilot of the user's (--set)
+    writes its pedal channels, flight without any input writes them at rest."""
+    g, _ = synth("ground", tmp_path / "g.csv", noise=0.0, perturb=0.0, bits=0, sets=[
+        "pilot=!PedalPositionProfile {times_s: [0, 0.5], positions_m: [0, 0.02], "
+        "release_time_s: 1.0}", "simulation.duration_s=2.0"])
+    rec = measured.read(g)
+    assert rec.metadata["maneuver"] == "ground"
+    assert np.max(rec["pedal_pos_m"]) == pytest.approx(0.02, rel=0.05)
+    assert np.max(np.abs(rec["pedal_force_N"])) > 10.0
+    fl, _ = synth("flight", tmp_path / "f.csv", duration_s=0.5)
+    rec = measured.read(fl)
+    assert rec.metadata["maneuver"] == "flight"
+    assert {"pedal_force_N", "pedal_pos_m", "yd_cmd_m"} <= set(rec.channels)
+    assert "aileron_deg" not in rec.channels
+
+
+def test_bad_scenario_file_maneuver(tmp_path):
+    with pytest.raises(InputError, match=r"nothere\.yaml: scenario file not found"):
+        synth(str(tmp_path / "nothere.yaml"), tmp_path / "x.csv")
+    f = tmp_path / "two.yaml"
+    f.write_text("a: {base: ground}\nb: {base: flight}\n")
+    with pytest.raises(InputError, match=r"two\.yaml: holds 2 scenarios \(a, b\)"):
+        synth(str(f), tmp_path / "x.csv")
+    assert not (tmp_path / "x.csv").exists()

@@ -67,7 +67,7 @@ def test_every_named_scenario_writes_csv_and_parquet_with_units_read_back_as_wri
         assert measured.split_column(c)[1] in measured.UNITS, c
     assert LINKAGE_CHANNELS <= set(cols)
     if load_scenario(name).flight_case != "ground":
-        assert FLIGHT_CHANNELS | {"aileron_rad", "aircraft_rudder_rad", "side_gust_mps",
+        assert FLIGHT_CHANNELS | {"aircraft_aileron_rad", "aircraft_rudder_rad", "side_gust_mps",
                                   "phi_rad", "roll_rate_radps", "psi_rad"} <= set(cols)
     # the files hold exactly what was written (CSV digits: repr, round trip exact)
     header, rows = csv_numbers(summary["csv"])
@@ -102,3 +102,42 @@ def test_diagnose_reads_the_csv_and_parquet_of_a_flight_scenario(tmp_path, monke
         assert drv.duration_s == pytest.approx(DURATION_S)
         assert set(drv.outputs) == set(recs[0].channels) - {"pedal_force_N"}
     assert d.drives[0].overrides == d.drives[1].overrides
+
+
+@pytest.mark.parametrize("text,ref,stem,maneuver,case,yd", [
+    ("roll:\n  base: flight\n  aileron: !AileronProfile {times_s: [0.0, 0.1], "
+     "angles_rad: [0.0, 0.02]}\n", "{f}:roll", "roll", "flight", "yaw_kick", "on"),
+    ("base: ground\npilot: !PedalPositionProfile {times_s: [0.0, 0.2], positions_m: [0.0, 0.01]}"
+     "\n", "{f}", "mine", "ground", "ground", "off"),
+])
+def test_a_user_scenario_file_writes_vocabulary_and_ground_or_flight(
+        tmp_path, monkeypatch, capsys, text, ref, stem, maneuver, case, yd):
+    """simulate FILE.yaml[:NAME] --out: the files named by the scenario, the metadata a record
+    reads (maneuver ground or flight by whether it flies, its flight case, yaw damper), the
+    vocabulary's channels (the aileron profile's aileron_deg among them) equal in the CSV and
+    the Parquet, every other column with its unit."""
+    f = tmp_path / "mine.yaml"
+    f.write_text(text)
+    summary, written = simulate_out(ref.format(f=f), tmp_path / "out", monkeypatch, capsys)
+    assert summary["csv"].endswith(f"{stem}.csv") and summary["parquet"].endswith(
+        f"{stem}.parquet")
+    recs = [measured.read(summary[k], warn=False) for k in ("csv", "parquet")]
+    _, cols, meta = written["csv"]
+    for rec in recs:
+        assert rec.metadata == meta
+        assert {k: rec.metadata[k] for k in ("maneuver", "flight_case", "yaw_damper",
+                                             "turbulence")} == {
+            "maneuver": maneuver, "flight_case": case, "yaw_damper": yd, "turbulence": "off"}
+        assert LINKAGE_CHANNELS <= set(rec.channels)
+        assert all(measured.split_column(c)[1] in measured.UNITS for c in rec.ignored)
+    assert set(recs[0].channels) == set(recs[1].channels)
+    if maneuver == "flight":
+        assert FLIGHT_CHANNELS | {"aileron_deg", "yd_cmd_m"} <= set(recs[0].channels)
+        assert recs[0]["aileron_deg"][-1] == pytest.approx(np.rad2deg(0.02))
+    else:
+        assert not FLIGHT_CHANNELS & set(recs[0].channels)
+        assert recs[0]["pedal_pos_m"].max() == pytest.approx(0.01, rel=0.05)
+    np.testing.assert_array_equal(recs[0].t, recs[1].t)
+    for c in recs[0].channels:
+        np.testing.assert_array_equal(recs[0][c], recs[1][c], err_msg=c)
+        np.testing.assert_array_equal(recs[0][c], cols[c], err_msg=c)

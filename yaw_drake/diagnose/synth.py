@@ -6,6 +6,12 @@ user's ``--set`` strings on top (keys under ``sensors.`` go to the sensor model,
 key to the truth scenario: a difference in no library, for a decoy). Its run is sampled at
 ``rate_hz`` through the sensors (scale, bias, lag, noise, quantization) and written in the
 measured-data format with the test conditions as metadata, never what was hidden.
+
+The maneuver is a named one (a package scenario, or an alias of one) or a scenario YAML file
+of the user's (``FILE.yaml``, ``FILE.yaml:NAME``; ``config.scenario_file_ref``): its record then
+says ``maneuver: ground`` or ``flight`` (by whether it flies), the generic rigs a diagnosis
+drives with the record's measured inputs, with the scenario's flight case, yaw damper and
+turbulence as the other test conditions.
 """
 from __future__ import annotations
 
@@ -15,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model import measured
-from ..model.config import load_scenario
+from ..model.config import load_scenario, record_maneuver, scenario_file_ref
 from ..errors import InputError
 from ..model.simulate import run
 from . import effects, nuisance
@@ -28,16 +34,17 @@ DEFAULT_RATE_HZ = 200.0
 @dc.dataclass
 class Truth:
     """What synth hid (for the suite and the tests; never written into the record)."""
-    maneuver: str
+    maneuver: str                 # as the record says it (a scenario file's: ground or flight)
     hidden: list                  # effects.Placed
     sizes: dict                   # effect key -> size over the maneuver's baseline
     perturbation: dict            # nuisance -> factor
     sensors: dict                 # column -> Sensor
     sets: list                    # the user's --set strings
     overrides: list               # every --set string of the truth scenario
+    scenario: str = ""            # the scenario run: a package name or the user's file
 
     def to_json(self):
-        return {"maneuver": self.maneuver,
+        return {"maneuver": self.maneuver, "scenario": self.scenario,
                 "hidden": [{"name": p.effect, "parameters": p.parameters(),
                             "size": self.sizes[p.key]} for p in self.hidden],
                 "perturbation": self.perturbation,
@@ -47,13 +54,20 @@ class Truth:
 
 def truth_scenario(maneuver: str, hides=(), perturb: float = DEFAULT_PERTURB, seed: int = 0,
                    sets=()):
-    """(truth Scenario, Truth) of a maneuver with ``hides`` (``EFFECT[:k=v,...]`` strings or
-    ``effects.Placed``) and the nuisance draw of ``seed``."""
-    name = measured.maneuver_scenario(maneuver)
-    if maneuver not in measured.known_maneuvers():
-        raise InputError("--maneuver", f"unknown maneuver {maneuver!r} (known: "
-                                       f"{', '.join(measured.known_maneuvers())})")
-    base = load_scenario(name)
+    """(truth Scenario, Truth) of a maneuver (a named one or a scenario file, module doc) with
+    ``hides`` (``EFFECT[:k=v,...]`` strings or ``effects.Placed``) and the nuisance draw of
+    ``seed``."""
+    if scenario_file_ref(maneuver) is not None:
+        name = maneuver
+        base = load_scenario(name)
+        said = record_maneuver(name, base)
+    else:
+        name, said = measured.maneuver_scenario(maneuver), maneuver
+        if maneuver not in measured.known_maneuvers():
+            raise InputError("--maneuver", f"unknown maneuver {maneuver!r} (known: "
+                                           f"{', '.join(measured.known_maneuvers())}; or a "
+                                           f"scenario file FILE.yaml[:NAME])")
+        base = load_scenario(name)
     placed = [h if isinstance(h, effects.Placed) else effects.parse_hide(h, base) for h in hides]
     keys = [p.key for p in placed]
     dup = {k for k in keys if keys.count(k) > 1}
@@ -65,9 +79,21 @@ def truth_scenario(maneuver: str, hides=(), perturb: float = DEFAULT_PERTURB, se
     pert_sets, factors = nuisance.perturbation(with_effects, perturb, seed)
     overrides = eff_sets + pert_sets + list(sc_sets)
     truth = load_scenario(name, overrides=overrides)
-    info = Truth(maneuver, placed, {p.key: p.size(base) for p in placed}, factors, {},
-                 list(sets), overrides)
+    info = Truth(said, placed, {p.key: p.size(base) for p in placed}, factors, {},
+                 list(sets), overrides, scenario=name)
     return truth, info
+
+
+def record_metadata(sc, maneuver: str, source: str) -> dict:
+    """The test conditions a record of scenario ``sc`` run as ``maneuver`` (what the record
+    says: ``Truth.maneuver``, ``config.record_maneuver``) carries; a flight case given as a
+    file is written as its absolute path (a record's relative path would resolve against the
+    record's folder)."""
+    meta = measured.result_metadata(sc, maneuver, source=source)
+    case = str(meta.get("flight_case", ""))
+    if Path(case).suffix.lower() in (".yaml", ".yml") and not Path(case).is_absolute():
+        meta["flight_case"] = str(Path(case).resolve())
+    return meta
 
 
 def synth(maneuver: str, out, hides=(), noise: float = DEFAULT_NOISE,
@@ -103,6 +129,6 @@ def synth(maneuver: str, out, hides=(), noise: float = DEFAULT_NOISE,
     info.sensors = sens
     rng = np.random.default_rng([int(seed), 13])
     cols = {c: sens[c].measure(t, true[c], spans[c], rng) for c in wanted}
-    meta = measured.result_metadata(truth, maneuver, source="yaw-drake synth")
+    meta = record_metadata(truth, info.maneuver, source="yaw-drake synth")
     path = measured.write(Path(out), t, cols, meta)
     return path, info
