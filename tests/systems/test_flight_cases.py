@@ -6,6 +6,7 @@ import dataclasses as dc
 import logging
 import math
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -278,3 +279,20 @@ def test_doubled_weathercock_raises_the_dutch_roll_frequency(tmp_path):
     base = make_aircraft("cruise")
     w = [abs(lateral_modes(s.A())["dutch_roll"]) for s in (base, stiff)]
     assert w[1] > 1.2 * w[0]     # 1.76 -> 2.20 rad/s (less than sqrt 2: the dihedral couples)
+
+
+def test_the_documented_example_reads_and_prints_what_the_page_says(tmp_path, caplog):
+    """docs/flight-cases.md: its example case (imperial units, per-degree derivatives) loads,
+    and loading it logs the lines the page shows."""
+    page = (Path(__file__).resolve().parents[2] / "docs/flight-cases.md").read_text()
+    blocks = page.split("```")
+    example = next(b[len("yaml\n"):] for b in blocks[1::2] if b.startswith("yaml\nname:"))
+    shown = next(b.strip("\n") for b in blocks[1::2] if b.startswith("\nflight case "))
+    path = tmp_path / "my_jet.yaml"
+    path.write_text(example)
+    with caplog.at_level(logging.INFO, logger="yaw_drake"):
+        case = flight_case(str(path))
+    logged = "\n".join(r.getMessage() for r in caplog.records if r.name.startswith("yaw_drake"))
+    assert logged == shown.replace("/data/flight_07/my_jet.yaml", str(path))
+    assert case.condition.mass_kg == pytest.approx(36000 * 0.45359237, rel=1e-12)
+    assert case.derivatives.C_n_beta == pytest.approx(0.0021 * 180 / math.pi, rel=1e-12)
