@@ -13,6 +13,7 @@ from yaw_drake.errors import InputError
 from yaw_drake.model import config as C
 from yaw_drake.model.config import (field_override, get_field, load_scenario, same_scenario,
                                     scenario_from_yaml, scenario_names, scenario_text, yaml_value)
+from yaw_drake.systems.aileron import NoAileron
 from yaw_drake.systems.clearance import RigidConnection, RodEndClearance
 from yaw_drake.systems.friction import AdamsFriction, NullFriction, make_friction_block
 from yaw_drake.systems.hinge_moment import NullHingeMoment
@@ -29,7 +30,7 @@ NULL = {**{f"rods.{k}": RigidConnection for k in ("front", "summing", "input", "
         **{f"friction.{k}": NullFriction for k in C.FRICTION_JOINTS},
         "actuator.friction": NoValveFriction, "hinge_moment": NullHingeMoment,
         "yaw_damper": NoYawDamper, "turbulence": NoTurbulence, "accelerations": NoGravity,
-        "plant.backlash": NoBacklash}
+        "plant.backlash": NoBacklash, "aileron": NoAileron}
 # the tagged choices that are not effects: which actuator, pilot input and plant model
 CHOICES = {"actuator", "pilot", "plant"}
 
@@ -38,7 +39,8 @@ HYDRAULIC = "pedal_release_one_third"         # one with the PCUs' hydraulics (c
 # the --set strings that give a family a place: its parent variant, a flight case
 PLACE = {"actuator.friction": (HYDRAULIC, ()),
          "plant.backlash": ("default", ("plant=!TwoMassLinkage {}",)),
-         "yaw_damper": (FLIGHT, ()), "turbulence": (FLIGHT, ()), "accelerations": (FLIGHT, ())}
+         "yaw_damper": (FLIGHT, ()), "turbulence": (FLIGHT, ()), "accelerations": (FLIGHT, ()),
+         "aileron": (FLIGHT, ())}
 
 
 def families(tp=C.Scenario, path="") -> dict:
