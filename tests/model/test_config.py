@@ -165,6 +165,8 @@ def test_user_file_of_named_scenarios_bases_in_the_file_first(tmp_path):
     one.write_text("rig:\n  base: flight\n  simulation: {duration_s: 4.0}\n")
     sc = load_scenario(str(one))
     assert sc.flight_case == "yaw_kick" and sc.simulation.duration_s == 4.0
+    one.write_text("")                                  # an empty file: the defaults
+    assert repr(load_scenario(str(one))) == repr(Scenario())
 
 
 @pytest.mark.parametrize("text,ref,match", [

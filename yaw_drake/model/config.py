@@ -545,7 +545,7 @@ def _user_scenario(path: Path, name: typing.Optional[str]) -> typing.Tuple[dict,
         raise InputError(str(path), "expected a mapping: one scenario's keys, or scenario names "
                                     "-> scenarios")
     package = _scenario_file(SCENARIOS_FILE)
-    if _one_scenario(data):
+    if not data or _one_scenario(data):       # an empty file: the defaults
         if name is not None:
             raise InputError(f"{path}:{name}", "the file holds one scenario mapping, not named "
                                                "scenarios: give the file alone")
