@@ -53,10 +53,8 @@ def test_converts_units_at_the_edge_and_ignores_unknown_channels(tmp_path, caplo
     ("# maneuver: pedal_release\n", "rec.csv", "empty file"),
     ("pedal_pos_m,rudder_deg\n0,0\n1,1\n", "column t_s", "missing required column"),
     ("t_s,pedal_pos_m,rudder_furlong\n0,0,0\n1,1,1\n", "column rudder_furlong",
-     "unknown unit suffix"),
+     "rudder is an angle, not a length"),
     ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,abc,1\n", "row 3, column pedal_pos_m", "not a number"),
-    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,nan,1\n", "row 3, column pedal_pos_m", "not a finite"),
-    ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,inf,1\n", "row 3, column pedal_pos_m", "not a finite"),
     ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n0,1,1\n", "row 3, column t_s", "does not increase"),
     ("t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,1,1\n0.5,2,2\n", "row 4, column t_s",
      "does not increase"),
@@ -77,9 +75,20 @@ def test_rejections_name_file_row_and_column(tmp_path, text, where, what):
     assert str(p) in msg and where in msg and what in msg, msg
 
 
+def test_nan_and_inf_samples_are_masked_not_refused(tmp_path):
+    text = "t_s,pedal_pos_m,rudder_deg\n0,0,0\n1,nan,1\n2,2,inf\n3,3,\n4,4,4\n"
+    d = measured.read(write(tmp_path, text), warn=False)
+    np.testing.assert_array_equal(d.valid["pedal_pos_m"], [True, False, True, True, True])
+    np.testing.assert_array_equal(d.valid["rudder_deg"], [True, True, False, False, True])
+    assert np.isnan(d["rudder_deg"][2]) and np.isnan(d["pedal_pos_m"][1])
+    kinds = {(g["channel"], g["kind"]) for g in d.data_quality["gaps"]}
+    assert kinds == {("pedal_pos_m", "nan"), ("rudder_deg", "spike"), ("rudder_deg", "nan")}
+    assert d.data_quality["masked_share"] == {"pedal_pos_m": 0.2, "rudder_deg": 0.4}
+
+
 def test_binary_file_is_rejected(tmp_path):
     p = tmp_path / "rec.csv"
-    p.write_bytes(b"\xff\xfe\x00t_s")
+    p.write_bytes(b"\x00\x01\xfft_s")
     with pytest.raises(InputError, match="not a text file"):
         measured.read(p)
 
@@ -152,6 +161,15 @@ def test_parquet_is_read_as_the_csv_is(tmp_path):
         np.testing.assert_array_equal(a[c], b[c])
 
 
+def test_parquet_nulls_and_inf_are_masked(tmp_path):
+    p = parquet(tmp_path, {"t_s": [0.0, 0.1, 0.2, 0.3], "pedal_pos_m": [0.0, None, 1.0, 2.0],
+                           "rudder_deg": [0.0, 1.0, float("inf"), 3.0]})
+    d = measured.read(p)
+    np.testing.assert_array_equal(d.valid["pedal_pos_m"], [True, False, True, True])
+    np.testing.assert_array_equal(d.valid["rudder_deg"], [True, True, False, True])
+    assert np.isnan(d["pedal_pos_m"][1]) and np.isnan(d["rudder_deg"][2])
+
+
 def test_parquet_units_convert_and_foreign_writer_keys_are_not_metadata(tmp_path):
     p = parquet(tmp_path, {"t_ms": [0, 10, 20], "pedal_pos_in": [0.0, 1.0, 2.0]},
                 {"maneuver": "pedal_release", "pandas": "{}"})
@@ -166,10 +184,6 @@ def test_parquet_units_convert_and_foreign_writer_keys_are_not_metadata(tmp_path
      "does not increase"),
     ({"t_s": [0.0, 0.2, 0.1, 0.3], "pedal_pos_m": [0.0] * 4}, None, "row 3, column t_s",
      "does not increase"),
-    ({"t_s": [0.0, 0.1, 0.2], "pedal_pos_m": [0.0, None, 1.0]}, None,
-     "row 2, column pedal_pos_m", "not a finite"),
-    ({"t_s": [0.0, 0.1, 0.2], "pedal_pos_m": [0.0, float("inf"), 1.0]}, None,
-     "row 2, column pedal_pos_m", "not a finite"),
     ({"t_s": [0.0, 0.1], "pedal_pos_m": ["a", "b"]}, None, "schema, column pedal_pos_m",
      "not a number"),
     ({"pedal_pos_m": [0.0, 1.0]}, None, "column t_s", "missing required column"),

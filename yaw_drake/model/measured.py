@@ -1,7 +1,9 @@
-"""Time histories as data: the measured-data CSV format (docs/measured-data.md) read strictly
-and written, and the same columns as Parquet.
+"""Time histories as data: records read from a test engineer's files (CSV in any dialect,
+Parquet, MATLAB, HDF5, MDF4) strictly, with a channel map or by the native names, masked where
+the data are missing or bad; and the native measured-data CSV format written, with the same
+columns as Parquet.
 
-The format:
+The native format (what ``write`` and ``synth`` write, and the names read without a map):
 
 * lines starting with ``#`` are metadata, ``# key: value``, test conditions only
   (``METADATA_KEYS``: maneuver, flight_case, yaw_damper on/off, turbulence on/off, source);
@@ -9,28 +11,44 @@ The format:
 * then one header line of column names, each ending in its unit (``t_s``, ``rudder_deg``,
   ``pedal_force_N``...), then one row of numbers per sample, comma separated.
 
-``read(path)`` rejects a file that is not exactly that with an ``InputError`` naming the file,
-the row (line number in the file) and the column: a missing ``t_s``, a time that does not
-increase, NaN or inf, text in a number field, a truncated row, an unknown unit suffix, two
-columns of one signal, a missing input channel, an unknown metadata key or value. Columns of a
-known unit but not of the measured-data vocabulary (``CHANNELS``) are ignored with one warning
-listing them; a known channel in another unit of the same dimension (``rudder_rad``,
-``pedal_pos_in``) is converted to the vocabulary's unit at this edge. Any time origin is fine
-(a time of day): the record's times start at 0, its ``time_origin_s`` keeps the file's first
-time. A ``.parquet`` file is read the same way (the columns of ``write_parquet``, its
-metadata in the schema's; rows numbered from 1, the first sample).
+``read(path, channel_map=None, warn=True, dialect=None)`` reads any record in four steps:
 
-``write(path, t, columns, metadata)`` writes the format (atomically: a temporary file renamed
-into place), ``write_parquet`` the same columns with the metadata in the schema.
+1. ``readers.read_table``: the file as named columns, by its suffix (``.parquet``, ``.mat``
+   v5 and v7.3, ``.h5``/``.hdf5``, ``.mf4``; anything else is CSV text, its delimiter and
+   decimal mark sniffed or given by ``dialect``, BOM, CRLF, quotes, ``#`` metadata lines);
+2. the metadata: the file's, each checked (``_check_metadata``), then the map's ``metadata``
+   over them (the map wins where both give a key);
+3. ``channel_map.apply``: which column is the time and which each vocabulary channel
+   (``CHANNELS``), by the map (``--map``: column, unit, scale, offset; value = scale *
+   convert(raw, unit -> vocabulary unit) + offset) and, for what it leaves out, the native
+   names (unit suffixes matched case-insensitively, with spacing variants, any pint unit of
+   the right dimension); every other column is listed once (one warning) and ignored;
+4. ``quality.assemble``: the common time base (t - t0 from the first sample; the origin,
+   a time of day, kept as ``time_origin_s``; several time bases joined as their union),
+   each channel masked where a sample is missing (a dropout: an interval over 1.5 x the
+   median, empty or NaN samples), a single-sample spike (``quality.spikes``) or not finite,
+   and valid only at its own samples where it is slower. ``rec.t`` is never filled in;
+   masked samples are NaN in ``channels`` and False in ``valid``; ``data_quality`` lists the
+   gaps, the masked share and the rate per channel, and notes.
+
+Refused with an ``InputError`` naming the file, the row (CSV: its line number; Parquet: the
+sample from 1; MATLAB, HDF5, MDF4: "sample N") and the column: no time column (with the
+delimiters tried when the header is one column), a time that repeats or goes back, text in a
+number field of a used column, a truncated row, two columns of one signal, a vocabulary name
+with a unit of the wrong dimension, fewer than 2 samples, no input channel, an unknown
+metadata key or value; a bad map names the map file and the key's path (``channel_map``).
+A native record (``write``'s) reads exactly as it was written: its times from the decimal
+digits, its values unchanged, every sample valid.
+
+``write(path, t, columns, metadata)`` writes the native format (atomically: a temporary file
+renamed into place), ``write_parquet`` the same columns with the metadata in the schema.
 ``result_columns(result)`` names every signal of a ``simulate.Result`` with its unit (SI),
 ``result_metadata(scenario, name)`` the test conditions of a scenario.
 """
 from __future__ import annotations
 
 import dataclasses as dc
-import decimal
 import logging
-import math
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +60,8 @@ from ..systems.flight_cases import case_reference, is_case_file
 from ..systems.turbulence import NoTurbulence
 from ..systems.yaw_damper import NoYawDamper
 from ..units import DEG, FOOT, G0, INCH, LBF, PSI
+from . import channel_map as cmaps
+from . import quality, readers
 from .config import scenario_names
 
 log = logging.getLogger(__name__)
@@ -72,14 +92,27 @@ ON_OFF = ("on", "off")
 @dc.dataclass
 class MeasuredData:
     """One measured (or simulated) record: metadata, strictly increasing times (s, from 0: the
-    file's time minus ``time_origin_s``) and the vocabulary's channels (column name -> values
-    in that column's unit)."""
+    file's time minus ``time_origin_s``; the union of the channels' time bases, never filled
+    in) and the vocabulary's channels (column name -> values in that column's unit, NaN where
+    not valid). ``valid``: per channel, False where a sample is masked (a dropout, NaN, a
+    spike) or not sampled by that channel (a slower one); ``data_quality``: ``{"gaps":
+    [{"channel", "t0_s", "t1_s", "samples", "kind"}], "masked_share": {channel: share},
+    "rates_hz": {channel: Hz}, "notes": [...]}`` (``quality``)."""
     path: str
     metadata: dict
     t: np.ndarray
     channels: dict
-    ignored: list = dc.field(default_factory=list)   # columns of known units outside the vocabulary
+    ignored: list = dc.field(default_factory=list)   # columns outside the vocabulary
     time_origin_s: float = 0.0   # s, the file's first time (t here is the file's minus this)
+    valid: dict = dc.field(default_factory=dict)     # channel -> bool per sample of t
+    data_quality: dict = dc.field(default_factory=dict)
+
+    def __post_init__(self):
+        for c, v in self.channels.items():       # a record built in code: valid where finite
+            if c not in self.valid:
+                self.valid[c] = np.isfinite(np.asarray(v, float))
+        for k, v in (("gaps", []), ("masked_share", {}), ("rates_hz", {}), ("notes", [])):
+            self.data_quality.setdefault(k, v)
 
     @property
     def inputs(self) -> list:
@@ -153,196 +186,58 @@ def _file_folder(where: str) -> Path:
     return Path.cwd()
 
 
-@dc.dataclass
-class _Table:
-    """A file's contents before the record's checks: metadata, column names, the numbers
-    (finite, one row per sample) and, per sample, where it is in the file (``row N``)."""
-    path: str
-    metadata: dict
-    header: list
-    header_where: str        # "FILE: row N" of the header (CSV) or "FILE: schema" (Parquet)
-    data: np.ndarray         # (samples, columns)
-    rows: list               # per sample: "row N"
-    text: list = None        # CSV: per sample, its fields as written (the time's decimal digits)
-
-
-def read(path, warn=True) -> MeasuredData:
-    """A record in the measured-data format, checked strictly (module doc): CSV text, or a
-    Parquet file (``.parquet``: the same columns, the metadata in the schema's metadata, as
-    ``write_parquet`` writes it). The times are returned from the first sample on (t - t0;
-    ``time_origin_s`` keeps t0). ``warn``: log the ignored columns (one warning)."""
+def read(path, warn=True, channel_map=None, dialect=None) -> MeasuredData:
+    """A record, checked strictly (module doc): CSV in any dialect, Parquet, MATLAB, HDF5 or
+    MDF4 (``readers``), its columns chosen by ``channel_map`` (a map file's path or a loaded
+    ``channel_map.ChannelMap``; None: the native names only), masked where the data are
+    missing or bad (``quality``). The times are returned from the first sample on (t - t0;
+    ``time_origin_s`` keeps t0). ``dialect``: a CSV's ``{"delimiter", "decimal"}`` (or a
+    ``readers.Dialect``; None: sniffed). ``warn``: log the ignored columns and the masked
+    data (one warning each)."""
     path = str(path)
-    if not Path(path).is_file():
-        raise InputError(path, "no such file")
-    table = _parquet_table(path) if path.lower().endswith(".parquet") else _csv_table(path)
-    return _record(table, warn)
+    table = readers.read_table(path, dialect)
+    cmap = channel_map
+    if cmap is not None and not isinstance(cmap, cmaps.ChannelMap):
+        cmap = cmaps.load(cmap)
+    meta, notes = _metadata(table, cmap)
+    sel = cmaps.apply(table, cmap)
+    rec = quality.assemble(path, sel)
+    dq = rec.data_quality
+    dq["notes"] = table.notes + notes + dq["notes"]
+    if not any(c in rec.channels for c in INPUTS):
+        left = [n for n in dq["notes"] if "left out" in n]
+        raise InputError(table.header_where, f"no input channel: one of {', '.join(INPUTS)} is "
+                                             f"required" + (f" ({'; '.join(left)})" if left
+                                                            else ""))
+    ignored = [n for n, _ in sel.ignored] + [s.split(" (")[0] for s in table.skipped]
+    if warn:
+        listed = [f"{n} ({why})" if why else n for n, why in sel.ignored] + table.skipped
+        if listed:
+            log.warning("%s: columns outside the measured-data vocabulary ignored: %s", path,
+                        ", ".join(listed))
+        lost = [g for g in dq["gaps"] if g["kind"] != "unsampled"]
+        if lost:
+            kinds = sorted({g["kind"] for g in lost})
+            share = ", ".join(f"{c} {v:.1%}" for c, v in dq["masked_share"].items() if v > 0)
+            log.warning("%s: %d gap(s) masked out of the comparison (%s; masked share %s)",
+                        path, len(lost), ", ".join(kinds), share)
+    for n in dq["notes"]:
+        log.info("%s: %s", path, n)
+    return MeasuredData(path, meta, rec.t, rec.channels, ignored, time_origin_s=rec.t0,
+                        valid=rec.valid, data_quality=dq)
 
 
-def _csv_table(path) -> _Table:
-    try:
-        lines = Path(path).read_text().splitlines()
-    except UnicodeDecodeError as e:
-        raise InputError(path, f"not a text file ({e.reason} at byte {e.start})") from None
-    meta, header, header_line, rows = {}, None, 0, []
-    for lineno, raw in enumerate(lines, start=1):
-        line = raw.strip()
-        if not line:
-            continue
-        if line.startswith("#"):
-            if header is not None:
-                raise InputError(f"{path}: row {lineno}", "metadata line after the header")
-            key, sep, value = line[1:].partition(":")
-            if not sep:
-                raise InputError(f"{path}: row {lineno}",
-                                 f"metadata line must read '# key: value', got {line!r}")
-            key, value = key.strip(), value.strip()
-            meta[key] = _check_metadata(f"{path}: row {lineno}", key, value, meta)
-        elif header is None:
-            header, header_line = [c.strip() for c in line.split(",")], lineno
-        else:
-            rows.append((lineno, line))
-    if header is None:
-        raise InputError(path, "empty file: no header line of column names")
-    data = np.empty((len(rows), len(header)))
-    text = []
-    for i, (lineno, line) in enumerate(rows):
-        fields = line.split(",")
-        text.append(fields)
-        if len(fields) != len(header):
-            raise InputError(f"{path}: row {lineno}", f"{len(fields)} fields where the header has "
-                                                      f"{len(header)} (truncated or extra data)")
-        for j, f in enumerate(fields):
-            try:
-                v = float(f)
-            except ValueError:
-                raise InputError(f"{path}: row {lineno}, column {header[j]}",
-                                 f"{f.strip()!r} is not a number") from None
-            if not math.isfinite(v):
-                raise InputError(f"{path}: row {lineno}, column {header[j]}",
-                                 f"{f.strip()} is not a finite number")
-            data[i, j] = v
-    return _Table(path, meta, header, f"{path}: row {header_line}", data,
-                  [f"row {lineno}" for lineno, _ in rows], text)
-
-
-# schema metadata that Parquet writers add by themselves (not test conditions)
-_PARQUET_OWN_KEYS = ("pandas", "ARROW:schema")
-
-
-def _parquet_table(path) -> _Table:
-    """A Parquet file as a ``_Table``; its rows are numbered from 1 (the first sample)."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-    try:
-        table = pq.read_table(path)
-    except (pa.ArrowException, OSError) as e:
-        first = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
-        raise InputError(path, f"not a readable Parquet file ({first})") from None
-    where = f"{path}: schema"
-    meta = {}
-    for k, v in (table.schema.metadata or {}).items():
-        key, value = k.decode(errors="replace"), v.decode(errors="replace").strip()
-        if key not in _PARQUET_OWN_KEYS:
-            meta[key] = _check_metadata(f"{where} metadata", key, value, meta)
-    header = [str(n).strip() for n in table.column_names]
-    cols = []
-    for name, col in zip(header, table.columns):
-        if not (pa.types.is_floating(col.type) or pa.types.is_integer(col.type)):
-            raise InputError(f"{where}, column {name}", f"type {col.type} is not a number")
-        cols.append(col.to_numpy(zero_copy_only=False).astype(float))
-    data = np.column_stack(cols) if cols else np.empty((0, 0))
-    bad = ~np.isfinite(data)
-    if bad.any():
-        i, j = (int(k[0]) for k in np.nonzero(bad))
-        raise InputError(f"{path}: row {i + 1}, column {header[j]}",
-                         f"{data[i, j]} is not a finite number (nulls read as nan)")
-    return _Table(path, meta, header, where, data, [f"row {i + 1}" for i in range(len(data))])
-
-
-def _record(tb: _Table, warn: bool) -> MeasuredData:
-    """The checks every format shares: the header's units, enough samples, strictly increasing
-    times, an input channel; t - t0; the vocabulary's channels in their units."""
-    path, header, data = tb.path, tb.header, tb.data
-    columns = _parse_header(tb.header_where, header)
-    if len(data) < 2:
-        where = f"{path}: {tb.rows[-1]}" if tb.rows else tb.header_where
-        raise InputError(where, f"too few data rows ({len(data)}; a record needs at least 2 "
-                                f"samples)")
-    jt = [c for c, _ in columns].index("t_s")
-    t = data[:, jt] * columns[jt][1]
-    bad = np.nonzero(np.diff(t) <= 0)[0]
-    if len(bad):
-        k = int(bad[0]) + 1
-        raise InputError(f"{path}: {tb.rows[k]}, column {header[jt]}",
-                         f"time {t[k]:.9g} s does not increase (previous {t[k - 1]:.9g} s)")
-    t0 = float(t[0])
-    if t0 != 0.0:
-        t = _from_origin(tb, jt, columns[jt][1], t)
-    channels, ignored = {}, []
-    for j, name in enumerate(header):
-        target, factor = columns[j]
-        if target is None:
-            ignored.append(name)
-        elif target != "t_s":
-            channels[target] = data[:, j] * factor
-    if not any(c in channels for c in INPUTS):
-        raise InputError(tb.header_where, f"no input channel: one of {', '.join(INPUTS)} is "
-                                          f"required")
-    if ignored and warn:
-        log.warning("%s: columns outside the measured-data vocabulary ignored: %s", path,
-                    ", ".join(ignored))
-    return MeasuredData(path, tb.metadata, t, channels, ignored, time_origin_s=t0)
-
-
-def _from_origin(tb: _Table, jt: int, factor: float, t):
-    """t - t0 (s). From a CSV's decimal digits, so that a time of day costs none: 36001.5 -
-    36000 is 1.5 exactly, the times a record from 0 s would give (float arithmetic would leave
-    36000.005 - 36000 at 0.0050000000010; a Parquet file's binary times have no digits to go by).
-    """
-    if tb.text is None:
-        return t - t[0]
-    d = [decimal.Decimal(fields[jt].strip()) for fields in tb.text]
-    return np.array([float(x - d[0]) for x in d]) * factor
-
-
-def _parse_header(where_header, header):
-    """Per column: (vocabulary column name or None to ignore, factor to its unit).
-    ``where_header``: "FILE: row N" (or "FILE: schema") of the header."""
-    seen, targets = set(), {}
-    out = []
-    for name in header:
-        where = f"{where_header}, column {name or '(empty)'}"
-        if not name:
-            raise InputError(where, "empty column name")
-        if name in seen:
-            raise InputError(where, "column given twice")
-        seen.add(name)
-        signal, unit = split_column(name)
-        if unit not in UNITS:
-            raise InputError(where, f"unknown unit suffix '{unit}' (a column name ends in its "
-                                    f"unit: {', '.join(UNITS)})")
-        dim, factor = UNITS[unit]
-        if signal == "t":
-            if dim != "time":
-                raise InputError(where, "t must be a time (t_s)")
-            target = "t_s"
-        elif signal in CHANNELS:
-            canon = CHANNELS[signal]
-            cdim, cfactor = UNITS[canon]
-            if dim != cdim:
-                raise InputError(where, f"{signal} is a {cdim}, not a {dim} "
-                                        f"(expected {signal}_{canon})")
-            target, factor = f"{signal}_{canon}", factor / cfactor
-        else:
-            out.append((None, 1.0))
-            continue
-        if target in targets:
-            raise InputError(where, f"the same signal as column {targets[target]} ({target})")
-        targets[target] = name
-        out.append((target, factor))
-    if "t_s" not in targets:
-        raise InputError(f"{where_header}, column t_s", "missing required column t_s")
-    return out
+def _metadata(table, cmap):
+    """The record's metadata: the file's (each checked), then the map's over them."""
+    meta, notes = {}, []
+    for where, key, value in table.metadata:
+        meta[key] = _check_metadata(where, key, value, meta)
+    if cmap is not None:
+        for k, v in cmap.metadata.items():
+            if k in meta and meta[k] != v:
+                notes.append(f"metadata {k}: the map's {v!r} over the file's {meta[k]!r}")
+            meta[k] = v
+    return meta, notes
 
 
 def _fmt(v) -> str:
