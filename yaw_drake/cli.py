@@ -132,10 +132,30 @@ def cmd_diagnose(args):
     from .diagnose.workflow import Options, run_diagnosis
     opts = Options(nuisance=args.nuisance, input_mode=args.input, max_effects=args.max_effects,
                    workers=args.workers, scheduler=args.scheduler, baseline_sets=args.set,
-                   thresholds=args.thresholds)
+                   thresholds=args.thresholds, channel_map=args.map, dialect=_dialect(args))
     result = run_diagnosis(args.files, out=args.out, options=opts)
     print_summary(result.report)
     return result.report
+
+
+def _dialect(args):
+    """--delimiter/--decimal as measured.read's dialect (None: sniffed)."""
+    d = {k: getattr(args, k, None) for k in ("delimiter", "decimal")}
+    return {k: v for k, v in d.items() if v is not None} or None
+
+
+def _record_arguments(p):
+    """--map, --delimiter, --decimal: how a record file is read (measured.read)."""
+    p.add_argument("--map", default=None, metavar="MAP.yaml", help="channel map: which column "
+                   "is each vocabulary channel (column, unit, scale, offset), the time column "
+                   "and unit, the metadata the file lacks (docs/measured-data.md); default: "
+                   "the native names (t_s, rudder_deg, pedal_force_N...)")
+    p.add_argument("--delimiter", default=None, metavar="D", help="CSV delimiter: comma, "
+                   "semicolon, tab, pipe, whitespace or one character (default: sniffed among "
+                   "those)")
+    p.add_argument("--decimal", default=None, choices=("point", "comma"), help="CSV decimal "
+                   "mark (default: comma where the delimiter is not a comma and the numbers "
+                   "read 1,5; else point)")
 
 
 def _refuse_set(args, why):
@@ -371,7 +391,8 @@ def parser() -> argparse.ArgumentParser:
             "criterion with calibrated thresholds (named / none / unexplained), add the named "
             "effects (augmented_scenario.yaml) and report the gap before and after.",
             set_help="override a field of the baseline model (and of every candidate)")
-    p.add_argument("files", nargs="+", metavar="FILE.csv")
+    p.add_argument("files", nargs="+", metavar="FILE", help="records: CSV (any delimiter), "
+                   ".parquet, .mat, .h5/.hdf5, .mf4")
     p.add_argument("--out", default=None, help="directory for report.json, "
                    "augmented_scenario.yaml and the plots")
     p.add_argument("--scheduler", default=None, help="address of a Dask scheduler (default: a "
@@ -384,6 +405,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--max-effects", type=int, default=2)
     p.add_argument("--thresholds", default=None, metavar="FILE.json", help="a calibration "
                    "diagnosis-calibrate wrote (default: the packaged thresholds)")
+    _record_arguments(p)
     p = add("diagnosis-suite", cmd_diagnosis_suite, "N records drawn from a seed, diagnosed and "
             "scored (resumable)",
             "Draw N records from a seed (0, 1 or 2 hidden effects, magnitudes log-uniform "

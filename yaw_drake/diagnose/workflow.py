@@ -66,6 +66,8 @@ class Options:
     baseline_sets: tuple = ()     # --set strings on the baseline model (the engineer's model)
     progress: bool = True         # a progress bar, and the steps logged at INFO (else DEBUG)
     client: object = None         # an existing dask.distributed.Client
+    channel_map: object = None    # --map: a channel map file (or a loaded channel_map.ChannelMap)
+    dialect: dict = None          # --delimiter/--decimal: {"delimiter", "decimal"} of CSV records
 
 
 class Diagnosis:
@@ -76,7 +78,8 @@ class Diagnosis:
         self.opts = opts
         self.level = logging.INFO if opts.progress else logging.DEBUG   # of the log lines
         self.wall0 = time.perf_counter()
-        self.recs = [measured.read(f, warn=opts.progress) for f in files]
+        self.recs = [measured.read(f, channel_map=opts.channel_map, dialect=opts.dialect,
+                                   warn=opts.progress) for f in files]
         self.drives = [driving.drive(r, opts.input_mode) for r in self.recs]
         for drv in self.drives:
             drv.overrides = list(opts.baseline_sets) + list(drv.overrides)
@@ -501,9 +504,29 @@ def run_diagnosis(files, out=None, options: Options = None) -> DiagnosisResult:
         check_out(out, files)
     result = Diagnosis(list(files), opts).run()
     result.report = build(result)
+    _data_quality(result)
     if out is not None:
         write(result, out)
     return result
+
+
+def _data_quality(result):
+    """``data_quality`` of each record into its ``files[]`` entry, and over all records at the
+    top: every gap (with its file), the masked share per channel (the largest over the
+    records), the rates (the slowest), the notes (with their file)."""
+    rep, recs = result.report, result.records
+    top = {"gaps": [], "masked_share": {}, "rates_hz": {}, "notes": []}
+    for i, rec in enumerate(recs):
+        dq = rec.data_quality
+        if i < len(rep.get("files", [])):
+            rep["files"][i]["data_quality"] = dq
+        top["gaps"] += [dict(g, file=rec.path) for g in dq.get("gaps", [])]
+        for c, v in dq.get("masked_share", {}).items():
+            top["masked_share"][c] = max(v, top["masked_share"].get(c, 0.0))
+        for c, v in dq.get("rates_hz", {}).items():
+            top["rates_hz"][c] = min(v, top["rates_hz"].get(c, v))
+        top["notes"] += [f"{rec.path}: {n}" for n in dq.get("notes", [])]
+    rep["data_quality"] = top
 
 
 def diagnose(files, out=None, options: Options = None) -> dict:

@@ -404,6 +404,9 @@ def apply(tb, cmap: ChannelMap = None) -> Selection:
     """Choose the columns of table ``tb`` (``readers.Table``) by the map and the native
     names (module doc); each channel's time base is found: its map ``time``, its own (MDF4),
     the time column of its group (HDF5, MATLAB structs), else the record's time column."""
+    if tb.single_header is not None:
+        raise InputError(f"{tb.header_where}, column t_s",
+                         "missing required column t_s" + _one_column(tb))
     cm = cmap or ChannelMap("")
     notes, used = [], set()
     picks = {}
@@ -513,7 +516,7 @@ def _find(tb, cm, key, name):
     cols = tb.find(name)
     if not cols:
         raise InputError(cm.where(key), f"column {name!r} is not in {tb.path} (its columns: "
-                                        f"{tb.column_names() or 'none'})")
+                                        f"{tb.column_names() or 'none'}){_one_column(tb)}")
     if len(cols) > 1:
         raise InputError(cm.where(key), f"{name!r} names {len(cols)} columns of {tb.path}: "
                                         f"{', '.join(c.name for c in cols)} (give the path)")
@@ -543,11 +546,18 @@ def _time_base(tb, p: Pick, main, group_times):
                                     f"{p.target}.time in a map)")
 
 
+def _one_column(tb) -> str:
+    """The hint for a CSV header that no delimiter split."""
+    if tb.single_header is None:
+        return ""
+    from .readers import SNIFF_ORDER
+    return (f": the header is one column ({tb.single_header[:60]!r}); delimiters tried: "
+            f"{', '.join(SNIFF_ORDER)}, none splits the header and the rows alike "
+            f"(--delimiter gives it)")
+
+
 def _no_time_hint(tb, cm) -> str:
     if tb.single_header is not None:
-        from .readers import SNIFF_ORDER
-        return (f": the header is one column ({tb.single_header[:60]!r}); delimiters tried: "
-                f"{', '.join(SNIFF_ORDER)}, none splits the header and the rows alike "
-                f"(--delimiter gives it)")
+        return _one_column(tb)
     return (f" (a time column is t_s, t_ms, 'Time [s]'...; the file's columns: "
             f"{tb.column_names(12)}; a map names it: time: {{column: NAME, unit: s}})")

@@ -419,7 +419,9 @@ def _delim_hint(d):
 
 
 def _units_line(fields) -> bool:
-    """A line of units: every field text (none a number), at least one not empty."""
+    """A line of units: every field a unit (pint's or the native suffixes) or empty, at least
+    one not empty."""
+    from .channel_map import is_unit
     vals = [x.strip() for x in fields]
     if not any(vals):
         return False
@@ -431,7 +433,7 @@ def _units_line(fields) -> bool:
             return False
         except ValueError:
             pass
-        if len(v) > 16 or not re.fullmatch(r"[\w/*^.%°\[\]() -]+", v):
+        if len(v) > 16 or not re.search(r"[A-Za-z%°]", v) or not is_unit(v.strip("[]() ")):
             return False
     return True
 
