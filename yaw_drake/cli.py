@@ -391,7 +391,7 @@ def parser() -> argparse.ArgumentParser:
             "criterion with calibrated thresholds (named / none / unexplained), add the named "
             "effects (augmented_scenario.yaml) and report the gap before and after.",
             set_help="override a field of the baseline model (and of every candidate)")
-    p.add_argument("files", nargs="+", metavar="FILE", help="records: CSV (any delimiter), "
+    p.add_argument("files", nargs="+", metavar="FILE.csv", help="records: CSV (any delimiter), "
                    ".parquet, .mat, .h5/.hdf5, .mf4")
     p.add_argument("--out", default=None, help="directory for report.json, "
                    "augmented_scenario.yaml and the plots")

@@ -133,6 +133,10 @@ def test_simulate_out_writes_csv_and_parquet_with_the_same_columns(tmp_path):
     header = open(out["csv"]).read().splitlines()[5].split(",")
     assert table.column_names == header
     np.testing.assert_allclose(table.column("rudder_deg").to_numpy(), d["rudder_deg"])
+    q = measured.read(out["parquet"], warn=False)        # read back as the CSV is
+    assert q.metadata == d.metadata and set(q.channels) == set(d.channels)
+    np.testing.assert_array_equal(q.t, d.t)
+    np.testing.assert_array_equal(q["rudder_deg"], d["rudder_deg"])
 
 
 # ---------------------------------------------------------------------------------------------

@@ -550,7 +550,11 @@ def _one_column(tb) -> str:
     """The hint for a CSV header that no delimiter split."""
     if tb.single_header is None:
         return ""
-    from .readers import SNIFF_ORDER
+    from .readers import SNIFF_ORDER, delimiter_name
+    if tb.given_delimiter is not None:
+        return (f": the header is one column ({tb.single_header[:60]!r}) with the delimiter "
+                f"given, {delimiter_name(tb.given_delimiter)} (without --delimiter it is "
+                f"sniffed)")
     return (f": the header is one column ({tb.single_header[:60]!r}); delimiters tried: "
             f"{', '.join(SNIFF_ORDER)}, none splits the header and the rows alike "
             f"(--delimiter gives it)")

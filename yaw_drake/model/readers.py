@@ -220,6 +220,7 @@ class Table:
     skipped: list = dc.field(default_factory=list)   # variables that are not columns
     types: dict = dc.field(default_factory=dict)     # column -> its type, where not a number
     single_header: str = None      # CSV: the header, when it is one field (no delimiter)
+    given_delimiter: str = None    # CSV: the delimiter given (--delimiter), not sniffed
 
     def add(self, col: Column):
         name = col.name
@@ -382,8 +383,9 @@ def _csv(path, dialect: Dialect) -> Table:
                              f"metadata line must read '# key: value', got {s!r}")
         tb.metadata.append((f"{path}: row {lineno}", key.strip(), value.strip().strip('"')))
     names = [n.strip() for n in (_trim(_split(header, d)) if d else [header.strip()])]
-    if d is None:
+    if len(names) == 1:
         tb.single_header = header.strip()
+        tb.given_delimiter = dialect.delimiter
     ncol = len(names)
     fields, rows, units = [[] for _ in names], [], None
     for k in range(header_no + 1, len(lines)):
