@@ -419,3 +419,50 @@ def test_a_file_that_is_not_mdf_is_refused_in_one_line(tmp_path):
 def test_a_missing_file_is_refused(tmp_path):
     with pytest.raises(InputError, match="no such file"):
         measured.read(tmp_path / "none.h5")
+
+
+@pytest.mark.parametrize("stamps,origin", [
+    (["09:41:07.500", "09:41:07.505", "09:41:07,510"], 9 * 3600 + 41 * 60 + 7.5),
+    (["2024-05-02T09:41:07.5", "2024-05-02 09:41:07.505", "2024-05-02T09:41:07.51"],
+     1714642867.5),
+])
+def test_clock_times_read_as_seconds_exactly(tmp_path, stamps, origin):
+    p = tmp_path / "r.csv"
+    p.write_text("Time;pedal_pos_m\n" + "".join(f"{s};{i},5\n" for i, s in enumerate(stamps)))
+    d = measured.read(p, warn=False)
+    np.testing.assert_array_equal(d.t, [0.0, 0.005, 0.01])
+    assert d.time_origin_s == pytest.approx(origin, abs=1e-6)
+    np.testing.assert_array_equal(d["pedal_pos_m"], [0.5, 1.5, 2.5])
+    p.write_text("Time;pedal_pos_m\n09:41:07.5;0\n09:41:08;1\nlater;2\n")
+    with pytest.raises(InputError, match=r"row 4, column Time: 'later' is not a time like"):
+        measured.read(p)
+
+
+def test_mdf4_master_that_goes_back_names_the_sample_and_the_group(tmp_path):
+    from asammdf import MDF, Signal
+    mdf = MDF(version="4.10")
+    mdf.append([Signal(np.arange(4.0), np.array([0.0, 0.1, 0.1, 0.3]), name="pedal_pos_m")])
+    mdf.save(tmp_path / "r.mf4", overwrite=True)
+    mdf.close()
+    with pytest.raises(InputError, match=r"r.mf4: sample 3, column master of group 0 "
+                                         r"\(pedal_pos_m\): time 0.1 s does not increase"):
+        measured.read(tmp_path / "r.mf4")
+
+
+def test_mdf4_a_name_in_two_groups_is_named_by_its_group(tmp_path):
+    from asammdf import MDF, Signal
+    t = np.arange(0.0, 1.0, 0.01)
+    mdf = MDF(version="4.10")
+    mdf.append([Signal(t, t, name="pedal_pos_m"), Signal(t, t, name="RUD")])
+    mdf.append([Signal(2 * t[::2], t[::2], name="RUD")])
+    mdf.save(tmp_path / "r.mf4", overwrite=True)
+    mdf.close()
+    m = tmp_path / "m.yaml"
+    m.write_text("channels: {rudder_deg: {column: RUD, unit: deg}}\n")
+    with pytest.raises(InputError, match=r"m.yaml: channels.rudder_deg.column: 'RUD' names 2 "
+                                         r"columns .*: RUD \(group 0\), RUD \(group 1\)"):
+        measured.read(tmp_path / "r.mf4", channel_map=m)
+    m.write_text("channels: {rudder_deg: {column: RUD (group 1), unit: deg}}\n")
+    d = measured.read(tmp_path / "r.mf4", channel_map=m, warn=False)
+    np.testing.assert_allclose(d["rudder_deg"][::2], 2 * t[::2])
+    assert d.ignored == ["RUD (group 0)"]

@@ -32,7 +32,9 @@ delimiter is sniffed among tab, semicolon, pipe, comma and whitespace: the first
 order) that splits the header into two or more names and at least 90 % of the first 50 data
 lines into as many fields; the decimal mark is a comma when the delimiter is not and a
 numeric field reads ``1,5``. Both can be given (``Dialect``: ``--delimiter``, ``--decimal``).
-Quotes (``"..."``) around names and fields are removed. Empty fields and ``nan``, ``NA``,
+Quotes (``"..."``) around names and fields are removed. A column of clock times
+(``09:41:07.500``) or dates and times (``2024-05-02T09:41:07.5``) reads as seconds (of the
+day, or since 1970), exactly. Empty fields and ``nan``, ``NA``,
 ``N/A``, ``#N/A``, ``null``, ``none`` (any case) read as NaN (masked later, not refused).
 One line right after the header whose every field is text (``s;lbf;deg``) is a line of
 units. A field that is not a number in a column the record uses is an ``InputError`` naming
@@ -64,6 +66,8 @@ SNIFF_SHARE = 0.9          # share of them that must split as the header does
 PARQUET_OWN_KEYS = ("pandas", "ARROW:schema", "org.apache.spark.version",
                     "org.apache.spark.sql.parquet.row.metadata")
 _DECIMAL_COMMA = re.compile(r"^[-+]?(\d+,\d*|,\d+)([eE][-+]?\d+)?$")
+# a clock time (09:41:07.5) or a date and time (2024-05-02T09:41:07.500, or with a space)
+_CLOCK = re.compile(r"^(\d{4}-\d{2}-\d{2}[T ])?(\d{1,2}):(\d{2}):(\d{2}(?:[.,]\d+)?)$")
 
 
 @dc.dataclass(frozen=True)
@@ -156,7 +160,7 @@ class Column:
         fields = [f.strip() for f in v]
         if dec == ",":
             for i, f in enumerate(fields):
-                if "." in f:
+                if "." in f and not _CLOCK.match(f):
                     raise InputError(self.sample_where(i),
                                      f"{f!r} has a '.' where the decimal mark is ',' (a "
                                      f"thousands separator? --decimal point if '.' is the "
@@ -166,6 +170,9 @@ class Column:
             return np.array(fields, dtype=float)
         except ValueError:
             pass
+        first = next((f for f in fields if f.lower() not in MISSING), "")
+        if _CLOCK.match(first):
+            return self._clock(fields)
         out = np.empty(len(fields))
         for i, f in enumerate(fields):
             if f.lower() in MISSING:
@@ -181,6 +188,30 @@ class Column:
                     hint = " (a second header line? give the units in a map, or remove it)"
                 raise InputError(self.sample_where(i), f"{v[i].strip()!r} is not a number"
                                                        f"{hint}") from None
+        return out
+
+    def _clock(self, fields):
+        """Clock times (s of the day) or dates and times (s since 1970, UTC as written) of a
+        text column; their integer ns kept for exact differences (``int_ticks``)."""
+        ticks = np.zeros(len(fields), np.int64)
+        out = np.full(len(fields), np.nan)
+        for i, f in enumerate(fields):
+            if f.lower() in MISSING:
+                continue
+            m = _CLOCK.match(f)
+            if not m:
+                raise InputError(self.sample_where(i), f"{f!r} is not a time like the "
+                                                       f"column's first, {fields[0]!r}")
+            sec = decimal.Decimal(m.group(4).replace(",", "."))
+            ns = int((int(m.group(2)) * 3600 + int(m.group(3)) * 60) * 10 ** 9
+                     + sec * 10 ** 9)
+            if m.group(1):
+                day = np.datetime64(m.group(1)[:10], "ns").astype(np.int64)
+                ns += int(day)
+            ticks[i] = ns
+            out[i] = ns * 1e-9
+        self._ticks = ticks
+        self.unit = self.unit or "s"
         return out
 
     def decimal_offsets(self):
@@ -199,7 +230,9 @@ class Column:
         return d
 
     def int_ticks(self):
-        """A timestamp's integer ns (exact differences), else None."""
+        """A timestamp's (or a clock time's) integer ns (exact differences), else None."""
+        if getattr(self, "_ticks", None) is not None:
+            return self._ticks
         return np.asarray(self._values, np.int64) if self.kind == "time" else None
 
 
@@ -712,13 +745,16 @@ def _mdf4(path) -> Table:
             time = times[g]
             if s.dtype.kind in "biuf" and s.ndim == 1:
                 c = Column(tb, label, s.astype(float), time=time, label="sample",
-                           unit=str(sig.unit or ""))
+                           unit=str(sig.unit or ""), group=f"group {g}", base=name)
             else:
                 tb.types[label] = str(s.dtype)
                 c = Column(tb, label, np.empty(len(s)), time=time, label="sample",
-                           kind="text")
-            c.mdf_group = g
+                           kind="text", group=f"group {g}", base=name)
             tb.add(c)
+        for g, tc in times.items():         # the master named by what it times
+            members = [c.name for c in tb.columns.values() if c.time is tc]
+            more = ", ..." if len(members) > 3 else ""
+            tc.name = f"master of group {g} ({', '.join(members[:3])}{more})"
     return tb
 
 
