@@ -46,6 +46,13 @@ STRONG_SUPPORT = 10.0     # Delta BIC_eff
 MISFIT_K = 5.0            # explained_fraction(F) = (MISFIT_K F)^2 (module doc)
 # used when the calibration has no entry for a maneuver: the largest calibrated threshold
 FALLBACK = "largest calibrated"
+# maneuvers with no schedule of their own (``driving.GENERIC``) take the thresholds of the
+# closest calibrated maneuver, unless a calibration holds their own: ``ground`` is the
+# validated ground rig of the pedal-release tests (the same model, channels, noise and
+# nuisance, driven by another pedal history), hence the pedal_release family's; ``flight`` is
+# the closed loop of a flight case under a pilot force, as kick_and_rest (the calibrated flight
+# maneuver whose pilot input ends and whose loop then rests, which a free record resembles)
+PROXY = {"ground": "pedal_release", "flight": "kick_and_rest"}
 
 
 @dc.dataclass
@@ -80,10 +87,12 @@ def load_calibration(path=None) -> dict:
 
 
 def _entry(maneuver: str, duration_s: float, cal: dict):
-    """(name, entry) of the calibration's entry of ``maneuver`` nearest in length to
-    ``duration_s``, or None."""
+    """(name, entry) of the calibration's entry of ``maneuver`` (or of its ``PROXY``) nearest
+    in length to ``duration_s``, or None."""
     same = {k: v for k, v in cal.get("maneuvers", {}).items()
             if v.get("maneuver", k) == maneuver}
+    if not same and maneuver in PROXY:
+        return _entry(PROXY[maneuver], duration_s, cal)
     if not same:
         return None
     dur = duration_s if duration_s is not None else 0.0
@@ -106,6 +115,8 @@ def thresholds(maneuver: str, duration_s: float = None, nuisance: float = None,
         dur = duration_s if duration_s is not None else 0.0
         exc, records = float(e["excess_threshold"]), int(e.get("records", 0))
         src = f"calibrated ({name}, {e['duration_s']:g} s)"
+        if e.get("maneuver", name.split("@")[0]) != maneuver:
+            src += f" for {maneuver}: the closest calibrated maneuver (decide.PROXY)"
         if dur and abs(e["duration_s"] - dur) > 0.1 * e["duration_s"]:
             src += f"; nearest calibrated length to this {dur:g} s record"
     elif entries:

@@ -1,21 +1,35 @@
 """A record -> the baseline scenario, driven by the record's inputs under its test conditions.
 
 The maneuver (metadata ``maneuver``) names the scenario; ``flight_case``, ``yaw_damper`` and
-``turbulence`` switch it as the record says. The pilot input comes from the record:
+``turbulence`` switch it as the record says. ``ground`` and ``flight`` (``GENERIC``) are rigs
+with no schedule of their own: the measured pilot input alone drives them. The pilot input
+comes from the record:
 
 * the input channel is the one the maneuver's scenario drives (``pedal_pos_m`` for a
-  position-driven rig, ``pedal_force_N`` for a pilot force), else the other one;
-* the measured input is checked against the maneuver's commanded profile: a least-squares
-  scale and bias (a sensor's calibration) and the remaining RMS. Where it agrees within its
-  noise (``commanded``), the commanded profile is the input: the measured input denoised. Where
-  it does not (another test, a shifted timing, a lagging sensor), the measured input itself,
-  smoothed (Savitzky-Golay) and simplified to a piecewise-linear profile within its noise
-  (Ramer-Douglas-Peucker), drives the model (``measured``). For a position-driven rig the
-  reference is the measured pedal position plus the rig leg's deflection, reconstructed from
-  the measured force (c e' + k e = F), so that the model's pedal follows the measured one;
-* samples within ``DRIVE_TRANSIENT_S`` of a corner of a position reference (the leg's own
-  damping transient, ~10 ms) are left out of every residual; the driving channel is compared
-  only where it is free (after a release).
+  position-driven rig, ``pedal_force_N`` for a pilot force), else the other one; for ``ground``
+  and ``flight`` the pedal position where it is measured, else the force;
+* the timing comes from the record (``timing``): release instants, holds and reversals are
+  detected in the measured signals. A position-driven rig is released at the detected release;
+  the named maneuver's schedule is the default only where the record shows no release, or one
+  within the detection's resolution of the schedule's (``RELEASE_AGREES_S``);
+* the measured input is checked against the maneuver's commanded profile (with the release
+  found above): a least-squares scale and bias (a sensor's calibration) and the remaining RMS.
+  Where it agrees within its noise (``commanded``), the commanded profile is the input: the
+  measured input denoised. Where it does not (another test, a shifted timing, a lagging
+  sensor), or the maneuver has no schedule, the measured input itself, smoothed
+  (Savitzky-Golay, on its own valid samples) and simplified to a piecewise-linear profile
+  within its noise (Ramer-Douglas-Peucker), drives the model (``measured``). For a
+  position-driven rig the reference is the measured pedal position plus the rig leg's
+  deflection, reconstructed from the measured force (c e' + k e = F), so that the model's pedal
+  follows the measured one; a measured ``aileron_deg`` drives the aircraft's aileron
+  (``AileronProfile``) where the scenario flies;
+* only valid samples are compared (the reader's ``valid``: dropouts, spikes and a slower
+  channel's unsampled times are out). A gap in a driving input longer than the input's
+  smoothing window is bridged by the profile's straight line for driving only, and every
+  output is left out over the gap and for ``SETTLE_S`` after it (the model ran on an input the
+  record does not have); samples within ``DRIVE_TRANSIENT_S`` of a corner of a position
+  reference (the leg's own damping transient, ~10 ms) are left out of every residual; the
+  driving channel is compared only where it is free (after a release).
 """
 from __future__ import annotations
 
@@ -23,7 +37,6 @@ import dataclasses as dc
 import math
 
 import numpy as np
-from scipy.signal import savgol_filter
 
 from ..model import measured
 from ..model.config import load_scenario
@@ -31,9 +44,24 @@ from ..errors import InputError
 from ..systems.pilot import PedalPositionProfile
 from ..systems.turbulence import VonKarmanLateral
 from ..systems.yaw_damper import NoYawDamper, YawDamper
+from . import timing as T
+from .decide import PROXY
+from .timing import noise_sigma, simplify, span   # noqa: F401 (this module's API since before)
 
 DRIVE_TRANSIENT_S = 0.03     # s around a corner of a position reference (leg time constant ~10 ms)
 CONSISTENT_SCALE = 0.10      # |scale - 1| a commanded input may differ by (sensor calibration)
+GENERIC = ("ground", "flight")   # maneuvers with no schedule: the measured pilot input drives
+# s, outputs left out after a bridged input gap: on the ground rig, the slowest free motion, the
+# pedal's return after a release, settles in ~0.3 s (pedal_release_one_third: 1.5 -> 1.8 s); in
+# flight the Dutch roll (2.2 rad/s in the yaw_kick case: a 2.9 s period) carries an input error
+# on for about a period
+SETTLE_S = {"ground": 0.3, "flight": 3.0}
+BRIDGED_S = T.SMOOTH_S       # s, an input gap no longer than the smoothing window is bridged
+                             # without leaving outputs out (the smoothing averages over as much)
+# s, a detected release this close to the schedule's keeps the schedule's instant: the
+# detection's resolution on a 200 Hz record with a sample on the fall (0.1 ms on synth records),
+# or its own interval where no sample is on the fall, whichever is larger
+RELEASE_AGREES_S = 1e-3
 
 
 @dc.dataclass
@@ -48,24 +76,12 @@ class Drive:
     outputs: list                # compared channels
     masks: dict                  # channel -> bool array over the record's samples
     knots: int = 0               # knots of the input profile
+    timing: dict = dc.field(default_factory=dict)   # the record's timing (``timing_of``):
+    # release_s (None: never released), release_source, schedule_release_s, releases, holds,
+    # reversals, input_gaps, settle_s; times in s from the record's first sample
 
     def scenario(self, extra=()):
         return load_scenario(self.scenario_name, overrides=list(self.overrides) + list(extra))
-
-
-def noise_sigma(y) -> float:
-    """Robust white-noise standard deviation from the second difference (MAD / 0.6745 / sqrt 6)."""
-    y = np.asarray(y, float)
-    if len(y) < 5:
-        return 0.0
-    d2 = y[2:] - 2.0 * y[1:-1] + y[:-2]
-    return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / math.sqrt(6.0))
-
-
-def span(y) -> float:
-    """1st-99th percentile range (a span robust to a spike)."""
-    lo, hi = np.percentile(np.asarray(y, float), [1.0, 99.0])
-    return float(hi - lo)
 
 
 def conditions(sc, meta: dict, where: str) -> list:
@@ -97,35 +113,27 @@ def conditions(sc, meta: dict, where: str) -> list:
     return out
 
 
-def simplify(t, y, tol: float):
-    """Indices of a piecewise-linear simplification of (t, y) within ``tol`` (Ramer-Douglas-Peucker,
-    iterative)."""
-    keep = np.zeros(len(t), bool)
-    keep[[0, -1]] = True
-    stack = [(0, len(t) - 1)]
-    while stack:
-        i, j = stack.pop()
-        if j <= i + 1:
-            continue
-        tt, yy = t[i + 1:j], y[i + 1:j]
-        line = y[i] + (y[j] - y[i]) * (tt - t[i]) / (t[j] - t[i])
-        k = int(np.argmax(np.abs(yy - line)))
-        if abs(yy[k] - line[k]) > tol:
-            m = i + 1 + k
-            keep[m] = True
-            stack += [(i, m), (m, j)]
-    return np.nonzero(keep)[0]
+def _leg_deflection(t, force, p: PedalPositionProfile, x=None):
+    """e(t) with c e' + k e = F (the rig leg's deflection that carries the measured force).
 
-
-def _leg_deflection(t, force, p: PedalPositionProfile):
-    """e(t) with c e' + k e = F (the rig leg's deflection that carries the measured force)."""
-    tau = p.leg_damping_N_s_per_m / p.leg_stiffness_N_per_m
+    Its initial value: with the measured pedal position ``x``, the one for which the reference
+    x + e is a straight line over the first 5 leg time constants (the homogeneous solution
+    exp(-t / tau) fitted with the line: a record starting at rest has none, one starting on a
+    held force has F/k); else F/k (a force held at the start)."""
+    k = p.leg_stiffness_N_per_m
+    tau = p.leg_damping_N_s_per_m / k
     e = np.zeros_like(force)
-    e[0] = force[0] / p.leg_stiffness_N_per_m
     for i in range(1, len(t)):
         a = math.exp(-(t[i] - t[i - 1]) / tau) if tau > 0 else 0.0
-        e[i] = a * e[i - 1] + (1.0 - a) * force[i] / p.leg_stiffness_N_per_m
-    return e
+        e[i] = a * e[i - 1] + (1.0 - a) * force[i] / k
+    g = np.exp(-(t - t[0]) / tau) if tau > 0 else (t == t[0]).astype(float)
+    e0 = force[0] / k
+    if x is not None and tau > 0:
+        w = (t - t[0] <= 5.0 * tau) & np.isfinite(x)
+        if w.sum() >= 4:
+            A = np.column_stack([np.ones(w.sum()), t[w] - t[0], -g[w]])
+            e0 = float(np.linalg.lstsq(A, x[w] + e[w], rcond=None)[0][2])
+    return e + e0 * g
 
 
 def _fit_scale_bias(y, c):
@@ -144,35 +152,55 @@ def drive(rec: measured.MeasuredData, mode: str = "auto") -> Drive:
     name = measured.maneuver_scenario(maneuver)
     base = load_scenario(name)
     sets = conditions(base, rec.metadata, where)
+    generic = maneuver in GENERIC
     prof = base.pilot
-    t = rec.t
+    leg = _leg(prof)
+    t = np.asarray(rec.t, float)
     if abs(float(t[0])) > 1e-9:       # the schedule's times (a release instant) start at 0
         raise InputError(f"{where}: column t_s", f"the record's time starts at {t[0]:.9g} s, "
                                                  f"not 0 (measured.read gives t - t0)")
     duration = float(t[-1])
-    want = "pedal_pos_m" if isinstance(prof, PedalPositionProfile) else "pedal_force_N"
-    channel = want if want in rec.channels else rec.inputs[0]
-    masks = {c: np.ones(len(t), bool) for c in rec.channels}
-    release = getattr(prof, "release_time_s", math.inf) if channel == "pedal_pos_m" else math.inf
-    y = rec[channel]
-    sig = noise_sigma(y)
-    note = ""
-    if channel == want:
+    valid = {c: T.valid_mask(rec, c) for c in rec.channels}
+    usable = [c for c in rec.inputs if valid[c].sum() >= 5]
+    if not usable:
+        raise InputError(f"{where}: column {rec.inputs[0]}", "fewer than 5 valid samples of the "
+                                                             "input: nothing to drive the model")
+    if generic:
+        if mode == "commanded":
+            raise InputError(f"{where}: row 1", f"--input commanded needs a maneuver's schedule: "
+                                                f"'{maneuver}' has none (measured or auto)")
+        want = "pedal_pos_m" if "pedal_pos_m" in usable else "pedal_force_N"
+    else:
+        want = "pedal_pos_m" if isinstance(prof, PedalPositionProfile) else "pedal_force_N"
+    channel = want if want in usable else usable[0]
+    flying = (rec.metadata.get("flight_case") or base.flight_case) != "ground"
+    settle = SETTLE_S["flight" if flying else "ground"]
+    tim = timing_of(rec, valid, channel, prof, generic)
+    release = tim["release_s"] if tim["release_s"] is not None else math.inf
+    y = np.asarray(rec[channel], float)
+    vy = valid[channel]
+    sig = noise_sigma(y, vy, t)
+    force = _force_on_grid(rec, valid)
+    if channel == want and not generic:
         cmd = _commanded(t, prof)
-        meas = y
-        free = t < release - 1e-9
+        free = vy & (t < release - 1e-9)
         if free.sum() < 2:
             raise InputError(f"{where}: column t_s", f"fewer than 2 samples before the "
                                                      f"maneuver's release at {release:g} s: its "
                                                      f"command cannot be checked")
-        if channel == "pedal_pos_m" and "pedal_force_N" in rec.channels:
-            meas = y + _leg_deflection(t, rec["pedal_force_N"], prof)
+        meas = y
+        if channel == "pedal_pos_m" and force is not None:
+            meas = y + _leg_deflection(t, force, prof, y)
         a, b, rms = _fit_scale_bias(meas[free], cmd[free])
         sp = span(cmd[free]) or 1.0
         tol = 4.0 * sig + 0.003 * sp
         agrees = abs(a - 1.0) <= CONSISTENT_SCALE and abs(b) <= 0.05 * sp and rms <= tol
         note = (f"measured {channel} against the maneuver's command: scale {a:.4f}, bias "
                 f"{b:.3g}, remaining RMS {rms:.3g} (tolerance {tol:.3g})")
+    elif generic:
+        agrees = False
+        note = (f"'{maneuver}' has no schedule: driven by the measured {channel}; thresholds "
+                f"of {PROXY[maneuver]}, the closest calibrated maneuver")
     else:
         agrees = False
         note = f"the maneuver drives {want}, which the record lacks: driven by {channel}"
@@ -181,28 +209,70 @@ def drive(rec: measured.MeasuredData, mode: str = "auto") -> Drive:
         raise InputError(f"{where}: column {want}", "--input commanded needs the maneuver's own "
                                                      "input channel")
     knots = 0
+    rel = release if math.isfinite(release) else None
     if use_cmd:
         mode_used = "commanded"
-        p = prof
-        knots = len(p.times_s)
+        knots = len(prof.times_s)
+        if channel == "pedal_pos_m" and rel is not None and rel != prof.release_time_s:
+            sets.append(f"pilot.release_time_s={rel!r}")
     else:
         mode_used = "measured"
-        ys = _smooth(t, y)
+        ys = T.smooth(t, y, vy)
+        holds = [(h["t0_s"], h["t1_s"]) for h in tim["holds"] if h["channel"] == channel]
         if channel == "pedal_pos_m":
-            ref = ys + (_leg_deflection(t, _smooth(t, rec["pedal_force_N"]), _leg(prof))
-                        if "pedal_force_N" in rec.channels else 0.0)
-            keep = t < release - 1e-9
-            idx = simplify(t[keep], ref[keep], 3.0 * sig + 1e-4 * (span(ref) or 1.0))
-            tt, yy = t[keep][idx], ref[keep][idx]
+            es, er = ((_leg_deflection(t, _force_on_grid(rec, valid, smoothed=True), leg, y),
+                       _leg_deflection(t, force, leg, y)) if force is not None else (0.0, 0.0))
+            ref, raw = ys + es, y + er
+            keep = vy & (t < release - 1e-9)
+            fit = ~_leg_transients(rec, valid, force, er, leg)[keep] if force is not None \
+                else None
+            tt, yy = profile(t[keep], raw[keep], ref[keep],
+                             3.0 * sig + 1e-4 * (span(ref, vy) or 1.0), holds, sig, fit)
             knots = len(tt)
-            rel = release if math.isfinite(release) else None
-            sets.append("pilot=!PedalPositionProfile " + _flow(tt, yy, "positions_m", rel,
-                                                               _leg(prof)))
+            sets.append("pilot=!PedalPositionProfile " + _flow(tt, yy, "positions_m", rel, leg))
         else:
-            idx = simplify(t, ys, 3.0 * sig + 1e-4 * (span(ys) or 1.0))
-            knots = len(idx)
-            sets.append("pilot=!PedalForceProfile " + _flow(t[idx], ys[idx], "forces_N"))
-    # residual masks: the driving channel where it is forced; a position reference's corners
+            tt, yy = profile(t[vy], y[vy], ys[vy], 3.0 * sig + 1e-4 * (span(ys, vy) or 1.0),
+                             holds, sig)
+            knots = len(tt)
+            sets.append("pilot=!PedalForceProfile " + _flow(tt, yy, "forces_N"))
+    found = tim["releases"]
+    if (rel is not None and tim["release_source"] == "detected"
+            and found[0]["resolution_s"] > RELEASE_AGREES_S):
+        new = _release_by_model(name, sets, duration, rec, valid, rel, found[0]["resolution_s"])
+        if new is not None and new != rel:
+            release = rel = new
+            tim["release_s"] = rel
+            tim["release_source"] = (f"detected within +-{found[0]['resolution_s'] * 1e3:.1f} ms "
+                                     f"by the force, placed by the pedal's fall")
+            sets[-1] = (f"pilot.release_time_s={rel!r}" if use_cmd else
+                        "pilot=!PedalPositionProfile " + _flow(tt, yy, "positions_m", rel, leg))
+    drivers = [(channel, release if channel == "pedal_pos_m" else duration)]
+    if channel == "pedal_pos_m" and "pedal_force_N" in rec.channels:
+        drivers.append(("pedal_force_N", release))     # the leg's deflection, before the release
+    aileron_note = ""
+    if "aileron_deg" in rec.channels:
+        ok = valid["aileron_deg"].sum() >= 5
+        if ok and flying and hasattr(base, "aileron"):
+            ya = np.asarray(rec["aileron_deg"], float)
+            va = valid["aileron_deg"]
+            sa = T.smooth(t, ya, va)
+            ah = [(h["t0_s"], h["t1_s"]) for h in tim["holds"] if h["channel"] == "aileron_deg"]
+            sga = noise_sigma(ya, va, t)
+            ta, aa = profile(t[va], ya[va], sa[va], 3.0 * sga + 1e-4 * (span(sa, va) or 1.0), ah,
+                             sga)
+            sets.append("aileron=!AileronProfile " + _flow(ta, np.radians(aa), "angles_rad"))
+            drivers.append(("aileron_deg", duration))
+            aileron_note = f"; aileron_deg drives the aileron ({len(ta)} knots)"
+        else:
+            aileron_note = ("; aileron_deg measured, not driven: "
+                            + ("the rig does not fly" if not flying else
+                               "too few valid samples" if not ok else
+                               "the model has no aileron input"))
+    # residual masks: valid samples; the driving channel where it is forced; a position
+    # reference's corners; outputs over a bridged input gap and its settling time
+    masks = {c: valid[c].copy() for c in rec.channels}
+    if "aileron_deg" in masks:
+        masks["aileron_deg"][:] = False          # an input, never an output of the model
     if channel == "pedal_pos_m":
         masks[channel] &= t >= release
         if "pedal_force_N" in masks and math.isfinite(release):
@@ -211,31 +281,295 @@ def drive(rec: measured.MeasuredData, mode: str = "auto") -> Drive:
             ts, ys_ = prof.times_s, prof.positions_m
         else:
             ts, ys_ = tt, yy
-        fspan = span(rec["pedal_force_N"]) if "pedal_force_N" in rec.channels else 100.0
-        corners = _corners(ts, ys_, release, _leg(prof), fspan)
+        fspan = span(rec["pedal_force_N"], valid["pedal_force_N"]) \
+            if "pedal_force_N" in rec.channels else 100.0
+        corners = _corners(ts, ys_, release, leg, fspan)
         for tc in corners:
             near = np.abs(t - tc) < DRIVE_TRANSIENT_S
             for c in masks:
                 masks[c] &= ~near
     else:
         masks[channel][:] = False
+    input_gaps = []
+    for c, t_end in drivers:
+        for g0, g1 in T.gaps(t, valid[c], float(t[0]), min(t_end, duration)):
+            if g1 - g0 <= BRIDGED_S + 1e-12:
+                continue
+            out = (t > g0) & (t < g1 + settle)
+            for m in masks.values():
+                m &= ~out
+            input_gaps.append({"channel": c, "t0_s": g0, "t1_s": g1,
+                               "masked_until_s": min(g1 + settle, duration)})
+    tim["input_gaps"] = input_gaps
+    tim["settle_s"] = settle
     outputs = [c for c in rec.channels if masks[c].sum() >= 10]
     if not outputs:
         raise InputError(f"{where}: row 1", f"no output channel to compare: the record has only "
                                             f"its input {channel}")
-    return Drive(name, sets, channel, mode_used, note, duration, outputs, masks, knots)
+    note += "; " + _timing_note(tim) + aileron_note
+    return Drive(name, sets, channel, mode_used, note, duration, outputs, masks, knots, tim)
+
+
+def profile(tv, raw, smoothed, tol: float, holds=(), sigma: float = None, fit=None) -> tuple:
+    """(knot times, values) of the piecewise-linear profile of a measured input on its valid
+    samples ``tv``: knots where the simplification of the ``smoothed`` input within ``tol``
+    puts them (``simplify``) and at each hold's ends (none inside a hold); then, against the
+    ``raw`` samples where ``fit`` (default all; noise ``sigma``, default ``tol`` / 3), each
+    interior knot's time refined
+    (``_refine``) and a knot the raw samples do not need dropped (``_prune``): smoothing rounds
+    a corner into two knots, and a corner's shape sets the state a friction is left in (a
+    pedal_release ramp ended over 20 ms instead of at once leaves 6 N more at the hold). Values
+    fitted to the raw samples by least squares (a continuous piecewise-linear regression: each
+    value averages the noise of every sample its segments cover), each hold one level (a held
+    input is flat: a reference drifting by its noise would move a pedal held in friction)."""
+    tv, raw = np.asarray(tv, float), np.asarray(raw, float)
+    if len(tv) < 2:
+        return tv, raw
+    sigma = tol / 3.0 if sigma is None else sigma
+    kt = list(tv[simplify(tv, np.asarray(smoothed, float), tol)])
+    holds = [(max(h0, tv[0]), min(h1, tv[-1])) for h0, h1 in holds if h1 > tv[0] and h0 < tv[-1]]
+    ends = set()
+    for h0, h1 in holds:
+        kt = [k for k in kt if not h0 < k < h1] + [h0, h1]
+        ends |= {round(h0, 9), round(h1, 9)}
+    kt = np.unique(np.round(kt, 9))
+    if len(kt) < 2:
+        return tv[[0, -1]], raw[[0, -1]]
+    keep = np.array([k in ends for k in kt])      # a hold's ends are never dropped
+    fit = np.ones(len(tv), bool) if fit is None else np.asarray(fit, bool)
+    if fit.sum() < 2:
+        fit = np.ones(len(tv), bool)
+    dt = float(np.median(np.diff(tv)))
+    tv, raw = tv[fit], raw[fit]
+    for _ in range(2):
+        kt, keep = _prune(tv, raw, kt, keep, sigma, dt)
+        kt = _refine(tv, raw, kt, dt)    # keeps the knots' order
+    ties = []
+    held = list(np.flatnonzero(keep))
+    for h in range(len(holds)):          # the hold ends, in order: pairs
+        ties.append((held[2 * h], held[2 * h + 1]))
+    return kt, _knot_values(tv, raw, kt, ties)
+
+
+def _prune(tv, raw, kt, keep, sigma, dt):
+    """Interior knots dropped one at a time, the one the raw samples need least first, while
+    dropping it costs less than 2 ln(N) sigma^2 in the sum of squares (BIC: a knot is two
+    parameters, N samples): judged on the two segments either side of it, their knots'
+    values refitted and their times refined without it (so that a corner smoothed into two
+    knots becomes one). ``keep``: knots never dropped. Returns (knots, keep)."""
+    kt, keep = np.array(kt, float), np.array(keep, bool)
+    unit = 2.0 * math.log(max(len(tv), 3)) * max(float(sigma) ** 2, 1e-300)
+    while len(kt) > 2:
+        best, cost, best_kt = None, 1.0, None
+        for k in range(1, len(kt) - 1):
+            if keep[k]:
+                continue
+            lo, hi = max(k - 2, 0), min(k + 2, len(kt) - 1)
+            w = (tv >= kt[lo]) & (tv <= kt[hi])
+            tw, rw = tv[w], raw[w]
+            if len(tw) < 3:
+                best, cost, best_kt = k, 0.0, np.delete(kt[lo:hi + 1], k - lo)
+                break
+            before = _sse(tw, rw, kt[lo:hi + 1])
+            local = _refine(tw, rw, np.delete(kt[lo:hi + 1], k - lo), dt, passes=1)
+            c = (_sse(tw, rw, local) - before) / unit
+            if c < cost:
+                best, cost, best_kt = k, c, local
+        if best is None:
+            break
+        lo, hi = max(best - 2, 0), min(best + 2, len(kt) - 1)
+        kt = np.concatenate([kt[:lo], best_kt, kt[hi + 1:]])
+        keep = np.delete(keep, best)
+    return kt, keep
+
+
+def _sse(tv, raw, kt) -> float:
+    r = raw - np.interp(tv, kt, _knot_values(tv, raw, kt))
+    return float(r @ r)
+
+
+REFINE_S = 2.0 * T.SMOOTH_S   # s, how far a knot may move from where the smoothed input put it
+
+
+def _knot_values(tv, raw, kt, ties=()):
+    """Least-squares values at knot times ``kt`` of the continuous piecewise-linear fit of
+    (tv, raw); ``ties``: pairs of knot indices sharing one value."""
+    col = np.arange(len(kt))              # knot -> its parameter
+    for i0, i1 in ties:
+        col[i1] = col[i0]
+    j = np.clip(np.searchsorted(kt, tv, side="right") - 1, 0, len(kt) - 2)
+    w = (tv - kt[j]) / (kt[j + 1] - kt[j])
+    A = np.zeros((len(tv), len(kt)))
+    np.add.at(A, (np.arange(len(tv)), col[j]), 1.0 - w)
+    np.add.at(A, (np.arange(len(tv)), col[j + 1]), w)
+    used = np.unique(col)
+    x, *_ = np.linalg.lstsq(A[:, used], raw, rcond=None)
+    vals = np.array([dict(zip(used, x))[c] for c in col])
+    has = np.zeros(len(kt), bool)             # knots no sample informs: from their neighbours
+    for c in np.unique(col[np.unique(np.concatenate([j, j + 1]))]):
+        has |= col == c
+    if has.any() and not has.all():
+        vals[~has] = np.interp(kt[~has], kt[has], vals[has])
+    return vals
+
+
+def _refine(tv, raw, kt, dt: float, passes: int = 2):
+    """Interior knot times moved (within ``REFINE_S``, between their neighbours) to where the
+    profile fits the raw samples best: the sum of squares over the knot's two segments and
+    their neighbours' (the values of those knots refitted) at candidate times ``dt`` apart,
+    the minimum refined by a parabola through its neighbours."""
+    kt = np.array(kt, float)
+    for _ in range(passes):
+        for k in range(1, len(kt) - 1):
+            lo, hi = max(k - 2, 0), min(k + 2, len(kt) - 1)
+            a, b = kt[k - 1], kt[k + 1]
+            w = (tv >= kt[lo]) & (tv <= kt[hi])
+            tw, rw = tv[w], raw[w]
+            cands = np.arange(max(kt[k] - REFINE_S, a + 0.5 * dt),
+                              min(kt[k] + REFINE_S, b - 0.5 * dt) + 1e-12, dt)
+            if len(cands) < 3 or len(tw) < 3:
+                continue
+            local = kt[lo:hi + 1].copy()
+            sse = []
+            for c in cands:
+                local[k - lo] = c
+                sse.append(_sse(tw, rw, local))
+            kt[k] = min(max(_grid_minimum(cands, sse), a + 1e-6), b - 1e-6)
+    return kt
+
+
+def timing_of(rec, valid: dict, channel: str, prof, generic: bool) -> dict:
+    """The record's timing (``timing``) and the release the baseline uses: the first detected
+    release where the pedal position drives (the schedule's where none is detected, or where
+    the detected one is within max(``RELEASE_AGREES_S``, the detection's own interval) of it);
+    holds and reversals of the driving channel (until the release) and of the aileron."""
+    t = np.asarray(rec.t, float)
+    leg = _leg(prof)
+    sched = (getattr(prof, "release_time_s", math.inf)
+             if isinstance(prof, PedalPositionProfile) and not generic else math.inf)
+    found = []
+    if "pedal_force_N" in rec.channels:
+        pos = rec.channels.get("pedal_pos_m")
+        found = T.releases(t, rec["pedal_force_N"], valid["pedal_force_N"], pos,
+                           valid.get("pedal_pos_m"), leg.release_ramp_s)
+    release, source = math.inf, "none"
+    if channel != "pedal_pos_m":
+        source = "not used: a force drives the pedal"
+    elif found:
+        first = found[0]
+        if math.isfinite(sched) and abs(first["t_s"] - sched) <= max(RELEASE_AGREES_S,
+                                                                      first["resolution_s"]):
+            release, source = sched, "schedule (the record agrees)"
+        else:
+            release, source = round(first["t_s"], 6), "detected"
+    elif math.isfinite(sched):
+        release, source = sched, "schedule (no release in the record)"
+    until = release if channel == "pedal_pos_m" else math.inf
+    holds, revs = T.shape(t, rec[channel], valid[channel], until, channel)
+    if "aileron_deg" in rec.channels:
+        h, r = T.shape(t, rec["aileron_deg"], valid["aileron_deg"], math.inf, "aileron_deg")
+        holds, revs = holds + h, revs + r
+    return {"release_s": release if math.isfinite(release) else None, "release_source": source,
+            "schedule_release_s": sched if math.isfinite(sched) else None,
+            "releases": found, "holds": holds, "reversals": revs}
+
+
+def _timing_note(tim: dict) -> str:
+    rel, src, found = tim["release_s"], tim["release_source"], tim["releases"]
+    sched = tim["schedule_release_s"]
+    if rel is None:
+        text = "no release" + (f" ({src}: detected at {found[0]['t_s']:.4f} s)" if found else "")
+    else:
+        text = f"release at {rel:.4f} s: {src}"
+        if found and src.startswith("schedule"):
+            text += f", detected at {found[0]['t_s']:.4f} s"
+        elif sched is not None and not src.startswith("schedule"):
+            text += f"; the schedule's {sched:g} s not used"
+    if len(found) > 1:
+        later = ", ".join(f"{r['t_s']:.3f}" for r in found[1:])
+        text += f"; later releases at {later} s not modelled (the rig stays released)"
+    text += f"; {len(tim['holds'])} holds, {len(tim['reversals'])} reversals"
+    if tim.get("input_gaps"):
+        text += (f"; {len(tim['input_gaps'])} input gaps bridged for driving, outputs left out "
+                 f"over them and {tim['settle_s']:g} s after")
+    return text
+
+
+def _grid_minimum(grid, values) -> float:
+    """Where ``values`` on the evenly spaced ``grid`` are smallest: the best point, refined by
+    the parabola through it and its neighbours."""
+    i = int(np.argmin(values))
+    x = float(grid[i])
+    if 0 < i < len(grid) - 1:
+        y0, y1, y2 = values[i - 1:i + 2]
+        den = y0 - 2.0 * y1 + y2
+        if den > 0:
+            x += 0.5 * (y0 - y2) / den * float(grid[i + 1] - grid[i])
+    return x
+
+
+def _release_by_model(name, sets, duration, rec, valid, release, res):
+    """The release instant within ``release`` +- ``res`` (where the force's samples leave that
+    much) at which the model's pedal falls as the measured one does: the baseline run once,
+    its pedal position shifted in time (a release later by d falls d later, from the same
+    held state) against the measured one over 0.15 s after the release, a sensor's scale and
+    bias fitted; the shift with the smallest sum of squares, refined by a parabola. None if
+    the run fails or the position is not measured there."""
+    from .evaluate import Job, run_job
+    t = np.asarray(rec.t, float)
+    v = valid.get("pedal_pos_m")
+    if v is None:
+        return None
+    w = v & (t >= release - res) & (t <= release + res + 0.15)
+    if w.sum() < 8:
+        return None
+    out = run_job(Job.make(name, sets, duration, t, ("pedal_pos_m",)))
+    if "error" in out:
+        return None
+    xm, x = np.asarray(out["y"]["pedal_pos_m"], float), np.asarray(rec["pedal_pos_m"], float)
+    shifts = np.linspace(-res, res, 41)
+    sse = []
+    for d in shifts:
+        A = np.column_stack([np.interp(t[w] - d, t, xm), np.ones(w.sum())])
+        r = x[w] - A @ np.linalg.lstsq(A, x[w], rcond=None)[0]
+        sse.append(float(r @ r))
+    return round(float(release + _grid_minimum(shifts, sse)), 6)
+
+
+def _leg_transients(rec, valid, force, e, leg) -> np.ndarray:
+    """Where the rig leg is in a transient: its damping force c e' = F - k e above max(5 sigma,
+    2 % of the force's span), and within two leg time constants of it. There the reconstructed
+    reference (x + e, e from a force sampled more slowly than it changes) is not trusted: the
+    profile's corners are fitted from the lines on either side."""
+    t = np.asarray(rec.t, float)
+    vf = valid["pedal_force_N"]
+    f = np.asarray(rec["pedal_force_N"], float)
+    thr = max(5.0 * noise_sigma(f, vf, t), 0.02 * span(f, vf))
+    hit = np.flatnonzero(np.abs(force - leg.leg_stiffness_N_per_m * e) > thr)
+    w = 2.0 * leg.leg_damping_N_s_per_m / leg.leg_stiffness_N_per_m
+    out = np.zeros(len(t) + 1, int)
+    np.add.at(out, np.searchsorted(t, t[hit] - w), 1)
+    np.add.at(out, np.searchsorted(t, t[hit] + w, side="right"), -1)
+    return np.cumsum(out)[:-1] > 0
+
+
+def _force_on_grid(rec, valid, smoothed=False):
+    """The measured pedal force at every sample of the record (its valid samples, smoothed on
+    them if asked, interpolated across its gaps: for driving only), or None."""
+    if "pedal_force_N" not in rec.channels or valid["pedal_force_N"].sum() < 2:
+        return None
+    t = np.asarray(rec.t, float)
+    f = np.asarray(rec["pedal_force_N"], float)
+    v = valid["pedal_force_N"]
+    if smoothed:
+        f = T.smooth(t, f, v)
+    if v.all():
+        return f
+    return np.interp(t, t[v], f[v])
 
 
 def _leg(prof):
     return prof if isinstance(prof, PedalPositionProfile) else PedalPositionProfile()
-
-
-def _smooth(t, y):
-    dt = float(np.median(np.diff(t)))
-    n = int(round(0.025 / dt)) | 1
-    if n < 5 or len(y) <= n:
-        return np.asarray(y, float)
-    return savgol_filter(y, n, 2)
 
 
 def _flow(tt, yy, key, release=None, prof=None) -> str:

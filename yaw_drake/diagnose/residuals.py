@@ -30,7 +30,7 @@ import math
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from .driving import noise_sigma, span
+from .timing import noise_sigma, span, valid_mask
 
 
 @dc.dataclass
@@ -49,11 +49,14 @@ class Problem:
 
     @staticmethod
     def make(rec, drive, nuisance: float = 0.02):
-        y = {c: np.asarray(rec[c], float) for c in drive.outputs}
-        masks = {c: drive.masks[c] for c in drive.outputs}
+        t = np.asarray(rec.t, float)
+        y = {c: np.asarray(rec[c], float) for c in drive.outputs}   # NaN where not valid
+        masks = {c: drive.masks[c] & np.isfinite(y[c]) for c in drive.outputs}
         spans = {c: max(span(y[c][masks[c]]), 1e-12) for c in drive.outputs}
-        sigma = {c: max(noise_sigma(y[c]), 1e-5 * spans[c]) for c in drive.outputs}
-        return Problem(np.asarray(rec.t, float), list(drive.outputs), y, masks, sigma, spans,
+        # the noise on each channel's own valid samples, within its runs (timing.noise_sigma)
+        sigma = {c: max(noise_sigma(y[c], valid_mask(rec, c), t), 1e-5 * spans[c])
+                 for c in drive.outputs}
+        return Problem(t, list(drive.outputs), y, masks, sigma, spans,
                        scale_tol=2.0 * nuisance, bias_tol=0.5 * nuisance, file=rec.path)
 
     def n(self, c):

@@ -28,6 +28,7 @@ import time
 
 import numpy as np
 
+from ..jsonable import jsonable
 from ..model import measured
 from ..errors import RunError
 from ..model.config import load_scenario
@@ -505,6 +506,8 @@ def run_diagnosis(files, out=None, options: Options = None) -> DiagnosisResult:
     result = Diagnosis(list(files), opts).run()
     result.report = build(result)
     _data_quality(result)
+    for f, drv in zip(result.report.get("files", []), result.drives):
+        f["input"]["timing"] = jsonable(drv.timing)    # release, holds, reversals (driving)
     if out is not None:
         write(result, out)
     return result
