@@ -219,3 +219,10 @@ def test_diagnose_map_and_dialect_flags_refuse_bad_input_in_one_line(tmp_path, c
     assert cli.main(argv) == 2
     out = capsys.readouterr().out
     assert what in out and out.count("\n") == 1, out
+
+
+def test_a_time_unit_without_a_column_is_the_bare_time_columns(tmp_path):
+    rec, mp = files(tmp_path, "time: {unit: ms}\n", "Time,pedal_pos_m\n100,0\n110,1\n")
+    d = measured.read(rec, channel_map=mp)
+    np.testing.assert_allclose(d.t, [0.0, 0.01])
+    assert not any("taken in seconds" in n for n in d.data_quality["notes"])

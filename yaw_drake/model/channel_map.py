@@ -24,9 +24,10 @@ by ``offset``, which is in the vocabulary column's unit (``pcu_xa_m: {unit: mm, 
 0.002}`` adds 2 mm). Defaults: scale 1, offset 0.
 
 ``time`` is the time column in its ``unit`` (the origin is subtracted later, so a time of day
-is fine); for MDF4 the time base is each channel's master (s) and ``time`` may be
-left out. A channel's own ``time`` names the column of its own time base (same unit as
-``time``), for files whose channels are sampled on separate time vectors. ``column`` names a
+is fine; without ``column``, the unit of a bare ``Time``/``t`` column the names find); for
+MDF4 the time base is each channel's master (s) and ``time`` may be left out. A channel's
+own ``time`` names the column of its own time base (same unit as ``time``), for files whose
+channels are sampled on separate time vectors. ``column`` names a
 CSV/Parquet column, a MATLAB variable (``struct.field``), an HDF5 dataset by path
 (``group/sub/ds``, or by its last part where that is unique) or an MDF4 channel. Units are
 pint's, case-sensitive (``ms`` is not ``Ms``); the vocabulary's angles need an angle unit
@@ -479,6 +480,9 @@ def apply(tb, cmap: ChannelMap = None) -> Selection:
         if native_times and bare:
             ignored.extend((c.name, "a time column besides " + native_times[0][0].name)
                            for c, _ in bare)
+        if cands and cm.time is not None and tf is not None:    # time: {unit: ...} only
+            cands = [(c, Native("t_s", cm.time.unit, tf, tz)) if n.bare_time else (c, n)
+                     for c, n in cands]
         if cands:
             groups = [c.group for c, _ in cands]
             if len(cands) == 1 or len(set(groups)) < len(groups):

@@ -7,9 +7,10 @@ Time. Each time base (the record's time column, or a channel's own: an MDF4 mast
 group's time vector) must strictly increase: a repeated or backward time is an
 ``InputError`` naming the file, the row (or sample) and the time column. A sample with no
 time (an empty time field) is dropped, with a note. The common time base is the union of
-the channels' time bases (times closer than 1e-6 of the shortest median interval are one
-instant), from its first time on: ``t = time - t0``, ``t0`` the record's ``time_origin_s``
-(from a CSV's decimal digits, or integer nanoseconds, so that a time of day costs nothing).
+the channels' time bases (times closer than 1e-6 of the shortest median interval, and than a
+quarter of any base's shortest interval, are one instant), from its first time on: ``t = time
+- t0``, ``t0`` the record's ``time_origin_s`` (from a CSV's decimal digits, or integer
+nanoseconds, so that a time of day costs nothing).
 ``t`` is never filled in: a dropout leaves a longer interval, no invented samples.
 
 Gaps. With ``dt`` the median interval of a time base, an interval longer than
@@ -166,7 +167,7 @@ def assemble(path, sel) -> Assembled:
     else:
         t0 = min(b.t0 for b in blist)
         rel = {id(b): b.relative() + (b.t0 - t0) for b in blist}
-        tol = MERGE * min(b.dt for b in blist)
+        tol = min(min(MERGE * b.dt, 0.25 * float(np.min(np.diff(b.abs)))) for b in blist)
         allt = np.sort(np.concatenate(list(rel.values())))
         t = allt[np.r_[True, np.diff(allt) > tol]]
         index = {}
