@@ -38,6 +38,14 @@ def cmd_validate(args):
 
 
 def cmd_simulate(args):
+    if args.input is not None:
+        return _simulate_record(args)
+    for k in ("map", "delimiter", "decimal"):
+        if getattr(args, k, None) is not None:
+            raise InputError(f"--{k}", "reads a record: only with --input FILE")
+    if args.scenario is None:
+        raise InputError("simulate", "name a scenario (or a YAML file), or a record with "
+                                     "--input FILE")
     from .plots import linkage as plots
     from .model.config import load_scenario
     from .model.simulate import run
@@ -79,6 +87,52 @@ def cmd_simulate(args):
         meta = record_metadata(sc, record_maneuver(args.scenario, sc), "yaw-drake simulate")
         summary["csv"] = str(measured.write(out / f"{stem}.csv", res.t, cols, meta))
         summary["parquet"] = str(measured.write_parquet(out / f"{stem}.parquet", res.t, cols, meta))
+    return summary
+
+
+def _simulate_record(args):
+    """simulate --input FILE: the model driven by the record's inputs (the baseline diagnose
+    builds, ``driving.baseline_run``), its response on the record's time base (the file's own
+    times: the origin added back), under the vocabulary's names; --out FILE.csv / .parquet,
+    or a directory (RECORD_model.csv and .parquet there)."""
+    from .diagnose import driving
+    from .diagnose.synth import record_metadata
+    from .model import measured
+    if args.scenario is not None:
+        raise InputError(f"simulate {args.scenario}", "--input runs the record's own maneuver: "
+                                                      "give a scenario or --input, not both")
+    out = Path(args.out) if args.out else None
+    suffix = out.suffix.lower() if out else ""
+    if suffix and suffix not in (".csv", ".parquet"):
+        raise InputError(f"--out {args.out}", "with --input: a .csv or .parquet file, or a "
+                                              "directory")
+    rec = measured.read(args.input, warn=True, channel_map=args.map, dialect=_dialect(args))
+    run = driving.baseline_run(rec, args.set, progress=True)
+    drv, res = run["drive"], run["result"]
+    summary = {"input": str(args.input), "scenario": drv.scenario_name,
+               "maneuver": rec.metadata.get("maneuver"), "samples": len(rec.t),
+               "duration_s": drv.duration_s, "time_origin_s": rec.time_origin_s,
+               "steps": res.steps, "derivative_evals": res.derivative_evals,
+               "wall_s": res.wall_s,
+               "drive": {"input_channel": drv.input_channel, "mode": drv.mode,
+                         "note": drv.note, "knots": drv.knots, "timing": drv.timing},
+               "compared": run["compared"]}
+    if args.replay:
+        from .plots.replay import write_replay
+        rep = write_replay(res, Path(args.replay))
+        summary.update(replay=rep["path"], replay_bytes=rep["bytes"])
+    if out is not None:
+        meta = record_metadata(run["scenario"], rec.metadata.get("maneuver"),
+                               f"yaw-drake simulate --input {Path(args.input).name}")
+        t = rec.t + rec.time_origin_s
+        if suffix:
+            writer = measured.write_parquet if suffix == ".parquet" else measured.write
+            summary[suffix[1:]] = str(writer(out, t, run["columns"], meta))
+        else:
+            stem = f"{Path(args.input).stem}_model"
+            summary["csv"] = str(measured.write(out / f"{stem}.csv", t, run["columns"], meta))
+            summary["parquet"] = str(measured.write_parquet(out / f"{stem}.parquet", t,
+                                                            run["columns"], meta))
     return summary
 
 
@@ -294,13 +348,21 @@ def parser() -> argparse.ArgumentParser:
     p = add("simulate", cmd_simulate, "run one named scenario (or a YAML file)",
             "Integrate one scenario with its error-controlled integrator and report steps, "
             "derivative evaluations and wall time. Scenarios: " + _scenario_names() + ".")
-    p.add_argument("scenario", help="a scenario name or a YAML scenario file (FILE.yaml, or "
-                   "FILE.yaml:NAME of a file of named scenarios)")
+    p.add_argument("scenario", nargs="?", default=None, help="a scenario name or a YAML "
+                   "scenario file (FILE.yaml, or FILE.yaml:NAME of a file of named scenarios); "
+                   "not with --input")
+    p.add_argument("--input", default=None, metavar="FILE", help="a measured record: the model "
+                   "driven by its inputs under its conditions (the baseline diagnose builds), "
+                   "its response written on the record's time base (--out) and compared "
+                   "channel by channel in the summary")
+    _record_arguments(p)
     p.add_argument("--replay", default=None, metavar="FILE.html",
                    help="also write a self-contained Meshcat replay of the run (opens offline "
                         "in a browser): the linkage framed pedals to rudder, a rudder gauge")
     p.add_argument("--out", default=None, help="directory for the time histories: CSV in the "
-                   "measured-data format, Parquet with the same columns, and a plot")
+                   "measured-data format, Parquet with the same columns, and a plot; with "
+                   "--input a file OUT.csv or OUT.parquet, or a directory (RECORD_model.csv "
+                   "and .parquet)")
     p = add("study", cmd_study, "studies: yaw-damper (closed loop on/off), ch5 (the ch. 5 kicks)",
             "yaw-damper: the closed loop with the yaw damper off and on, cruise and yaw-kick "
             "cases: linearized Dutch roll, doublet, kick and sustained-pedal responses, gain "

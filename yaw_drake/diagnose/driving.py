@@ -599,3 +599,32 @@ def _corners(ts, ys, release, leg: PedalPositionProfile, force_span: float):
     jump = np.abs(np.diff(slopes)) * leg.leg_damping_N_s_per_m
     return [float(tk) for tk, j in zip(ts, jump)
             if tk < release and j > 0.02 * max(force_span, 1.0)]
+
+
+def baseline_run(rec, sets=(), mode: str = "auto", progress: bool = False) -> dict:
+    """The model driven by the record's inputs, exactly the baseline ``diagnose`` builds
+    (``drive``; ``sets``: --set strings before the drive's, as the workflow's baseline_sets),
+    run and read on the record's time base: {'drive', 'scenario', 'result' (the run),
+    'columns' (every signal of the run as ``measured.result_columns`` names it, interpolated
+    at ``rec.t``), 'compared' (per compared channel: RMS of record minus model and that over
+    its span, on the samples diagnose compares, before any sensor calibration)}."""
+    from ..model.simulate import run
+    drv = drive(rec, mode)
+    drv.overrides = list(sets) + list(drv.overrides)
+    sc = drv.scenario()
+    res = run(sc, duration_s=drv.duration_s, progress=progress)
+    t = np.asarray(rec.t, float)
+    rt = np.asarray(res.t, float)
+    cols = {c: np.interp(t, rt, np.asarray(v, float))
+            for c, v in measured.result_columns(res).items()}
+    compared = {}
+    for c in drv.outputs:
+        if c not in cols:
+            continue
+        k = drv.masks[c] & np.isfinite(np.asarray(rec[c], float))
+        d = np.asarray(rec[c], float)[k] - cols[c][k]
+        rms = float(np.sqrt(np.mean(d ** 2))) if len(d) else float("nan")
+        sp = span(np.asarray(rec[c], float)[k])
+        compared[c] = {"rms": rms, "rms_of_span": rms / sp if sp > 0 else float("nan"),
+                       "samples": int(k.sum())}
+    return {"drive": drv, "scenario": sc, "result": res, "columns": cols, "compared": compared}
