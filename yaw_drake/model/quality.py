@@ -47,16 +47,19 @@ and greatest values,
     d_i = max(x_i - hi_i, lo_i - x_i)            (how far x_i lies outside its neighbours)
     sigma = max(1.4826 * median|r - median(r)|, 1e-3 * span)
 
-r the deviation of each sample from the median of the 7 around it, span the 1st-to-99th
-percentile range of x; x_i is a spike when d_i > ``SPIKE_NOISE_K`` (10) x sigma AND d_i >
-``SPIKE_RANGE_K`` (2) x (hi_i - lo_i). The test is repeated without the samples found (at
-most 3 passes). A fast step (a pedal release, a clearance knock) moves the neighbours too,
-so that x_i stays inside or near their range: on clean synth records of pedal_release,
-static_sweep, kick_and_rest and rudder_doublet (with and without friction, backlash,
-deadband; noise 0 and 0.002) d / range stays below 0.64, where a sample read as 0, 1e-320 or
-1e308 in a held signal lies hundreds of ranges out. Not caught: two bad samples within 5
-samples of each other (each in the other's neighbourhood), or a bad value within the
-neighbours' range (harmless).
+r the deviation of each sample from the median of the 7 samples centred on it (the end
+samples repeated at the ends), span the 1st-to-99th percentile range of x (its whole range
+where those two are equal); x_i is a spike when d_i > ``SPIKE_NOISE_K`` (10) x sigma AND
+d_i > ``SPIKE_RANGE_K`` (2) x (hi_i - lo_i). The test is repeated without the samples found
+(at most 3 passes). A fast step (a pedal release, a clearance knock) moves the neighbours
+too, so that x_i stays inside or near their range: on 35 clean synth records of
+pedal_release, static_sweep, kick_and_rest and rudder_doublet (with and without friction,
+backlash, deadband; noise 0 and 0.002) d / range stayed below 0.64 wherever d > 10 sigma,
+and nothing was flagged; a sample read as 0 or 1e-320 where the signal is held lies hundreds
+of ranges out (set where |x| > 0.2 x span: flagged in 8910 of 9576 injections, the misses in
+fast motion, no other sample flagged). Not caught: two alike bad samples within 5 samples of
+each other (each in the other's neighbourhood; a large one and a small one are found in two
+passes), or a bad value within its neighbours' range (harmless).
 """
 from __future__ import annotations
 
