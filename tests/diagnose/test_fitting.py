@@ -45,3 +45,19 @@ def test_signatures_run_where_the_maneuver_can_see_them(tmp_path):
     assert 2.0 * threshold_size("pedal_release", None, "joint_friction@pedal") \
         < E.EFFECTS["joint_friction"].reference_size
     assert d._signature_size(fr) == E.EFFECTS["joint_friction"].reference_size
+
+
+def test_a_fit_whose_evaluations_do_not_bracket_its_optimum_is_unresolved():
+    """The polish runs when the profile through a fit's evaluations is flat or opens downward
+    (its interval would be the search's bounds), not only when the residual stays high."""
+    from yaw_drake.diagnose.workflow import unresolved
+    best = 8e-4
+    sizes = [best * math.exp(d) for d in (-0.3, -0.15, 0.0, 0.15, 0.3)]
+    curved = [(s, 50.0 * math.log(s / best) ** 2, None) for s in sizes]
+    shoulder = [(s, -10.0 * math.log(s / best) ** 2, None) for s in sizes]  # best on a ridge
+    level = [(s, 1.0, None) for s in sizes]
+    assert not unresolved({"size": best, "points": curved})
+    assert unresolved({"size": best, "points": shoulder})
+    assert unresolved({"size": best, "points": level})
+    assert unresolved({"size": best, "points": curved[:2]})     # too few near the optimum
+    assert not unresolved({"size": best, "points": []})          # nothing to judge by

@@ -329,7 +329,7 @@ def interval(points, best_size, J_scale: float = 1.0, bounds=None) -> dict:
         return out
     sd = math.sqrt(1.0 / c2)          # J = (u - u*)^2 / sd^2 + const (J is -2 log L)
     half = 1.96 * sd
-    lo, hi = max(ub - half, lo_b), min(ub + half, hi_b)
+    lo, hi = max(ub - half, lo_b, -700.0), min(ub + half, hi_b, 700.0)   # exp() stays finite
     out.update({"low": math.exp(lo), "high": math.exp(hi), "sd_log": sd,
                 "flat": bool(half > math.log(10.0))})
     return out

@@ -36,7 +36,8 @@ from ..runtime.parallel import Runner
 from . import decide, driving, effects as E, isolability
 from .evaluate import REGIME_SIGNALS, run_job, Job
 from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine, fit_candidate,
-                      fit_joint, predict, signature_size, baseline_scenario, overrides_for)
+                      fit_joint, interval, predict, signature_size, baseline_scenario,
+                      overrides_for)
 from . import uncertainty as U
 from .nuisance import perturbation
 from .report import build, check_out, write
@@ -69,6 +70,16 @@ class Options:
     client: object = None         # an existing dask.distributed.Client
     channel_map: object = None    # --map: a channel map file (or a loaded channel_map.ChannelMap)
     dialect: dict = None          # --delimiter/--decimal: {"delimiter", "decimal"} of CSV records
+
+
+def unresolved(fit) -> bool:
+    """A fit whose evaluations near its optimum do not bracket it: the profile of -2 log L in
+    log(size) through them is flat or opens downward (``fitting.interval``), so its interval
+    would be the search's bounds. A rough cost (a clearance's contact instants move with its
+    size) can stop the round's few runs on a shoulder of the optimum; the polish's finer steps
+    around it give the profile its curvature, or move the size to a better optimum."""
+    pts = fit.get("points") or []
+    return bool(pts) and interval(pts, fit["size"])["flat"]
 
 
 class Diagnosis:
@@ -202,7 +213,8 @@ class Diagnosis:
             if best is None or not rnd_info["candidates"][best]["supported"]:
                 break
             r = rnd_info["results"][best]
-            if not decide.explained(list(r["excess"]), self.E0, self.tau, self.thr[0].nuisance):
+            if (not decide.explained(list(r["excess"]), self.E0, self.tau, self.thr[0].nuisance)
+                    or unresolved(r)):
                 r = self._polish(model, r, f"round {rnd + 1}: polish")
             k = (r["effect"], r["location"])
             model = model + ((r["effect"], r["location"], r["size"]),)
