@@ -312,130 +312,35 @@ def drive(rec: measured.MeasuredData, mode: str = "auto") -> Drive:
 
 def profile(tv, raw, smoothed, tol: float, holds=(), sigma: float = None, fit=None) -> tuple:
     """(knot times, values) of the piecewise-linear profile of a measured input on its valid
-    samples ``tv``: knots where the simplification of the ``smoothed`` input within ``tol``
-    puts them (``simplify``) and at each hold's ends (none inside a hold); then, against the
-    ``raw`` samples where ``fit`` (default all; noise ``sigma``, default ``tol`` / 3), each
-    interior knot's time refined
-    (``_refine``) and a knot the raw samples do not need dropped (``_prune``): smoothing rounds
-    a corner into two knots, and a corner's shape sets the state a friction is left in (a
-    pedal_release ramp ended over 20 ms instead of at once leaves 6 N more at the hold). Values
-    fitted to the raw samples by least squares (a continuous piecewise-linear regression: each
-    value averages the noise of every sample its segments cover), each hold one level (a held
-    input is flat: a reference drifting by its noise would move a pedal held in friction)."""
+    samples ``tv``: the fit of ``timing.fit_knots`` (knots of the ``smoothed`` input's
+    simplification within ``tol``, dropped where the ``raw`` samples do not need them and
+    moved to where they fit best; noise ``sigma``, default ``tol`` / 3) against the raw
+    samples where ``fit`` (default all), with knots at each hold's ends and none inside it: a
+    corner's shape sets the state a friction is left in (a pedal_release ramp ended over 20 ms
+    instead of at once leaves 6 N more at the hold). Values fitted to the raw samples by least
+    squares (a continuous piecewise-linear regression: each value averages the noise of every
+    sample its segments cover), each hold one level (a held input is flat: a reference
+    drifting by its noise would move a pedal held in friction)."""
     tv, raw = np.asarray(tv, float), np.asarray(raw, float)
     if len(tv) < 2:
         return tv, raw
     sigma = tol / 3.0 if sigma is None else sigma
-    kt = list(tv[simplify(tv, np.asarray(smoothed, float), tol)])
     holds = [(max(h0, tv[0]), min(h1, tv[-1])) for h0, h1 in holds if h1 > tv[0] and h0 < tv[-1]]
-    ends = set()
-    for h0, h1 in holds:
-        kt = [k for k in kt if not h0 < k < h1] + [h0, h1]
-        ends |= {round(h0, 9), round(h1, 9)}
-    kt = np.unique(np.round(kt, 9))
-    if len(kt) < 2:
-        return tv[[0, -1]], raw[[0, -1]]
-    keep = np.array([k in ends for k in kt])      # a hold's ends are never dropped
     fit = np.ones(len(tv), bool) if fit is None else np.asarray(fit, bool)
     if fit.sum() < 2:
         fit = np.ones(len(tv), bool)
-    dt = float(np.median(np.diff(tv)))
-    tv, raw = tv[fit], raw[fit]
-    for _ in range(2):
-        kt, keep = _prune(tv, raw, kt, keep, sigma, dt)
-        kt = _refine(tv, raw, kt, dt)    # keeps the knots' order
-    ties = []
-    held = list(np.flatnonzero(keep))
-    for h in range(len(holds)):          # the hold ends, in order: pairs
-        ties.append((held[2 * h], held[2 * h + 1]))
-    return kt, _knot_values(tv, raw, kt, ties)
-
-
-def _prune(tv, raw, kt, keep, sigma, dt):
-    """Interior knots dropped one at a time, the one the raw samples need least first, while
-    dropping it costs less than 2 ln(N) sigma^2 in the sum of squares (BIC: a knot is two
-    parameters, N samples): judged on the two segments either side of it, their knots'
-    values refitted and their times refined without it (so that a corner smoothed into two
-    knots becomes one). ``keep``: knots never dropped. Returns (knots, keep)."""
-    kt, keep = np.array(kt, float), np.array(keep, bool)
-    unit = 2.0 * math.log(max(len(tv), 3)) * max(float(sigma) ** 2, 1e-300)
-    while len(kt) > 2:
-        best, cost, best_kt = None, 1.0, None
-        for k in range(1, len(kt) - 1):
-            if keep[k]:
-                continue
-            lo, hi = max(k - 2, 0), min(k + 2, len(kt) - 1)
-            w = (tv >= kt[lo]) & (tv <= kt[hi])
-            tw, rw = tv[w], raw[w]
-            if len(tw) < 3:
-                best, cost, best_kt = k, 0.0, np.delete(kt[lo:hi + 1], k - lo)
-                break
-            before = _sse(tw, rw, kt[lo:hi + 1])
-            local = _refine(tw, rw, np.delete(kt[lo:hi + 1], k - lo), dt, passes=1)
-            c = (_sse(tw, rw, local) - before) / unit
-            if c < cost:
-                best, cost, best_kt = k, c, local
-        if best is None:
-            break
-        lo, hi = max(best - 2, 0), min(best + 2, len(kt) - 1)
-        kt = np.concatenate([kt[:lo], best_kt, kt[hi + 1:]])
-        keep = np.delete(keep, best)
-    return kt, keep
-
-
-def _sse(tv, raw, kt) -> float:
-    r = raw - np.interp(tv, kt, _knot_values(tv, raw, kt))
-    return float(r @ r)
-
-
-REFINE_S = 2.0 * T.SMOOTH_S   # s, how far a knot may move from where the smoothed input put it
-
-
-def _knot_values(tv, raw, kt, ties=()):
-    """Least-squares values at knot times ``kt`` of the continuous piecewise-linear fit of
-    (tv, raw); ``ties``: pairs of knot indices sharing one value."""
-    col = np.arange(len(kt))              # knot -> its parameter
-    for i0, i1 in ties:
-        col[i1] = col[i0]
-    j = np.clip(np.searchsorted(kt, tv, side="right") - 1, 0, len(kt) - 2)
-    w = (tv - kt[j]) / (kt[j + 1] - kt[j])
-    A = np.zeros((len(tv), len(kt)))
-    np.add.at(A, (np.arange(len(tv)), col[j]), 1.0 - w)
-    np.add.at(A, (np.arange(len(tv)), col[j + 1]), w)
-    used = np.unique(col)
-    x, *_ = np.linalg.lstsq(A[:, used], raw, rcond=None)
-    vals = np.array([dict(zip(used, x))[c] for c in col])
-    has = np.zeros(len(kt), bool)             # knots no sample informs: from their neighbours
-    for c in np.unique(col[np.unique(np.concatenate([j, j + 1]))]):
-        has |= col == c
-    if has.any() and not has.all():
-        vals[~has] = np.interp(kt[~has], kt[has], vals[has])
-    return vals
-
-
-def _refine(tv, raw, kt, dt: float, passes: int = 2):
-    """Interior knot times moved (within ``REFINE_S``, between their neighbours) to where the
-    profile fits the raw samples best: the sum of squares over the knot's two segments and
-    their neighbours' (the values of those knots refitted) at candidate times ``dt`` apart,
-    the minimum refined by a parabola through its neighbours."""
-    kt = np.array(kt, float)
-    for _ in range(passes):
-        for k in range(1, len(kt) - 1):
-            lo, hi = max(k - 2, 0), min(k + 2, len(kt) - 1)
-            a, b = kt[k - 1], kt[k + 1]
-            w = (tv >= kt[lo]) & (tv <= kt[hi])
-            tw, rw = tv[w], raw[w]
-            cands = np.arange(max(kt[k] - REFINE_S, a + 0.5 * dt),
-                              min(kt[k] + REFINE_S, b - 0.5 * dt) + 1e-12, dt)
-            if len(cands) < 3 or len(tw) < 3:
-                continue
-            local = kt[lo:hi + 1].copy()
-            sse = []
-            for c in cands:
-                local[k - lo] = c
-                sse.append(_sse(tw, rw, local))
-            kt[k] = min(max(_grid_minimum(cands, sse), a + 1e-6), b - 1e-6)
-    return kt
+    ends = sorted({round(float(x), 9) for h in holds for x in h})
+    kt, keep = T.fit_knots(tv, raw, smoothed, tol, sigma, ends, holds, fit)
+    if len(kt) < 2:
+        return tv[[0, -1]], raw[[0, -1]]
+    held = list(np.flatnonzero(keep))     # the hold ends' knots, in the order of ``ends``
+    ties, tied = [], set()
+    for h0, h1 in holds:                  # a hold sharing an end with the one before: not tied
+        i0, i1 = ends.index(round(float(h0), 9)), ends.index(round(float(h1), 9))
+        if i0 not in tied and len(held) == len(ends):
+            ties.append((held[i0], held[i1]))
+            tied |= {i0, i1}
+    return kt, T.knot_values(tv[fit], raw[fit], kt, ties)
 
 
 def timing_of(rec, valid: dict, channel: str, prof, generic: bool) -> dict:
@@ -495,19 +400,6 @@ def _timing_note(tim: dict) -> str:
     return text
 
 
-def _grid_minimum(grid, values) -> float:
-    """Where ``values`` on the evenly spaced ``grid`` are smallest: the best point, refined by
-    the parabola through it and its neighbours."""
-    i = int(np.argmin(values))
-    x = float(grid[i])
-    if 0 < i < len(grid) - 1:
-        y0, y1, y2 = values[i - 1:i + 2]
-        den = y0 - 2.0 * y1 + y2
-        if den > 0:
-            x += 0.5 * (y0 - y2) / den * float(grid[i + 1] - grid[i])
-    return x
-
-
 def _release_by_model(name, sets, duration, rec, valid, release, res):
     """The release instant within ``release`` +- ``res`` (where the force's samples leave that
     much) at which the model's pedal falls as the measured one does: the baseline run once,
@@ -533,7 +425,7 @@ def _release_by_model(name, sets, duration, rec, valid, release, res):
         A = np.column_stack([np.interp(t[w] - d, t, xm), np.ones(w.sum())])
         r = x[w] - A @ np.linalg.lstsq(A, x[w], rcond=None)[0]
         sse.append(float(r @ r))
-    return round(float(release + _grid_minimum(shifts, sse)), 6)
+    return round(float(release + T.grid_minimum(shifts, sse)), 6)
 
 
 def _leg_transients(rec, valid, force, e, leg) -> np.ndarray:

@@ -23,12 +23,15 @@ Detection (thresholds in units of the channel's noise sigma and its span, 1st-99
   profile's ``release_ramp_s``) passes through the samples on the fall, each inverted; with no
   sample on the fall, the middle of the interval that the last held and the first released
   sample leave for it;
-* a *hold* (``shape``): a stretch of at least ``HOLD_MIN_S`` over which the smoothed input's
-  piecewise-linear simplification (within 3 sigma) changes by at most max(3 sigma, 1 % of the
-  span);
-* a *reversal* (``shape``): the input's direction changes between two moves (the simplification's
-  segments of one sign between holds), each at least max(10 sigma, 5 % of the span), so that a
-  wiggle within noise is none; its instant is the start of the new move (after any hold).
+* a *hold* (``shape``): a stretch of at least ``HOLD_MIN_S`` (a stick-slip pause of a pedal
+  swept through friction lasts 0.2-0.5 s; a test's hold longer: pedal_release 1 s, the
+  doublet 0.8 s) over which the input's piecewise-linear fit (``fit_knots``: knots where a
+  simplification of the smoothed input within 3 sigma puts them, then dropped where the raw
+  samples do not need them and moved to where they fit best) changes by at most
+  max(3 sigma, 1 % of the span);
+* a *reversal* (``shape``): the input's direction changes between two moves (the fit's runs of
+  segments of one sign), each at least max(10 sigma, 5 % of the span), so that a wiggle within
+  noise is none; its instant is the start of the new move (after any hold).
 """
 from __future__ import annotations
 
@@ -75,21 +78,25 @@ def own_runs(t, valid) -> list:
 
 
 def gaps(t, valid, t0=None, t1=None) -> list:
-    """(start, end) times of a channel's gaps within [t0, t1] (default: the record): the open
-    intervals between its runs, and before its first / after its last valid sample."""
+    """(start, end) times of a channel's gaps that reach into [t0, t1] (default: the record):
+    the open intervals between its runs, and before its first / after its last valid sample
+    where that is more than ``GAP_FACTOR`` of its own steps from the record's ends."""
     t = np.asarray(t, float)
     t0 = float(t[0]) if t0 is None else t0
     t1 = float(t[-1]) if t1 is None else t1
-    runs = [r for r in own_runs(t, valid)]
+    runs = own_runs(t, valid)
     if not runs:
         return [(t0, t1)]
+    own = np.concatenate(runs)
+    step = float(np.median(np.diff(t[own]))) if len(own) > 1 else 0.0
+    edge = GAP_FACTOR * step + 1e-12      # a slower channel starts and ends within its step
     out = []
-    if t[runs[0][0]] > t0 + 1e-12:
-        out.append((t0, float(t[runs[0][0]])))
+    if t[runs[0][0]] > float(t[0]) + edge:
+        out.append((float(t[0]), float(t[runs[0][0]])))
     for a, b in zip(runs, runs[1:]):
         out.append((float(t[a[-1]]), float(t[b[0]])))
-    if t[runs[-1][-1]] < t1 - 1e-12:
-        out.append((float(t[runs[-1][-1]]), t1))
+    if t[runs[-1][-1]] < float(t[-1]) - edge:
+        out.append((float(t[runs[-1][-1]]), float(t[-1])))
     return [(a, b) for a, b in out if b > t0 and a < t1]
 
 
@@ -277,10 +284,142 @@ def simplify(t, y, tol: float):
     return np.nonzero(keep)[0]
 
 
+# piecewise-linear fits: corners' instants from the raw samples
+def fit_knots(tv, raw, smoothed, tol: float, sigma: float, keep_times=(), drop=(), fit=None):
+    """(knot times, which are ``keep_times``) of a continuous piecewise-linear fit of the raw
+    samples (tv, raw) where ``fit`` (default all): knots where the simplification of the
+    ``smoothed`` samples within ``tol`` puts them, plus ``keep_times`` (never dropped), less
+    those inside an interval of ``drop``; then twice: knots the raw samples do not need
+    dropped (``prune``), the rest moved to where they fit best (``refine``). Smoothing rounds
+    a corner into two knots; the raw samples put one where the corner is."""
+    tv, raw = np.asarray(tv, float), np.asarray(raw, float)
+    kt = list(tv[simplify(tv, np.asarray(smoothed, float), tol)])
+    if fit is not None:
+        tv, raw = tv[np.asarray(fit, bool)], raw[np.asarray(fit, bool)]
+    for h0, h1 in drop:
+        kt = [k for k in kt if not h0 < k < h1]
+    kept = {round(float(k), 9) for k in keep_times}
+    kt = np.unique(np.round(list(kt) + sorted(kept), 9))
+    keep = np.array([k in kept for k in kt])
+    if len(kt) < 2 or len(tv) < 3:
+        return kt, keep
+    dt = float(np.median(np.diff(tv)))
+    for _ in range(2):
+        kt, keep = prune(tv, raw, kt, keep, sigma, dt)
+        kt = refine(tv, raw, kt, dt)      # keeps the knots' order
+    return kt, keep
+
+
+def prune(tv, raw, kt, keep, sigma, dt):
+    """Interior knots dropped, the ones the raw samples need least first, while dropping one
+    costs less than 2 ln(N) sigma^2 in the sum of squares (BIC: a knot is two parameters, N
+    samples): judged on the two segments either side of it and their neighbours', those
+    knots' values refitted and their times refined without it. Each sweep drops the cheapest
+    knot and any other cheap one five knots or more away from those dropped. ``keep``: knots
+    never dropped. Returns (knots, keep)."""
+    kt, keep = np.array(kt, float), np.array(keep, bool)
+    unit = 2.0 * math.log(max(len(tv), 3)) * max(float(sigma) ** 2, 1e-300)
+    while len(kt) > 2:
+        cands = []
+        for k in range(1, len(kt) - 1):
+            if keep[k]:
+                continue
+            lo, hi = max(k - 2, 0), min(k + 2, len(kt) - 1)
+            w = (tv >= kt[lo]) & (tv <= kt[hi])
+            tw, rw = tv[w], raw[w]
+            if len(tw) < 3:
+                cands.append((0.0, k, np.delete(kt[lo:hi + 1], k - lo)))
+                continue
+            local = refine(tw, rw, np.delete(kt[lo:hi + 1], k - lo), dt, passes=1)
+            c = (sse(tw, rw, local) - sse(tw, rw, kt[lo:hi + 1])) / unit
+            if c < 1.0:
+                cands.append((c, k, local))
+        if not cands:
+            break
+        taken = []
+        for c, k, local in sorted(cands, key=lambda x: x[0]):
+            if all(abs(k - j) >= 5 for j, _ in taken):
+                taken.append((k, local))
+        for k, local in sorted(taken, key=lambda x: -x[0]):
+            lo, hi = max(k - 2, 0), min(k + 2, len(kt) - 1)
+            kt = np.concatenate([kt[:lo], local, kt[hi + 1:]])
+            keep = np.delete(keep, k)
+    return kt, keep
+
+
+def sse(tv, raw, kt) -> float:
+    r = raw - np.interp(tv, kt, knot_values(tv, raw, kt))
+    return float(r @ r)
+
+
+REFINE_S = 2.0 * SMOOTH_S   # s, how far a knot may move from where the smoothed input put it
+
+
+def knot_values(tv, raw, kt, ties=()):
+    """Least-squares values at knot times ``kt`` of the continuous piecewise-linear fit of
+    (tv, raw); ``ties``: pairs of knot indices sharing one value."""
+    col = np.arange(len(kt))              # knot -> its parameter
+    for i0, i1 in ties:
+        col[i1] = col[i0]
+    j = np.clip(np.searchsorted(kt, tv, side="right") - 1, 0, len(kt) - 2)
+    w = (tv - kt[j]) / (kt[j + 1] - kt[j])
+    A = np.zeros((len(tv), len(kt)))
+    np.add.at(A, (np.arange(len(tv)), col[j]), 1.0 - w)
+    np.add.at(A, (np.arange(len(tv)), col[j + 1]), w)
+    used = np.unique(col)
+    x, *_ = np.linalg.lstsq(A[:, used], raw, rcond=None)
+    vals = np.array([dict(zip(used, x))[c] for c in col])
+    has = np.zeros(len(kt), bool)             # knots no sample informs: from their neighbours
+    for c in np.unique(col[np.unique(np.concatenate([j, j + 1]))]):
+        has |= col == c
+    if has.any() and not has.all():
+        vals[~has] = np.interp(kt[~has], kt[has], vals[has])
+    return vals
+
+
+def refine(tv, raw, kt, dt: float, passes: int = 2):
+    """Interior knot times moved (within ``REFINE_S``, between their neighbours) to where the
+    profile fits the raw samples best: the sum of squares over the knot's two segments and
+    their neighbours' (the values of those knots refitted) at candidate times ``dt`` apart,
+    the minimum refined by a parabola through its neighbours."""
+    kt = np.array(kt, float)
+    for _ in range(passes):
+        for k in range(1, len(kt) - 1):
+            lo, hi = max(k - 2, 0), min(k + 2, len(kt) - 1)
+            a, b = kt[k - 1], kt[k + 1]
+            w = (tv >= kt[lo]) & (tv <= kt[hi])
+            tw, rw = tv[w], raw[w]
+            cands = np.arange(max(kt[k] - REFINE_S, a + 0.5 * dt),
+                              min(kt[k] + REFINE_S, b - 0.5 * dt) + 1e-12, dt)
+            if len(cands) < 3 or len(tw) < 3:
+                continue
+            local = kt[lo:hi + 1].copy()
+            costs = []
+            for c in cands:
+                local[k - lo] = c
+                costs.append(sse(tw, rw, local))
+            kt[k] = min(max(grid_minimum(cands, costs), a + 1e-6), b - 1e-6)
+    return kt
+
+
+def grid_minimum(grid, values) -> float:
+    """Where ``values`` on the evenly spaced ``grid`` are smallest: the best point, refined by
+    the parabola through it and its neighbours."""
+    i = int(np.argmin(values))
+    x = float(grid[i])
+    if 0 < i < len(grid) - 1:
+        y0, y1, y2 = values[i - 1:i + 2]
+        den = y0 - 2.0 * y1 + y2
+        if den > 0:
+            x += 0.5 * (y0 - y2) / den * float(grid[i + 1] - grid[i])
+    return x
+
+
 def shape(t, y, valid=None, t_end: float = math.inf, channel: str = "") -> tuple:
-    """(holds, reversals) of an input channel before ``t_end`` (module doc):
-    holds [{'channel', 't0_s', 't1_s', 'level'}], reversals [{'channel', 't_s', 'to'}] with
-    'to' 'increasing' or 'decreasing'."""
+    """(holds, reversals) of an input channel before ``t_end`` (module doc), from the
+    piecewise-linear fit of its raw samples (``fit_knots``): holds [{'channel', 't0_s',
+    't1_s', 'level'}], reversals [{'channel', 't_s', 'to'}] with 'to' 'increasing' or
+    'decreasing'."""
     t, y = np.asarray(t, float), np.asarray(y, float)
     ok = np.isfinite(y) if valid is None else (np.asarray(valid, bool) & np.isfinite(y))
     ok &= t < t_end
@@ -289,41 +428,45 @@ def shape(t, y, valid=None, t_end: float = math.inf, channel: str = "") -> tuple
         return [], []
     sig = noise_sigma(y, ok, t)
     sp = span(y, ok) or 1.0
-    ys = smooth(t, y, ok)[idx]
-    tv = t[idx]
-    knots = simplify(tv, ys, 3.0 * sig + 1e-4 * sp)
+    tv, yv = t[idx], y[idx]
+    kt, _ = fit_knots(tv, yv, smooth(t, y, ok)[idx], 3.0 * sig + 1e-4 * sp, sig)
+    vals = knot_values(tv, yv, kt)
     hold_tol = max(HOLD_SIGMA * sig, HOLD_SPAN * sp)
     move_min = max(MOVE_SIGMA * sig, MOVE_SPAN * sp)
-    segs = []          # (t0, t1, y0, y1, flat?)
-    for a, b in zip(knots, knots[1:]):
-        segs.append([tv[a], tv[b], ys[a], ys[b], abs(ys[b] - ys[a]) <= hold_tol])
-    holds = []
-    for s in segs:           # adjacent flat segments joined while they stay within the tolerance
-        if s[4] and holds and holds[-1][1] == s[0] and \
-                abs(s[3] - holds[-1][4]) <= hold_tol and abs(s[3] - holds[-1][2]) <= hold_tol:
-            holds[-1][1] = s[1]
-            holds[-1][3] = s[3]
-        elif s[4]:
-            holds.append([s[0], s[1], s[2], s[3], s[2]])
+    flat = [abs(vals[i + 1] - vals[i]) <= hold_tol for i in range(len(kt) - 1)]
+    holds = []               # [t0, t1, lowest, highest] of runs of flat segments
+    for i in range(len(kt) - 1):
+        if not flat[i]:
+            continue
+        lo, hi = min(vals[i], vals[i + 1]), max(vals[i], vals[i + 1])
+        h = holds[-1] if holds else None
+        if h and h[1] == kt[i] and max(hi, h[3]) - min(lo, h[2]) <= hold_tol:
+            h[1], h[2], h[3] = kt[i + 1], min(lo, h[2]), max(hi, h[3])
+        else:
+            holds.append([kt[i], kt[i + 1], lo, hi])
     hold_out = []
     for h0, h1, *_ in holds:
         if h1 - h0 >= HOLD_MIN_S:
             k = ok & (t >= h0) & (t <= h1)
             hold_out.append({"channel": channel, "t0_s": float(h0), "t1_s": float(h1),
                              "level": float(np.median(y[k]))})
-    moves = []               # [start time, sign, total change] of runs of one direction
-    for s in segs:
-        if s[4]:
+    moves = []               # [start time, sign, change] of runs of one direction; a flat
+    prev_flat = True         # segment ends a run
+    for i in range(len(kt) - 1):
+        if flat[i]:
+            prev_flat = True
             continue
-        d = s[3] - s[2]
+        d = vals[i + 1] - vals[i]
         sgn = 1 if d > 0 else -1
-        if moves and moves[-1][1] == sgn:
+        if moves and not prev_flat and moves[-1][1] == sgn:
             moves[-1][2] += d
         else:
-            moves.append([s[0], sgn, d])
-    moves = [m for m in moves if abs(m[2]) >= move_min]
+            moves.append([kt[i], sgn, d])
+        prev_flat = False
     merged = []
-    for m in moves:          # an insignificant wiggle dropped: its neighbours may join
+    for m in moves:          # wiggles within noise dropped; moves of one direction joined
+        if abs(m[2]) < move_min:
+            continue
         if merged and merged[-1][1] == m[1]:
             merged[-1][2] += m[2]
         else:
