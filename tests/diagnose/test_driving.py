@@ -290,3 +290,24 @@ def test_a_dropout_and_a_spike_leave_the_verdict_of_the_clean_record(tmp_path, c
     rep_gaps = measured.read(damaged, warn=False).data_quality["gaps"]
     assert {g["kind"] for g in rep_gaps} == {"nan", "spike"}
     assert Path(damaged).is_file()
+
+
+def test_a_slower_channel_s_residual_windows_are_read_on_its_own_samples():
+    from yaw_drake.diagnose import residuals as R
+    rng = np.random.default_rng(8)
+    t = np.arange(0.0, 4.0, 0.005)
+    own = np.zeros(len(t), bool)
+    own[::4] = True                                         # 50 Hz on a 200 Hz base
+    y = np.where(own, np.sin(t) + rng.normal(0, 0.01, len(t)) + np.where((t > 1) & (t < 2),
+                                                                         0.2, 0.0), np.nan)
+    p = R.Problem(t, ["c"], {"c": y}, {"c": own}, {"c": 0.01}, {"c": 2.0})
+    p.scale_tol = p.bias_tol = 0.0
+    [w] = R.windows(p, {"c": np.sin(t)}, 0.02)
+    assert w["t0_s"] == pytest.approx(1.0, abs=0.1) and w["t1_s"] == pytest.approx(2.0, abs=0.1)
+    assert w["rms"] == pytest.approx(0.2, rel=0.1)          # not diluted by the unsampled rows
+    dense = R.Problem(t, ["c"], {"c": np.where(own, y, np.sin(t) + np.where((t > 1) & (t < 2),
+                                                                            0.2, 0.0))},
+                      {"c": np.ones(len(t), bool)}, {"c": 0.01}, {"c": 2.0})
+    dense.scale_tol = dense.bias_tol = 0.0
+    [wd] = R.windows(dense, {"c": np.sin(t)}, 0.02)
+    assert w["energy"] == pytest.approx(wd["energy"], rel=0.15)   # per unit time alike

@@ -359,7 +359,7 @@ def timing_of(rec, valid: dict, channel: str, prof, generic: bool) -> dict:
                            valid.get("pedal_pos_m"), leg.release_ramp_s)
     release, source = math.inf, "none"
     if channel != "pedal_pos_m":
-        source = "not used: a force drives the pedal"
+        source = "not used: a force drives the pedal" if found else "none"
     elif found:
         first = found[0]
         if math.isfinite(sched) and abs(first["t_s"] - sched) <= max(RELEASE_AGREES_S,

@@ -187,26 +187,34 @@ def full_residual(p: Problem, c, m) -> np.ndarray:
 
 def windows(p: Problem, model_y: dict, floor: float, min_len_s: float = 0.05,
             merge_s: float = 0.15, max_windows: int = 8) -> list:
-    """Intervals where a channel's moving RMS residual stands above max(3 sigma_c, floor * span_c):
-    [{'t0_s', 't1_s', 'channel', 'rms', 'peak', 'energy'}], largest energy first."""
+    """Intervals where a channel's moving RMS residual (over 0.1 s) stands above
+    max(3 sigma_c, floor * span_c): [{'t0_s', 't1_s', 'channel', 'rms', 'peak', 'energy'}],
+    largest energy first. A channel sampled more slowly than the record's time base (its
+    compared samples' median spacing over 1.5 of the record's) is read on its own samples,
+    its energy per unit time as the others'."""
     dt = float(np.median(np.diff(p.t)))
-    w = max(5, int(round(0.1 / dt)))
     out = []
     for c in p.channels:
         r = full_residual(p, c, model_y[c])
+        tc, step = p.t, dt
+        own = np.flatnonzero(p.masks[c])
+        if len(own) > 2 and float(np.median(np.diff(p.t[own]))) > 1.5 * dt:
+            tc, r = p.t[own], r[own]
+            step = float(np.median(np.diff(tc)))
+        w = max(5, int(round(0.1 / step)))
         r0 = np.where(np.isnan(r), 0.0, r)
         ms = np.convolve(r0 ** 2, np.ones(w) / w, mode="same")
         level = max(3.0 * p.sigma[c], floor * p.spans[c])
         above = (np.sqrt(ms) > level) & ~np.isnan(r)
-        for i0, i1 in _runs(above, int(round(merge_s / dt))):
-            if p.t[i1] - p.t[i0] < min_len_s:
+        for i0, i1 in _runs(above, int(round(merge_s / step))):
+            if tc[i1] - tc[i0] < min_len_s:
                 continue
             seg = r0[i0:i1 + 1]
-            out.append({"t0_s": float(p.t[i0]), "t1_s": float(p.t[i1]), "channel": c,
+            out.append({"t0_s": float(tc[i0]), "t1_s": float(tc[i1]), "channel": c,
                         "rms": float(math.sqrt(np.mean(seg ** 2))),
                         "rms_of_span": float(math.sqrt(np.mean(seg ** 2)) / p.spans[c]),
                         "peak": float(seg[np.argmax(np.abs(seg))]),
-                        "energy": float(np.sum(seg ** 2) / p.spans[c] ** 2)})
+                        "energy": float(np.sum(seg ** 2) / p.spans[c] ** 2 * step / dt)})
     out.sort(key=lambda w_: -w_["energy"])
     return out[:max_windows]
 
@@ -251,9 +259,10 @@ def regimes(p: Problem, window: dict, base: dict) -> dict:
             tags.append("high load")
     c = window["channel"]
     r = full_residual(p, c, base[c])[k]
+    tr = t[k][~np.isnan(r)]
     r = r[~np.isnan(r)]
     if len(r) >= 16:
-        dt = float(np.median(np.diff(t)))
+        dt = float(np.median(np.diff(tr)))      # the channel's own spacing (a slower one's)
         spec = np.abs(np.fft.rfft(r - r.mean()))
         f = np.fft.rfftfreq(len(r), dt)
         j = int(np.argmax(spec[1:])) + 1

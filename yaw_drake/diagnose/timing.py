@@ -244,6 +244,7 @@ def _instant(tv, fv, i0, i1, L, Z, sig, ramp_s):
     else:
         hi = max(tb - ramp_s, ta)
         tr, res = 0.5 * (ta + hi), 0.5 * (hi - ta)
+        res = res if res > 1e-9 else 0.0          # the ramp spans the samples' spacing
     return min(max(tr, ta - ramp_s), tb), tb - ta, res
 
 
