@@ -6,8 +6,9 @@ with no schedule of their own: the measured pilot input alone drives them. The p
 comes from the record:
 
 * the input channel is the one the maneuver's scenario drives (``pedal_pos_m`` for a
-  position-driven rig, ``pedal_force_N`` for a pilot force), else the other one; for ``ground``
-  and ``flight`` the pedal position where it is measured, else the force;
+  position-driven rig, ``pedal_force_N`` for a pilot force), else the other one: for ``ground``
+  (a rig's leg) the pedal position where it is measured, else the force; for ``flight`` (a
+  pilot's foot) the force, else the position;
 * the timing comes from the record (``timing``): release instants, holds and reversals are
   detected in the measured signals. A position-driven rig is released at the detected release;
   the named maneuver's schedule is the default only where the record shows no release, or one
@@ -41,7 +42,7 @@ import numpy as np
 from ..model import measured
 from ..model.config import load_scenario
 from ..errors import InputError
-from ..systems.pilot import PedalPositionProfile
+from ..systems.pilot import PedalForceProfile, PedalPositionProfile
 from ..systems.turbulence import VonKarmanLateral
 from ..systems.yaw_damper import NoYawDamper, YawDamper
 from . import timing as T
@@ -169,7 +170,14 @@ def drive(rec: measured.MeasuredData, mode: str = "auto") -> Drive:
         if mode == "commanded":
             raise InputError(f"{where}: row 1", f"--input commanded needs a maneuver's schedule: "
                                                 f"'{maneuver}' has none (measured or auto)")
-        want = "pedal_pos_m" if "pedal_pos_m" in usable else "pedal_force_N"
+        # the rig's own kind of input first: the ground rig's leg takes the pedal position
+        # (until a release), the flight rig's pilot a force (a pedal moved by a foot's force
+        # is no piecewise-linear path: through the stiff leg, a 0.05 mm misfit is 10 N; a
+        # clean flight record's baseline measured 4.1 thresholds driven by its position, 1.6
+        # by its force)
+        order = (("pedal_force_N", "pedal_pos_m") if isinstance(prof, PedalForceProfile)
+                 else ("pedal_pos_m", "pedal_force_N"))
+        want = order[0] if order[0] in usable else order[1]
     else:
         want = "pedal_pos_m" if isinstance(prof, PedalPositionProfile) else "pedal_force_N"
     channel = want if want in usable else usable[0]
