@@ -13,6 +13,7 @@ import json
 import logging
 import os
 import sys
+import textwrap
 import traceback
 from pathlib import Path
 
@@ -286,6 +287,14 @@ class ArgumentError(Exception):
         self.usage = usage
 
 
+class HelpFormatter(argparse.HelpFormatter):
+    """Help text wrapped at spaces only: a path (docs/measured-data.md) or a unit (deg/s)
+    stays whole."""
+
+    def _split_lines(self, text, width):
+        return textwrap.wrap(" ".join(text.split()), width, break_on_hyphens=False) or [""]
+
+
 class Parser(argparse.ArgumentParser):
     """argparse that raises ``ArgumentError`` (main() reports it, as JSON under --json)
     instead of printing the usage and exiting."""
@@ -319,7 +328,8 @@ def parser() -> argparse.ArgumentParser:
 
     def add(name, func, help_, description,
             set_help="override a scenario field, e.g. rods.front=!RodEndClearance{}"):
-        p = sub.add_parser(name, help=help_, description=description)
+        p = sub.add_parser(name, help=help_, description=description,
+                           formatter_class=HelpFormatter)
         p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
         p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=set_help)
         level = p.add_mutually_exclusive_group()

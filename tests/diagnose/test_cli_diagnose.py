@@ -15,8 +15,10 @@ def cli(*args):
 
 
 @pytest.mark.parametrize("text,needle", [
-    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,nan,1\n", "row 5, column pedal_pos_m"),
-    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,inf,1\n", "row 5, column pedal_pos_m"),
+    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,nan,1\n",       # masked, and
+     "pedal_pos_m (pedal_pos_m): fewer than 2 valid samples"),                   # then too few
+    (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.01,inf,1\n",       # masked, and
+     "pedal_pos_m (pedal_pos_m): fewer than 2 valid samples"),                   # then too few
     (GOOD_HEAD + "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0,1,1\n", "row 5, column t_s"),
     (GOOD_HEAD + "pedal_pos_m,rudder_deg\n0,0\n1,1\n", "column t_s"),
     (GOOD_HEAD + "t_s,pedal_pos_m,rudder_furlong\n0,0,0\n1,1,1\n", "column rudder_furlong"),

@@ -41,11 +41,13 @@ import numpy as np
 
 from ..model import measured
 from ..model.config import load_scenario
+from ..model.simulate import run
 from ..errors import InputError
 from ..systems.pilot import PedalForceProfile, PedalPositionProfile
 from ..systems.turbulence import VonKarmanLateral
 from ..systems.yaw_damper import NoYawDamper, YawDamper
 from . import timing as T
+from .evaluate import Job, run_job
 from .decide import PROXY
 from .timing import noise_sigma, simplify, span   # noqa: F401 (this module's API since before)
 
@@ -415,7 +417,6 @@ def _release_by_model(name, sets, duration, rec, valid, release, res):
     held state) against the measured one over 0.15 s after the release, a sensor's scale and
     bias fitted; the shift with the smallest sum of squares, refined by a parabola. None if
     the run fails or the position is not measured there."""
-    from .evaluate import Job, run_job
     t = np.asarray(rec.t, float)
     v = valid.get("pedal_pos_m")
     if v is None:
@@ -508,7 +509,6 @@ def baseline_run(rec, sets=(), mode: str = "auto", progress: bool = False) -> di
     'columns' (every signal of the run as ``measured.result_columns`` names it, interpolated
     at ``rec.t``), 'compared' (per compared channel: RMS of record minus model and that over
     its span, on the samples diagnose compares, before any sensor calibration)}."""
-    from ..model.simulate import run
     drv = drive(rec, mode)
     drv.overrides = list(sets) + list(drv.overrides)
     sc = drv.scenario()

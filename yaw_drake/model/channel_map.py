@@ -66,6 +66,9 @@ from pathlib import Path
 
 from ..errors import InputError
 from .. import units as U
+from . import vocabulary as V
+from .readers import SNIFF_ORDER, delimiter_name
+from .vocabulary import ci_units, is_unit
 
 MAP_KEYS = ("time", "channels", "metadata")
 TIME_KEYS = ("column", "unit")
@@ -80,14 +83,9 @@ _ANGLES = ("radian", "degree", "arcminute", "arcsecond", "turn", "revolution", "
            "grade", "angular_minute", "angular_second")
 
 
-def _vocab():
-    from . import measured
-    return measured
-
-
 def vocabulary() -> dict:
     """Vocabulary column ('rudder_deg') -> (signal 'rudder', unit suffix 'deg')."""
-    m = _vocab()
+    m = V
     return {f"{k}_{u}": (k, u) for k, u in m.CHANNELS.items()}
 
 
@@ -158,10 +156,10 @@ def load(path) -> ChannelMap:
     meta = doc.get("metadata") or {}
     if not isinstance(meta, dict):
         raise InputError(cm.where("metadata"), "must be a mapping of test conditions")
-    m = _vocab()
+    m = V
     for k, v in meta.items():
         value = _meta_value(v)
-        cm.metadata[str(k)] = m._check_metadata(cm.where(f"metadata.{k}"), str(k), value,
+        cm.metadata[str(k)] = m.check_metadata(cm.where(f"metadata.{k}"), str(k), value,
                                                 cm.metadata)
     return cm
 
@@ -228,9 +226,9 @@ def factor(unit: str, vocab_unit: str, where: str, pint_only=False):
     (matched case-insensitively unless ``pint_only``) converts by that table's factors (the
     native names' exact figures); any other unit through pint. The wrong dimension:
     ``InputError`` at ``where``."""
-    m = _vocab()
+    m = V
     vdim, vf = m.UNITS[vocab_unit]
-    key = unit if unit in m.UNITS else (None if pint_only else _ci_units().get(unit.lower()))
+    key = unit if unit in m.UNITS else (None if pint_only else ci_units().get(unit.lower()))
     if key is not None and not pint_only:
         dim, f = m.UNITS[key]
         if dim != vdim:
@@ -243,30 +241,12 @@ def factor(unit: str, vocab_unit: str, where: str, pint_only=False):
     return U.si_factor(unit, target, where)
 
 
-def _ci_units() -> dict:
-    m = _vocab()
-    return {k.lower(): k for k in m.UNITS}
-
-
 def _has_angle(unit: str) -> bool:
     try:
         u = U.registry().parse_units(unit)
     except Exception:      # pint's own error is raised by si_factor, naming where
         return True
     return any(any(a in str(n) for a in _ANGLES) for n in u._units)
-
-
-def is_unit(text: str) -> bool:
-    """Whether pint (or ``measured.UNITS``) knows ``text`` as a unit."""
-    if not text:
-        return False
-    if text in _vocab().UNITS or text.lower() in _ci_units():
-        return True
-    try:
-        U.registry().parse_units(text)
-        return True
-    except Exception:      # any pint failure: not a unit
-        return False
 
 
 # ---------------------------------------------------------------------------------------------
@@ -311,7 +291,7 @@ class Native:
 def native(col, where=None) -> Native:
     """The native reading of column ``col`` (a ``readers.Column``; module doc)."""
     where = where or col.where
-    vocab = {s: (f"{s}_{u}", u) for s, u in _vocab().CHANNELS.items()}
+    vocab = {s: (f"{s}_{u}", u) for s, u in V.CHANNELS.items()}
     name = col.base if col.group else col.name
     sig, unit = split_name(name)
     if not unit or (sig not in vocab and sig not in TIME_NAMES):
@@ -340,7 +320,7 @@ def native(col, where=None) -> Native:
     try:
         f, z = factor(unit, vunit, where)
     except InputError:
-        dim = _vocab().UNITS[vunit][0]
+        dim = V.UNITS[vunit][0]
         raise InputError(where, f"{sig} is {_a(dim)}, not {_a(_dimension(unit))} (unit "
                                 f"'{unit}'; expected {target})") from None
     return Native(target, unit, f, z)
@@ -352,9 +332,9 @@ def _a(word):
 
 def _dimension(unit) -> str:
     """What a unit measures: the native table's name (length, angle...), else pint's."""
-    key = unit if unit in _vocab().UNITS else _ci_units().get(unit.lower())
+    key = unit if unit in V.UNITS else ci_units().get(unit.lower())
     if key is not None:
-        return _vocab().UNITS[key][0]
+        return V.UNITS[key][0]
     try:
         u = U.registry().parse_units(unit)
     except Exception:      # pint's failures are many kinds; a unit it does not know
@@ -554,7 +534,6 @@ def _one_column(tb) -> str:
     """The hint for a CSV header that no delimiter split."""
     if tb.single_header is None:
         return ""
-    from .readers import SNIFF_ORDER, delimiter_name
     if tb.given_delimiter is not None:
         return (f": the header is one column ({tb.single_header[:60]!r}) with the delimiter "
                 f"given, {delimiter_name(tb.given_delimiter)} (without --delimiter it is "

@@ -55,38 +55,18 @@ import numpy as np
 
 from ..errors import InputError
 from ..runtime import outputs
-from ..systems.aircraft import flight_case, known_cases
-from ..systems.flight_cases import case_reference, is_case_file
 from ..systems.turbulence import NoTurbulence
 from ..systems.yaw_damper import NoYawDamper
-from ..units import DEG, FOOT, G0, INCH, LBF, PSI
 from . import channel_map as cmaps
 from . import quality, readers
-from .config import scenario_names
+from .vocabulary import (CHANNEL_COLUMNS, CHANNELS, INPUTS, MANEUVER_ALIASES,  # noqa: F401
+                         METADATA_KEYS, ON_OFF, UNITS, check_metadata, known_maneuvers,
+                         maneuver_scenario, split_column)
+
+_check_metadata = check_metadata   # the name the readers' callers knew
 
 log = logging.getLogger(__name__)
 
-# unit suffix -> (dimension, factor to the dimension's SI unit)
-UNITS = {
-    "s": ("time", 1.0), "ms": ("time", 1e-3),
-    "m": ("length", 1.0), "mm": ("length", 1e-3), "um": ("length", 1e-6), "in": ("length", INCH),
-    "ft": ("length", FOOT),
-    "mps": ("speed", 1.0), "inps": ("speed", INCH),
-    "mps2": ("acceleration", 1.0), "g": ("acceleration", G0),
-    "rad": ("angle", 1.0), "deg": ("angle", DEG),
-    "radps": ("rate", 1.0), "degps": ("rate", DEG),
-    "N": ("force", 1.0), "lbf": ("force", LBF),
-    "Nm": ("moment", 1.0),
-    "Pa": ("pressure", 1.0), "psi": ("pressure", PSI),
-    "J": ("energy", 1.0),
-}
-# the measured-data vocabulary (docs/interfaces.md): channel -> the unit of its column
-CHANNELS = {"pedal_force": "N", "pedal_pos": "m", "rudder": "deg", "pcu_xa": "m",
-            "yaw_rate": "radps", "beta": "rad", "ay": "mps2", "yd_cmd": "m", "aileron": "deg"}
-CHANNEL_COLUMNS = tuple(f"{k}_{u}" for k, u in CHANNELS.items())    # t_s aside
-INPUTS = ("pedal_force_N", "pedal_pos_m")          # at least one of them drives the maneuver
-METADATA_KEYS = ("maneuver", "flight_case", "yaw_damper", "turbulence", "source")
-ON_OFF = ("on", "off")
 
 
 @dc.dataclass
@@ -120,70 +100,6 @@ class MeasuredData:
 
     def __getitem__(self, name):
         return self.channels[name]
-
-
-def split_column(name: str):
-    """(signal, unit) of a column name: the unit is the text after the last underscore."""
-    signal, sep, unit = name.rpartition("_")
-    if not sep or not signal:
-        return name, ""
-    return signal, unit
-
-
-def known_maneuvers() -> list:
-    """Maneuver names a record may carry: every scenario of the package and the aliases of
-    ``MANEUVER_ALIASES`` (a maneuver is a named scenario: it says what the inputs were)."""
-    return sorted(set(scenario_names()) | set(MANEUVER_ALIASES))
-
-
-# docs/interfaces.md maneuver names that are not themselves scenario names
-MANEUVER_ALIASES = {"pedal_release": "pedal_release_one_third"}
-
-
-def maneuver_scenario(maneuver: str) -> str:
-    """The scenario name of a maneuver."""
-    return MANEUVER_ALIASES.get(maneuver, maneuver)
-
-
-def _check_metadata(where, key, value, meta, base_dir=None):
-    """``value`` of metadata ``key`` checked, as the record keeps it: a ``flight_case`` file
-    path made absolute against ``base_dir`` (default: the folder of the file ``where`` starts
-    with, the record's)."""
-    if key not in METADATA_KEYS:
-        raise InputError(where, f"unknown metadata key '{key}' "
-                                f"(allowed: {', '.join(METADATA_KEYS)};"
-                                f" a record states test conditions only)")
-    if key in meta:
-        raise InputError(where, f"metadata key '{key}' given twice")
-    if key in ("yaw_damper", "turbulence") and value not in ON_OFF:
-        raise InputError(where, f"metadata '{key}' must be on or off, got '{value}'")
-    if key == "maneuver" and value not in known_maneuvers():
-        raise InputError(where, f"unknown maneuver '{value}' (known: "
-                                f"{', '.join(known_maneuvers())})")
-    if key == "flight_case" and value != "ground":
-        ref = case_reference(value, base_dir if base_dir is not None else _file_folder(where))
-        if not is_case_file(value) and value not in known_cases():
-            raise InputError(where, f"unknown flight_case '{value}' (known: ground, "
-                                    f"{', '.join(known_cases())}, or a flight-case .yaml file)")
-        if is_case_file(value) and not Path(ref).is_file():
-            raise InputError(where, f"no flight-case file '{value}' (relative to the record's "
-                                    f"folder: {ref})")
-        try:
-            flight_case(ref, where)                     # the file read and checked
-        except InputError as e:
-            raise InputError(e.where, e.what if e.where == where else
-                             f"{e.what} (the flight case of {where})") from None
-        return ref
-    return value
-
-
-def _file_folder(where: str) -> Path:
-    """The folder of the longest existing file that ``where`` ("FILE: row N") starts with."""
-    parts = where.split(": ")
-    for n in range(len(parts), 0, -1):
-        if Path(": ".join(parts[:n])).is_file():
-            return Path(": ".join(parts[:n])).resolve().parent
-    return Path.cwd()
 
 
 def read(path, warn=True, channel_map=None, dialect=None) -> MeasuredData:

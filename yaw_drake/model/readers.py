@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .vocabulary import METADATA_KEYS, is_unit
 
 log = logging.getLogger(__name__)
 
@@ -456,7 +457,6 @@ def _delim_hint(d):
 def _units_line(fields) -> bool:
     """A line of units: every field a unit (pint's or the native suffixes) or empty, at least
     one not empty."""
-    from .channel_map import is_unit
     vals = [x.strip() for x in fields]
     if not any(vals):
         return False
@@ -572,7 +572,6 @@ def _mat_text(v) -> str:
 def _text_metadata(tb, where, name, text, group):
     """A string variable: the record's metadata when it is ``metadata`` (``key: value``
     lines) or named by a metadata key; otherwise nothing."""
-    from .measured import METADATA_KEYS
     text = str(text)
     if name == "metadata" and not group:
         for ln in re.split(r"[\n;]+", text):
@@ -592,7 +591,6 @@ def _text_metadata(tb, where, name, text, group):
 # HDF5 (and MATLAB v7.3)
 def _hdf5(path, fmt) -> Table:
     import h5py
-    from .measured import METADATA_KEYS
     try:
         f = h5py.File(path, "r")
     except OSError as e:
@@ -761,7 +759,6 @@ def _mdf4(path) -> Table:
 def _mdf_metadata(tb, comment: str):
     """Metadata keys from the MDF header comment: ``<e name="key">value</e>`` properties and
     ``key: value`` lines (of the text or its ``<TX>``); other text is not metadata."""
-    from .measured import METADATA_KEYS
     where = f"{tb.path}: header comment"
     seen = set()
     for k, v in re.findall(r'<e\s+name="([^"]+)"[^>]*>([^<]*)</e>', comment):
