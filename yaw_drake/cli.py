@@ -510,7 +510,10 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--perturb", type=float, default=0.02)
     p.add_argument("--noise", type=float, default=0.002)
     p.add_argument("--false-alarm", type=float, default=0.01)
-    p.add_argument("--maneuver", action="append", default=None, metavar="M[@SECONDS]")
+    p.add_argument("--maneuver", action="append", default=None, metavar="M[@SECONDS]",
+                   help="a maneuver to calibrate (default: all); ground and flight, the "
+                   "generic rigs, on records of pedal_release / kick_and_rest relabelled, "
+                   "driven by their measured input")
     p.add_argument("--redo", action="store_true")
     p.add_argument("--out", default=None, metavar="FILE.json", help="the thresholds file to "
                    "write, resumed if it exists (default: in the user data directory)")

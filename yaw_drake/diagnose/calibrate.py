@@ -3,6 +3,10 @@
 installed package: its ``data/diagnosis_thresholds.json`` is the read-only default that
 ``decide`` reads unless a diagnosis is given a file (``diagnose --thresholds FILE``).
 
+The generic rigs ``ground`` and ``flight`` (no schedule) are calibrated on records of a named
+maneuver relabelled as the rig (``SOURCES``; the entry's ``records_from`` says which), so that
+their baseline is driven by the measured input as a user's record's is.
+
 For each maneuver (and record length):
 
 * ``records`` clean records (``synth``, nothing hidden, ``--perturb F --noise N``, seeds
@@ -54,7 +58,33 @@ SEED0 = 5000
 SIGNATURES_AT = "signature_size"   # entries whose isolability used reference sizes are redone
 # maneuver -> record length (s) of the calibrated entries; None: the maneuver's own duration
 MANEUVERS = {"pedal_release": [None], "static_sweep": [None], "rudder_doublet": [None, 8.0],
-             "kick_and_rest": [None, 10.0]}
+             "kick_and_rest": [None, 10.0], "ground": [None], "flight": [None]}
+# the generic rigs (``driving.GENERIC``) have no schedule to synthesize: their records are a
+# representative named maneuver's, relabelled (``# maneuver: ground`` / ``flight``), so that
+# the baseline is driven by the measured input as a diagnosis drives such a record (the
+# sensors' noise and calibration errors then reach the model's input). maneuver -> (source,
+# --set): the flight records without turbulence (the rig's own, '# turbulence: off'): a record
+# saying 'on' is run against the default Von Karman gust, another realization than the
+# truth's (a clean relabelled kick_and_rest measured 660 thresholds so, 2.5 without)
+SOURCES = {"ground": ("pedal_release", ()),
+           "flight": ("kick_and_rest", ("turbulence=!NoTurbulence {}",))}
+
+
+def records_from(maneuver) -> str:
+    src, sets = SOURCES[maneuver]
+    return (f"synth {src}" + "".join(f" --set '{x}'" for x in sets) +
+            f", relabelled '# maneuver: {maneuver}' (driven by the measured input)")
+
+
+def record(maneuver, tmp, name, sets=(), **kw):
+    """The synth record of ``maneuver`` (for a generic rig: of its ``SOURCES`` maneuver,
+    relabelled as the rig), read back."""
+    src, more = SOURCES.get(maneuver, (maneuver, ()))
+    path, _ = synth(src, Path(tmp) / name, sets=list(more) + list(sets), **kw)
+    rec = measured.read(path, warn=False)
+    if maneuver in SOURCES:
+        rec.metadata["maneuver"] = maneuver        # what the file's '# maneuver:' line would say
+    return rec
 
 
 def user_thresholds_file() -> Path:
@@ -82,9 +112,8 @@ def clean_stat(args) -> dict:
     """Excess of one clean record (a Dask task)."""
     maneuver, duration, seed, perturb, noise = args
     with tempfile.TemporaryDirectory() as tmp:
-        path, _ = synth(maneuver, Path(tmp) / "clean.csv", noise=noise, perturb=perturb,
-                        seed=seed, duration_s=duration)
-        rec = measured.read(path, warn=False)
+        rec = record(maneuver, tmp, "clean.csv", noise=noise, perturb=perturb, seed=seed,
+                     duration_s=duration)
     d = driving.drive(rec)
     p = Problem.make(rec, d, perturb)
     out = run_job(Case(d, p, tuple(p.channels)).job(()))
@@ -96,9 +125,8 @@ def clean_stat(args) -> dict:
 
 def _nominal_case(maneuver, duration):
     with tempfile.TemporaryDirectory() as tmp:
-        path, _ = synth(maneuver, Path(tmp) / "nominal.csv", noise=0.0, perturb=0.0, seed=0,
-                        duration_s=duration, bits=0)
-        rec = measured.read(path, warn=False)
+        rec = record(maneuver, tmp, "nominal.csv", noise=0.0, perturb=0.0, seed=0,
+                     duration_s=duration, bits=0)
     d = driving.drive(rec)
     p = Problem.make(rec, d, 0.02)
     return rec, d, p
@@ -169,9 +197,8 @@ def decoy_visibility(args) -> dict:
     sets = DECOYS[name][1](load_scenario(d.scenario_name, overrides=list(d.overrides)))
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            path, _ = synth(maneuver, Path(tmp) / "decoy.csv", noise=0.0, perturb=0.0, seed=0,
-                            duration_s=duration, bits=0, sets=list(sets))
-            drec = measured.read(path, warn=False)
+            drec = record(maneuver, tmp, "decoy.csv", noise=0.0, perturb=0.0, seed=0,
+                          duration_s=duration, bits=0, sets=list(sets))
     except Exception as e:          # noqa: BLE001 - a decoy the maneuver cannot carry
         return {"name": name, "visible": False, "error": f"{type(e).__name__}: {e}"}
     if "error" in base:
@@ -277,6 +304,7 @@ def calibrate(maneuvers=None, records=40, perturb=0.02, noise=0.002, false_alarm
                 det = {x["key"]: x for x in det}
                 data["maneuvers"][name] = {
                     "maneuver": man, "duration_s": dur if dur is not None else float(d.duration_s),
+                    **({"records_from": records_from(man)} if man in SOURCES else {}),
                     "records": len(exc), "excess_threshold": thr,
                     "clean_excess": {"median": float(np.median(exc)), "max": float(max(exc)),
                                      "values": exc},

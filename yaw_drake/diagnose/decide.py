@@ -46,12 +46,14 @@ STRONG_SUPPORT = 10.0     # Delta BIC_eff
 MISFIT_K = 5.0            # explained_fraction(F) = (MISFIT_K F)^2 (module doc)
 # used when the calibration has no entry for a maneuver: the largest calibrated threshold
 FALLBACK = "largest calibrated"
-# maneuvers with no schedule of their own (``driving.GENERIC``) take the thresholds of the
-# closest calibrated maneuver, unless a calibration holds their own: ``ground`` is the
-# validated ground rig of the pedal-release tests (the same model, channels, noise and
-# nuisance, driven by another pedal history), hence the pedal_release family's; ``flight`` is
-# the closed loop of a flight case under a pilot force, as kick_and_rest (the calibrated flight
-# maneuver whose pilot input ends and whose loop then rests, which a free record resembles)
+# maneuvers with no schedule of their own (``driving.GENERIC``) have entries of their own
+# (``calibrate.SOURCES``: records of a named maneuver relabelled as the rig, so that the
+# baseline is driven by the measured input as for a user's record; the packaged file holds
+# them). Only a calibration that lacks them falls back to the closest calibrated maneuver:
+# ``ground`` is the validated ground rig of the pedal-release tests, hence pedal_release's;
+# ``flight`` the closed loop of a flight case under a pilot force, as kick_and_rest. These
+# thresholds are too low for a measured-input baseline (the input sensor's calibration error
+# reaches the model: a clean relabelled kick_and_rest measured 1.5-2.5 of them)
 PROXY = {"ground": "pedal_release", "flight": "kick_and_rest"}
 
 
@@ -116,7 +118,10 @@ def thresholds(maneuver: str, duration_s: float = None, nuisance: float = None,
         exc, records = float(e["excess_threshold"]), int(e.get("records", 0))
         src = f"calibrated ({name}, {e['duration_s']:g} s)"
         if e.get("maneuver", name.split("@")[0]) != maneuver:
-            src += f" for {maneuver}: the closest calibrated maneuver (decide.PROXY)"
+            src += (f" for {maneuver}: the closest calibrated maneuver (decide.PROXY; this "
+                    f"calibration has no {maneuver} entry)")
+        elif e.get("records_from"):
+            src += f" on records of {e['records_from']}"
         if dur and abs(e["duration_s"] - dur) > 0.1 * e["duration_s"]:
             src += f"; nearest calibrated length to this {dur:g} s record"
     elif entries:
