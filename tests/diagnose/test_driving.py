@@ -119,13 +119,12 @@ def test_a_ground_record_is_driven_by_its_measured_pedal_alone(records):
     assert p.positions_m[-1] == p.positions_m[-2]            # the hold is flat
     assert any(abs(k - 0.7) < 0.003 for k in p.times_s)      # the ramp's corner, not rounded
     assert "no schedule" in d.note and "pedal_release" in d.note
-    th = decide.thresholds("ground", 3.5)
-    assert th.excess == decide.thresholds("pedal_release", 3.0).excess
-    assert "for ground" in th.source and "pedal_release" in th.source
+    th = decide.thresholds("ground", 3.5)      # its own entry, calibrated on relabelled records
+    assert "calibrated (ground" in th.source and "pedal_release" in th.source
     assert "kick_and_rest" in decide.thresholds("flight", 10.0).source
     with pytest.raises(InputError, match="has none"):
         driving.drive(rec, "commanded")
-    exc, _ = baseline_excess(rec, d)           # clean: within the borrowed threshold
+    exc, _ = baseline_excess(rec, d)           # clean: within the ground entry's threshold
     assert exc < th.excess, exc / th.excess
 
 
