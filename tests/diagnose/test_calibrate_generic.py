@@ -25,6 +25,8 @@ def test_the_generic_rigs_use_their_own_calibrated_entry(rig, source):
         e["records_from"]
     assert e["detection_thresholds"]
     th = decide.thresholds(rig, e["duration_s"], calibration=cal)
+    if rig == "flight":      # the 10 s entry for a 10 s record, as the named maneuvers'
+        assert "calibrated (flight@10s, 10 s)" in decide.thresholds(rig, 10.0).source
     assert th.excess == e["excess_threshold"] and th.records == e["records"]
     assert th.source.startswith(f"calibrated ({rig},") and "relabelled" in th.source
     assert "PROXY" not in th.source
@@ -36,8 +38,8 @@ def test_the_generic_rigs_use_their_own_calibrated_entry(rig, source):
 
 def test_a_calibration_without_the_rigs_falls_back_to_the_proxy():
     cal = _packaged()
-    for rig in ("ground", "flight"):
-        del cal["maneuvers"][rig]
+    cal["maneuvers"] = {k: v for k, v in cal["maneuvers"].items()
+                        if v["maneuver"] not in ("ground", "flight")}
     th = decide.thresholds("flight", 60.0, calibration=cal)
     assert th.excess == cal["maneuvers"]["kick_and_rest"]["excess_threshold"]
     assert "closest calibrated maneuver (decide.PROXY" in th.source

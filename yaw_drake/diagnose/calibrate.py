@@ -58,7 +58,7 @@ SEED0 = 5000
 SIGNATURES_AT = "signature_size"   # entries whose isolability used reference sizes are redone
 # maneuver -> record length (s) of the calibrated entries; None: the maneuver's own duration
 MANEUVERS = {"pedal_release": [None], "static_sweep": [None], "rudder_doublet": [None, 8.0],
-             "kick_and_rest": [None, 10.0], "ground": [None], "flight": [None]}
+             "kick_and_rest": [None, 10.0], "ground": [None], "flight": [None, 10.0]}
 # the generic rigs (``driving.GENERIC``) have no schedule to synthesize: their records are a
 # representative named maneuver's, relabelled (``# maneuver: ground`` / ``flight``), so that
 # the baseline is driven by the measured input as a diagnosis drives such a record (the
