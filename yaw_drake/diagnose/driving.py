@@ -210,7 +210,7 @@ def drive(rec: measured.MeasuredData, mode: str = "auto") -> Drive:
     elif generic:
         agrees = False
         note = (f"'{maneuver}' has no schedule: driven by the measured {channel}; thresholds "
-                f"of {PROXY[maneuver]}, the closest calibrated maneuver")
+                f"calibrated on {PROXY[maneuver]} records relabelled '{maneuver}'")
     else:
         agrees = False
         note = f"the maneuver drives {want}, which the record lacks: driven by {channel}"
