@@ -81,6 +81,27 @@ def test_record_names_a_case_file_beside_it(tmp_path, monkeypatch):
         .flight_case == str(case.resolve())
 
 
+def test_a_map_names_a_case_file_beside_the_map(tmp_path, monkeypatch):
+    """A channel map's metadata.flight_case is taken from the map's folder (the map and its
+    case travel together), wherever the record and the working folder are."""
+    maps, data = tmp_path / "maps", tmp_path / "runs"
+    maps.mkdir()
+    data.mkdir()
+    case = write(maps / "case.yaml", yaw_kick_data(C_n_beta=2.0))
+    (maps / "map.yaml").write_text("metadata: {flight_case: case.yaml}\nchannels: {}\n")
+    rec_path = data / "rec.csv"
+    rec_path.write_text("# maneuver: rudder_doublet\n"
+                        "t_s,pedal_pos_m,rudder_deg\n0,0,0\n0.1,0.001,0.01\n0.2,0.002,0.02\n")
+    monkeypatch.chdir(tmp_path)
+    rec = measured.read(rec_path, channel_map=maps / "map.yaml")
+    assert rec.metadata["flight_case"] == str(case.resolve())
+    (maps / "case.yaml").unlink()
+    with pytest.raises(InputError, match="no flight-case file 'case.yaml' .*folder of the file "
+                                         "that names it") as e:
+        measured.read(rec_path, channel_map=maps / "map.yaml")
+    assert str(e.value.where).startswith(str(maps / "map.yaml"))
+
+
 def test_record_case_errors(tmp_path):
     with pytest.raises(InputError, match="no flight-case file 'missing.yaml'") as e:
         measured.read(record(tmp_path, "missing.yaml"))

@@ -81,8 +81,8 @@ def check_metadata(where, key, value, meta, base_dir=None):
             raise InputError(where, f"unknown flight_case '{value}' (known: ground, "
                                     f"{', '.join(known_cases())}, or a flight-case .yaml file)")
         if is_case_file(value) and not Path(ref).is_file():
-            raise InputError(where, f"no flight-case file '{value}' (relative to the record's "
-                                    f"folder: {ref})")
+            raise InputError(where, f"no flight-case file '{value}' (relative to the folder of "
+                                    f"the file that names it: {ref})")
         try:
             flight_case(ref, where)                     # the file read and checked
         except InputError as e:
