@@ -65,3 +65,23 @@ def test_the_walkthrough_diagnoses_as_the_native_file(tmp_path, capsys):
     assert rep["files"][0]["data_quality"]["masked_share"]["rudder_deg"] == pytest.approx(
         60 / 601, rel=1e-6)
     assert rep["files"][0]["time_origin_s"] == pytest.approx(37815.25)
+
+
+@pytest.mark.slow
+def test_the_native_record_as_mdf4_on_two_time_bases_diagnoses_as_the_native(tmp_path, capsys):
+    """The native record rewritten as MDF4 (scripts/rewrite_record.py: its own names and units,
+    time of day as the master, the rudder on a second time base at half the rate): the mixed
+    rates go through the diagnosis, each channel compared on its own samples."""
+    import sys
+    sys.path.insert(0, str(DATA.parents[1] / "scripts"))
+    from rewrite_record import rewrite
+    (mf4, mp), = rewrite(NATIVE, tmp_path / "mdf", ["mf4"]).values()
+    rec = measured.read(mf4, channel_map=mp, warn=False)
+    assert rec.data_quality["rates_hz"]["rudder_deg"] == pytest.approx(100.0)
+    assert rec.data_quality["rates_hz"]["pedal_pos_m"] == pytest.approx(200.0)
+    rep, _ = _diagnose(tmp_path, capsys, mf4, "--map", mp)
+    nat, _ = _diagnose(tmp_path, capsys, NATIVE)
+    (a,), (b,) = rep["missing_effects"], nat["missing_effects"]
+    assert rep["verdict"] == nat["verdict"] == "named"
+    assert a["key"] == b["key"] == HIDDEN[0] and a["ambiguity_set"] == b["ambiguity_set"]
+    assert a["size"] == pytest.approx(b["size"], rel=0.10)
