@@ -30,16 +30,21 @@ def finished_files(out):
 
 @pytest.mark.slow
 def test_driver_killed_half_way_resumes_every_run_exactly_once(tmp_path, tiny):  # noqa: F811
-    study = tiny(tmp_path / "tiny.yaml", duration=4.0, levels3=True)     # 8 runs
+    # 8 runs of 12 s simulated each; killed as soon as the first is written (on a quick machine
+    # with the compiled models cached, 4 s runs once all finished between the 3rd and the kill)
+    study = tiny(tmp_path / "tiny.yaml", duration=12.0, levels3=True)
     out = tmp_path / "out"
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     driver = subprocess.Popen(command(study, out), cwd=ROOT, env=env, stdout=subprocess.PIPE,
                               stderr=subprocess.DEVNULL)
+    proc = psutil.Process(driver.pid)
     deadline = time.time() + 300
-    while len(finished_files(out)) < 3 and time.time() < deadline and driver.poll() is None:
-        time.sleep(0.1)
+    children = []
+    while not finished_files(out) and time.time() < deadline and driver.poll() is None:
+        children = proc.children(recursive=True) or children
+        time.sleep(0.02)
     assert driver.poll() is None, "the study finished before it could be killed"
-    children = psutil.Process(driver.pid).children(recursive=True)
+    children = proc.children(recursive=True) or children      # the workers, as at the kill
     os.kill(driver.pid, signal.SIGKILL)
     driver.wait()
     gone, alive = psutil.wait_procs(children, timeout=60)
@@ -47,7 +52,7 @@ def test_driver_killed_half_way_resumes_every_run_exactly_once(tmp_path, tiny): 
         p.kill()
     assert not alive, f"worker processes outlived the driver: {[p.pid for p in alive]}"
     before = finished_files(out)
-    assert 3 <= len(before) < 8
+    assert 1 <= len(before) < 8
     done = subprocess.run(command(study, out), cwd=ROOT, env=env, capture_output=True, text=True,
                           timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
