@@ -30,7 +30,7 @@ import math
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from .timing import noise_sigma, span, valid_mask
+from .timing import GAP_FACTOR, noise_sigma, span, valid_mask
 
 
 @dc.dataclass
@@ -198,7 +198,7 @@ def windows(p: Problem, model_y: dict, floor: float, min_len_s: float = 0.05,
         r = full_residual(p, c, model_y[c])
         tc, step = p.t, dt
         own = np.flatnonzero(p.masks[c])
-        if len(own) > 2 and float(np.median(np.diff(p.t[own]))) > 1.5 * dt:
+        if len(own) > 2 and float(np.median(np.diff(p.t[own]))) > GAP_FACTOR * dt:
             tc, r = p.t[own], r[own]
             step = float(np.median(np.diff(tc)))
         w = max(5, int(round(0.1 / step)))

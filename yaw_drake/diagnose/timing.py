@@ -40,8 +40,10 @@ import math
 import numpy as np
 from scipy.signal import savgol_filter
 
-GAP_FACTOR = 1.5          # a spacing above 1.5 x a channel's median spacing breaks its run (a
-                          # single missing sample doubles it; timing jitter stays well below)
+# a spacing above 1.5 x a channel's median spacing breaks its run: the reader's dropout rule
+# (a single missing sample doubles it; timing jitter stays well below)
+from ..model.quality import GAP_FACTOR
+
 SMOOTH_S = 0.025          # s, Savitzky-Golay window (2nd order) of the measured input
 RELEASE_HELD_S = 0.1      # s, the force held before a release (its level: the median there)
 RELEASE_FALL_S = 0.05     # s, the longest fall to ~0 that is a release (module doc)
