@@ -16,7 +16,7 @@ The native format (what ``write`` and ``synth`` write, and the names read withou
 1. ``readers.read_table``: the file as named columns, by its suffix (``.parquet``, ``.mat``
    v5 and v7.3, ``.h5``/``.hdf5``, ``.mf4``; anything else is CSV text, its delimiter and
    decimal mark sniffed or given by ``dialect``, BOM, CRLF, quotes, ``#`` metadata lines);
-2. the metadata: the file's, each checked (``_check_metadata``), then the map's ``metadata``
+2. the metadata: the file's, each checked (``check_metadata``), then the map's ``metadata``
    over them (the map wins where both give a key);
 3. ``channel_map.apply``: which column is the time and which each vocabulary channel
    (``CHANNELS``), by the map (``--map``: column, unit, scale, offset; value = scale *
@@ -62,8 +62,6 @@ from . import quality, readers
 from .vocabulary import (CHANNEL_COLUMNS, CHANNELS, INPUTS, MANEUVER_ALIASES,  # noqa: F401
                          METADATA_KEYS, ON_OFF, UNITS, check_metadata, known_maneuvers,
                          maneuver_scenario, split_column)
-
-_check_metadata = check_metadata   # the name the readers' callers knew
 
 log = logging.getLogger(__name__)
 
@@ -147,7 +145,7 @@ def _metadata(table, cmap):
     """The record's metadata: the file's (each checked), then the map's over them."""
     meta, notes = {}, []
     for where, key, value in table.metadata:
-        meta[key] = _check_metadata(where, key, value, meta)
+        meta[key] = check_metadata(where, key, value, meta)
     if cmap is not None:
         for k, v in cmap.metadata.items():
             if k in meta and meta[k] != v:
