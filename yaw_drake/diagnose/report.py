@@ -15,7 +15,7 @@ from ..jsonable import jsonable
 from ..model.config import scenario_text
 from ..plots import diagnosis as plot
 from ..runtime import outputs
-from . import decide, effects as E, isolability
+from . import decide, effects as E, isolability, posterior
 from .result import DiagnosisResult
 from .fitting import baseline_scenario, calibrated_part, interval, overrides_for
 from .residuals import full_residual, whiteness, window_gaps
@@ -208,6 +208,11 @@ def build(d: DiagnosisResult) -> dict:
     gaps0 = [p.gap(r) for p, r in zip(d.problems, res0)]
     gaps1 = [p.gap(r) for p, r in zip(d.problems, res1)]
     named = [_named_entry(d, m, d.rounds) for m in d.model]
+    post = posterior.posterior(d)
+    for n in named:         # probabilities with model discrepancy (``posterior``)
+        n.update(posterior.location(post, n["key"]))
+        n["confidence"] = n["probability"]       # deprecated: the same as probability
+        n["ambiguity_set"] = sorted(set(n["ambiguity_set"]) | set(n["location_set"]))
     verdict = d.verdict
     files, windows = [], []
     for ci, (rec, drv, p) in enumerate(zip(d.records, d.drives, d.problems)):
@@ -236,6 +241,11 @@ def build(d: DiagnosisResult) -> dict:
             "whiteness_after": {c: whiteness(res1[ci][c]) for c in p.channels},
             "thresholds": d.thresholds[ci].to_json()})
     cands = _candidates(d)
+    for c in cands:
+        c["probability"] = next((m["probability"] for m in post["models"]
+                                 if m["keys"] == [c["key"]]), None) if c["round"] == 1 else \
+            next((m["probability"] for m in post["models"] if c["key"] in m["keys"]
+                  and len(m["keys"]) == 2), None)
     rep = {
         "verdict": verdict,
         "missing_effects": named if verdict == "named" else [],
@@ -247,6 +257,10 @@ def build(d: DiagnosisResult) -> dict:
         "raw_gap_after": _rms_gap([p.raw_gap(r) for p, r in zip(d.problems, res1)]),
         "windows": windows,
         "candidates": cands,
+        "posterior": post,
+        "nuisance": {"assumed": d.nuisance,
+                     "source": "stated" if d.nuisance_stated else "calibration",
+                     **posterior.nuisance_check(d, post)},
         "ambiguity_sets": [n["ambiguity_set"] for n in named if len(n["ambiguity_set"]) > 1],
         "isolability": {k: d.isolability[k] for k in ("magnitude_over_threshold", "candidates",
                                               "detectable", "inseparable_pairs", "groups",

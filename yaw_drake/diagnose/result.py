@@ -53,6 +53,7 @@ class DiagnosisResult:
     wall_s: float                         # s, wall time of the diagnosis (records read to
                                           # the augmented model's runs)
     report: typing.Optional[dict] = None  # report.json's dict (``report.build``), once built
+    nuisance_stated: bool = False         # the nuisance F was the user's (--nuisance)
 
     @property
     def nuisance(self) -> float:

@@ -172,7 +172,10 @@ class Diagnosis:
         model, cur = (), base
         cur_E = list(self.E0)
         self.rounds, self.fits, named_fits = [], {}, {}
-        detected = any(e > t for e, t in zip(self.E0, self.tau))
+        # a gap below the noise floor on every record names nothing, whatever the thresholds
+        # say (an understated nuisance lowers them): the traces show no difference to explain
+        self.below_noise = all(p.gap(r) <= p.noise_floor() for p, r in zip(self.problems, res0))
+        detected = (any(e > t for e, t in zip(self.E0, self.tau)) and not self.below_noise)
         for rnd in range(opts.max_effects if detected else 0):
             if rnd > 0:
                 # a candidate the channels cannot tell from a named effect is that effect's
@@ -208,6 +211,8 @@ class Diagnosis:
                     results += self._fit(model, more, starts, sig,
                                          f"round {rnd + 1}: its ambiguity group")
                     rnd_info = self._rank(cur, cur_E, results, ranked)
+            rnd_info["on_top"] = [E.key_of(*m[:2]) for m in model]     # for the posterior
+            rnd_info["current_excess"] = list(cur_E)
             self.rounds.append(rnd_info)
             best = rnd_info["best"]
             if best is None or not rnd_info["candidates"][best]["supported"]:
@@ -497,7 +502,8 @@ class Diagnosis:
             verdict = ("named" if decide.explained(E1, self.E0, self.tau, self.thr[0].nuisance)
                        else "unexplained")
         else:
-            verdict = "unexplained" if any(e > t for e, t in zip(self.E0, self.tau)) else "none"
+            verdict = ("unexplained" if any(e > t for e, t in zip(self.E0, self.tau))
+                       and not self.below_noise else "none")
         return DiagnosisResult(
             records=self.recs, drives=self.drives, problems=self.problems, thresholds=self.thr,
             excess_threshold=self.tau, calibration=self.calibration,
@@ -506,7 +512,7 @@ class Diagnosis:
             windows=self.windows, isolability=self.iso, rounds=self.rounds, model=self.model,
             named_fits=self.named_fits, uncertainty=self.uncertainty, verdict=verdict,
             model_runs=self.runs, derivative_evals=self.model_evals,
-            wall_s=time.perf_counter() - self.wall0)
+            wall_s=time.perf_counter() - self.wall0, nuisance_stated=self.opts.nuisance is not None)
 
 
 def run_diagnosis(files, out=None, options: Options = None) -> DiagnosisResult:

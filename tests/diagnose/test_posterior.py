@@ -1,0 +1,63 @@
+"""The posterior (diagnose/posterior.py): probabilities from what each candidate model leaves,
+with the nuisance's discrepancy as the likelihood's scale, on hand-made inputs."""
+import math
+
+from yaw_drake.diagnose import posterior as P
+
+
+def raw(models, s=1e-5, allow=2e-5, e0=1e-3):
+    return {"records": [{"s": s, "allow": allow, "E0": e0}],
+            "models": [{"keys": list(k), "excess": [v]} for k, v in models]}
+
+
+def test_a_right_effect_far_better_than_the_rest_is_probable_but_not_certain():
+    post = P.compute(raw([((), 1e-3), (("joint_friction@pedal",), 1.0e-5),
+                          (("joint_friction@summing",), 3e-4), (("valve_deadband",), 5e-4)]))
+    assert 0.5 < post["kind"]["joint_friction"] < 1.0
+    loc = P.location(post, "joint_friction@pedal")
+    assert loc["location_claimed"] and loc["location_set"] == ["joint_friction@pedal"]
+    assert post["p_none"] < 1e-6
+
+
+def test_two_locations_the_data_cannot_tell_share_the_kind_and_are_not_claimed():
+    post = P.compute(raw([((), 1e-3), (("joint_friction@pedal",), 1.0e-5),
+                          (("joint_friction@forward_cable",), 1.2e-5)]))
+    loc = P.location(post, "joint_friction@pedal")
+    assert 0.4 < loc["location_confidence"] < 0.7
+    assert not loc["location_claimed"]
+    assert set(loc["location_set"]) == {"joint_friction@pedal", "joint_friction@forward_cable"}
+
+
+def test_a_difference_the_nuisance_alone_makes_gives_no_certainty():
+    """Delta BIC on 12,000 samples called a 5 % difference of excess certain; here the
+    likelihood's scale is the nuisance's residual, and the same difference is a coin toss."""
+    post = P.compute(raw([((), 1e-3), (("a@x",), 1.00e-5), (("a@y",), 1.05e-5)]))
+    c = P.location(post, "a@x")["location_confidence"]
+    assert 0.45 < c < 0.6
+
+
+def test_nothing_left_to_explain_is_none():
+    post = P.compute(raw([((), 0.5e-5), (("joint_friction@pedal",), 0.3e-5)], e0=0.5e-5))
+    assert post["p_none"] > 0.5
+    assert post["p_unexplained"] < 0.2
+
+
+def test_what_no_candidate_explains_is_unexplained():
+    post = P.compute(raw([((), 1e-3), (("joint_friction@pedal",), 4e-4),
+                          (("valve_deadband",), 6e-4)]))
+    assert post["p_unexplained"] > 0.9
+
+
+def test_a_pair_of_one_kind_has_no_prior_and_probabilities_sum_to_one():
+    post = P.compute(raw([((), 1e-3), (("a@x",), 1e-4), (("a@x", "a@y"), 1e-6),
+                          (("a@x", "b@z"), 2e-5)]))
+    assert sum(m["probability"] for m in post["models"]) == __import__("pytest").approx(1.0)
+    assert next(m for m in post["models"] if m["keys"] == ["a@x", "a@y"])["probability"] == 0.0
+
+
+def test_temperature_softens():
+    models = [((), 1e-3), (("a@x",), 1.0e-5), (("a@y",), 3.0e-5)]
+    hot = P.location(P.compute(raw(models), {"temperature": 10.0}), "a@x")
+    cold = P.location(P.compute(raw(models), {"temperature": 1.0}), "a@x")
+    assert 0.5 < hot["location_confidence"] < cold["location_confidence"]
+    assert math.isclose(cold["location_confidence"], 1 / (1 + math.exp(-2.0)), rel_tol=1e-6)

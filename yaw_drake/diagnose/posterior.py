@@ -1,0 +1,248 @@
+"""Posterior probabilities of the candidate explanations, with model discrepancy in the
+likelihood (docs/diagnosis.md, "Probabilities").
+
+A candidate model M is none, one effect at one location, a pair of effects, or
+*unexplained* (the truth lies outside the library). What M leaves of a record's excess (the
+gap metric squared, noise removed) is not sensor noise: a right model fitted to a unit whose
+other parameters differ from nominal by +-F leaves the nuisance's residual, whose size the
+calibration measured on clean records (``clean_excess``), plus the misfit a nuisance causes in
+the effect's own signature, which grows with it (``decide`` module doc: (k F)^2 of the
+baseline's excess, k = 2-4 measured). So each record's excess left by a right model is taken
+as exponential (a chi-square of 2 degrees of freedom: the calibration's clean excesses have
+a 99 % quantile 4-7 times their median, as a chi-square of 2-3) with the mean
+
+    s_r = m_clean,r (F / F_cal)^2 + (K_TYP F)^2 E0_r,
+
+and the likelihood of M is  log L_M = -sum_r E_M,r / (s_r T), where T (the *temperature*)
+is the one constant the suite calibrates (``DEFAULTS``; a calibration file may carry its own
+under ``probability``). Every sample counting as independent, as Delta BIC did, gave
+confidences of 1.00 on differences the nuisance alone makes.
+
+*Unexplained* is the model that can take the excess down to what right effects are allowed to
+leave, A_r = max(threshold, explained_fraction x E0) (``decide.explained``) but no lower,
+with an Occam factor exp(-LAMBDA_U) for its unlimited freedom (also calibrated).
+
+Priors (assumed, a unit in service more often has nothing wrong): none 0.5, one effect 0.35
+split equally over the kinds and then over the locations of each kind, two effects 0.10 split
+over the pairs of kinds and their locations, unexplained 0.05. A candidate the channels cannot
+tell from another (the isolability table's group) carries its group-mate's excess when it was
+not fitted itself: the data cannot prefer either, and their probabilities are equal.
+
+Candidates only screened (never fitted) carry the screening's predicted excess,
+E0 (1 - explained_predicted): an optimistic estimate of poor candidates.
+"""
+from __future__ import annotations
+
+import math
+from itertools import combinations
+
+from . import decide, effects as E, isolability
+
+K_TYP = 3.0            # typical misfit: k of (k F)^2 (decide: k = 2-4 on right diagnoses)
+PRIOR = {"none": 0.50, "single": 0.35, "pair": 0.10, "unexplained": 0.05}   # assumed
+DEFAULTS = {"temperature": 1.0, "unexplained_penalty": math.log(20.0),
+            "source": "uncalibrated defaults"}
+CLAIM = 0.9            # a location is claimed at location_confidence >= CLAIM
+SET_MASS = 0.95        # a location set holds this share of its kind's probability
+
+
+def settings(calibration: dict) -> dict:
+    """The calibrated constants (``calibration['probability']``) or ``DEFAULTS``."""
+    out = dict(DEFAULTS)
+    out.update((calibration or {}).get("probability") or {})
+    return out
+
+
+def _clean_mean(calibration, maneuver, duration_s):
+    found = decide._entry(maneuver, duration_s, calibration)
+    if not found:
+        return None
+    vals = found[1].get("clean_excess", {}).get("values")
+    if vals:
+        return float(sum(vals) / len(vals))
+    med = found[1].get("clean_excess", {}).get("median")
+    return float(med) if med is not None else None
+
+
+def inputs(d) -> dict:
+    """What the posterior needs of a diagnosis ``d`` (``result.DiagnosisResult``), as plain
+    JSON: per record the scales, per candidate model its keys and excess per record. Stored in
+    the report (``posterior.raw``) so that a suite can recompute the probabilities with other
+    constants without running anything again."""
+    F = d.nuisance
+    recs = []
+    for rec, thr, e0, tau, p, r0 in zip(d.records, d.thresholds, d.excess_before,
+                                        d.excess_threshold, d.problems, d.residuals_before):
+        m = _clean_mean(d.calibration, rec.metadata.get("maneuver"),
+                        float(rec.t[-1] - rec.t[0]))
+        m = (m if m and m > 0 else tau / 4.6) * (F / thr.calibrated_at) ** 2
+        recs.append({"s": m + (K_TYP * F) ** 2 * e0,
+                     "allow": max(tau, decide.explained_fraction(F) * e0), "E0": e0,
+                     "threshold": tau, "gap": p.gap(r0), "noise_floor": p.noise_floor()})
+    models = {(): list(d.excess_before)}
+
+    def put(keys, exc):
+        keys = tuple(sorted(keys))
+        if keys not in models or sum(exc) < sum(models[keys]):
+            models[keys] = [float(x) for x in exc]
+
+    groups = d.isolability.get("groups", [])
+
+    def mates(key):
+        return next((g for g in groups if key in g), [key])
+
+    for rnd, info in enumerate(d.rounds[:2]):
+        fixed = () if rnd == 0 else (info.get("on_top") or ())
+        cur = list(info.get("current_excess") or d.excess_before)
+        for key, q in info["screened"].items():
+            if key not in info["candidates"] and key not in fixed:
+                put(fixed + (key,), [e * max(0.0, 1.0 - q["explained_predicted"]) for e in cur])
+        for key, v in info["candidates"].items():
+            put(fixed + (key,), v["excess_after"])
+        for key, v in info["candidates"].items():      # unfitted group-mates: the same
+            for g in mates(key):
+                if g not in info["candidates"] and g not in fixed:
+                    put(fixed + (g,), v["excess_after"])
+    if d.model:
+        final = tuple(E.key_of(m[0], m[1]) for m in d.model)
+        put(final, d.excess_after)
+        for i, key in enumerate(final):          # the final model's group-mates alike
+            for g in mates(key):
+                if g not in final:
+                    put(final[:i] + (g,) + final[i + 1:], d.excess_after)
+    return {"records": recs,
+            "models": [{"keys": list(k), "excess": v} for k, v in models.items()]}
+
+
+def _priors(models) -> list:
+    kinds = {}
+    for m in models:
+        for k in m["keys"]:
+            eff, loc = E.split_key(k)
+            kinds.setdefault(eff, set()).add(loc)
+    n_k = max(len(kinds), 1)
+    n_pairs = max(len(list(combinations(kinds, 2))), 1)
+    out = []
+    for m in models:
+        ks = m["keys"]
+        if not ks:
+            out.append(PRIOR["none"])
+        elif len(ks) == 1:
+            eff = E.split_key(ks[0])[0]
+            out.append(PRIOR["single"] / n_k / len(kinds[eff]))
+        else:
+            effs = [E.split_key(k)[0] for k in ks]
+            if len(set(effs)) < len(effs):
+                out.append(0.0)                 # two of one kind: one effect split in two
+                continue
+            p = PRIOR["pair"] / n_pairs
+            for e in effs:
+                p /= len(kinds[e])
+            out.append(p)
+    return out
+
+
+def compute(raw: dict, constants: dict = None) -> dict:
+    """The probabilities of ``raw``'s models (``inputs``) under ``constants``
+    (``settings``): models, the kinds' and keys' probabilities."""
+    c = dict(DEFAULTS, **(constants or {}))
+    T, lam = float(c["temperature"]), float(c["unexplained_penalty"])
+    recs, models = raw["records"], raw["models"]
+    s = [max(r["s"], 1e-300) for r in recs]
+
+    def loglik(exc):
+        return -sum(max(e, 0.0) / si for e, si in zip(exc, s)) / T
+
+    priors = _priors(models)
+    logs = [math.log(p) + loglik(m["excess"]) if p > 0 else -math.inf
+            for p, m in zip(priors, models)]
+    fitted = [m for m in models if m["keys"]]
+    best = min(fitted, key=lambda m: sum(e / si for e, si in zip(m["excess"], s))) \
+        if fitted else models[0]
+    ex_u = [min(max(b, 0.0), r["allow"]) for b, r in zip(best["excess"], recs)]
+    ex_u = [min(x, max(e0, 0.0)) for x, e0 in zip(ex_u, (r["E0"] for r in recs))]
+    log_u = math.log(PRIOR["unexplained"]) + loglik(ex_u) - lam
+    top = max(logs + [log_u])
+    w = [math.exp(v - top) if math.isfinite(v) else 0.0 for v in logs]
+    wu = math.exp(log_u - top)
+    tot = sum(w) + wu
+    probs = [x / tot for x in w]
+    out_models = []
+    for m, p in zip(models, probs):
+        out_models.append({"label": " + ".join(m["keys"]) or "none", "keys": m["keys"],
+                           "probability": p})
+    out_models.append({"label": "unexplained", "keys": [], "probability": wu / tot})
+    out_models.sort(key=lambda m: -m["probability"])
+    kind, key = {}, {}
+    for m, p in zip(models, probs):
+        for k in m["keys"]:
+            key[k] = key.get(k, 0.0) + p
+        for eff in {E.split_key(k)[0] for k in m["keys"]}:
+            kind[eff] = kind.get(eff, 0.0) + p
+    return {"models": out_models, "p_none": probs[0] if not models[0]["keys"] else 0.0,
+            "p_unexplained": wu / tot, "kind": kind, "key": key,
+            "constants": {"temperature": T, "unexplained_penalty": lam,
+                          "source": c.get("source", "")}}
+
+
+def location(post: dict, key: str) -> dict:
+    """``probability``, ``location_confidence``, ``location_claimed`` and ``location_set`` of
+    the named ``key`` under ``post`` (``compute``)."""
+    eff = E.split_key(key)[0]
+    pk = post["kind"].get(eff, 0.0)
+    same = sorted(((k, p) for k, p in post["key"].items() if E.split_key(k)[0] == eff),
+                  key=lambda kp: -kp[1])
+    conf = post["key"].get(key, 0.0) / pk if pk > 0 else 0.0
+    held, loc_set = 0.0, []
+    for k, p in same:
+        loc_set.append(k)
+        held += p
+        if pk <= 0 or held >= SET_MASS * pk:
+            break
+    if key not in loc_set:
+        loc_set.insert(0, key)
+    return {"probability": pk, "location_confidence": conf,
+            "location_claimed": bool(conf >= CLAIM), "location_set": loc_set}
+
+
+def posterior(d) -> dict:
+    """The report's ``posterior`` of a diagnosis ``d``: the models with their probabilities,
+    p_none, p_unexplained, how they were computed and the inputs (``raw``)."""
+    raw = inputs(d)
+    post = compute(raw, settings(d.calibration))
+    post["raw"] = raw
+    post["method"] = " ".join(__doc__.split("\n\n")[1].split())
+    return post
+
+
+def below_noise(d) -> bool:
+    """Every record's gap before lies below its noise floor: nothing may be named."""
+    return all(p.gap(r) <= p.noise_floor() for p, r in zip(d.problems, d.residuals_before))
+
+
+__all__ = ["compute", "inputs", "location", "posterior", "settings", "below_noise",
+           "isolability"]
+
+
+def nuisance_check(d, post: dict) -> dict:
+    """What the record says of the nuisance level: the excess the final model leaves, over what
+    a right model leaves at the assumed F (``s_r``, which grows as F^2), gives an estimate
+    F_est = F sqrt(rho), rho = sum E1 / sum s, with the 95 % interval of rho as chi-square of
+    2 per record over its degrees of freedom. When something is left unexplained it is an upper
+    bound. ``consistent``: the assumed F inside the interval."""
+    from scipy.stats import chi2
+    recs = post["raw"]["records"]
+    F = d.nuisance
+    s = sum(r["s"] for r in recs)
+    rho = max(sum(max(e, 0.0) for e in d.excess_after) / s, 1e-12) if s > 0 else None
+    if rho is None:
+        return {}
+    dof = 2 * len(recs)
+    lo, hi = (rho * dof / chi2.ppf(q, dof) for q in (0.975, 0.025))
+    est = {"estimate": F * math.sqrt(rho),
+           "interval_95": [F * math.sqrt(lo), F * math.sqrt(hi)],
+           "estimate_method": " ".join(nuisance_check.__doc__.split())}
+    est["consistent"] = bool(est["interval_95"][0] <= F <= est["interval_95"][1])
+    if d.verdict == "unexplained":
+        est["upper_bound"] = True
+    return est
