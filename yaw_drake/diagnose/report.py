@@ -213,6 +213,8 @@ def build(d: DiagnosisResult) -> dict:
         n.update(posterior.location(post, n["key"]))
         n["confidence"] = n["probability"]       # deprecated: the same as probability
         n["ambiguity_set"] = sorted(set(n["ambiguity_set"]) | set(n["location_set"]))
+        for a in n.get("alternatives") or []:
+            a["probability"] = post["key"].get(a["key"], 0.0)
     verdict = d.verdict
     files, windows = [], []
     for ci, (rec, drv, p) in enumerate(zip(d.records, d.drives, d.problems)):
@@ -316,7 +318,8 @@ def summary(rep) -> str:
         prim = [k for k in e["interval_95"] if k not in ("size", "method")][0]
         lo, hi = e["interval_95"][prim]
         iv = f" [{lo:.3g}, {hi:.3g}]" if lo is not None and hi is not None else ""
-        conf = f", confidence {e['confidence']:.2f}" if e.get("confidence") is not None else ""
+        conf = (f", probability {e['probability']:.2f}, location {e['location_confidence']:.2f}"
+                if e.get("probability") is not None else "")
         amb = (f"; cannot be told from {', '.join(k for k in e['ambiguity_set'] if k != e['key'])}"
                if len(e["ambiguity_set"]) > 1 else "")
         lines.append(f"  {e['key']}: {prim} = {e['parameters'][prim]:.4g}{iv} (95 %){conf}{amb}")
