@@ -246,3 +246,18 @@ def nuisance_check(d, post: dict) -> dict:
     if d.verdict == "unexplained":
         est["upper_bound"] = True
     return est
+
+
+def discrepancy_sd(fit: dict, size: float, post: dict):
+    """The sd in log(size) of a named effect's profile when the likelihood's scale is the
+    nuisance's discrepancy (module doc: -2 log L = 2 sum_r E_r / (s_r T)) rather than the
+    sensor noise: a parabola through the fit's evaluations (``fitting.interval``). None when
+    the evaluations do not bracket the optimum."""
+    from .fitting import interval
+    recs = post["raw"]["records"]
+    T = float(post["constants"]["temperature"])
+    pts = [(sz, 2.0 * sum(max(e, 0.0) / max(r["s"], 1e-300) for e, r in zip(exc, recs)) / T,
+            None) for sz, J, exc in fit.get("points") or []
+           if math.isfinite(J) and exc is not None and len(exc) == len(recs)]
+    iv = interval(pts, size)
+    return iv.get("sd_log")

@@ -58,7 +58,10 @@ def _named_entry(d, m, rnd_infos):
     entry = {"name": m[0], "parameters": placed.parameters(), "key": key,
              "size": m[2], "size_meaning": e.size_doc,
              "interval_95": {prim: [lo, hi], "size": [iv.get("low"), iv.get("high")],
-                             "method": iv.get("method", "")},
+                             "method": iv.get("method", ""),
+                             "components": {k: iv.get(k) for k in (
+                                 "sd_log", "sd_log_profile", "sd_log_grid", "sd_log_statistical",
+                                 "sd_log_nuisance", "multiplier", "dof")}},
              "baseline_parameters": base}
     # confidence: BIC weights of the round that named it, the a priori group sharing its score
     info = next((r for r in rnd_infos if key in r["candidates"] and r["best"] == key), None)
@@ -215,6 +218,9 @@ def build(d: DiagnosisResult) -> dict:
         n["ambiguity_set"] = sorted(set(n["ambiguity_set"]) | set(n["location_set"]))
         for a in n.get("alternatives") or []:
             a["probability"] = post["key"].get(a["key"], 0.0)
+        fit = d.named_fits.get(tuple(E.split_key(n["key"])))
+        n["interval_95"]["components"]["sd_log_discrepancy"] = \
+            posterior.discrepancy_sd(fit, n["size"], post) if fit else None
     verdict = d.verdict
     files, windows = [], []
     for ci, (rec, drv, p) in enumerate(zip(d.records, d.drives, d.problems)):
