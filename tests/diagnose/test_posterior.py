@@ -61,3 +61,31 @@ def test_temperature_softens():
     cold = P.location(P.compute(raw(models), {"temperature": 1.0}), "a@x")
     assert 0.5 < hot["location_confidence"] < cold["location_confidence"]
     assert math.isclose(cold["location_confidence"], 1 / (1 + math.exp(-2.0)), rel_tol=1e-6)
+
+
+def test_a_fitted_group_mate_keeps_its_own_excess():
+    """The isolability group lends the named effect's excess only to members never fitted: a
+    member fitted on a second record that it cannot explain keeps its own (larger) excess."""
+    from types import SimpleNamespace as NS
+    import numpy as np
+
+    class Prob:
+        def gap(self, r):
+            return 0.01
+
+        def noise_floor(self):
+            return 0.002
+
+    rec = NS(metadata={"maneuver": "static_sweep"}, t=np.array([0.0, 60.0]))
+    thr = NS(calibrated_at=0.02)
+    cand = {"a@x": {"excess_after": [1e-7, 1e-6]}, "a@y": {"excess_after": [1e-7, 7e-5]}}
+    d = NS(nuisance=0.02, records=[rec, rec], thresholds=[thr, thr], excess_before=[9e-5, 7e-5],
+           excess_threshold=[1.4e-6, 1.6e-5], problems=[Prob(), Prob()], residuals_before=[{}, {}],
+           calibration={}, isolability={"groups": [["a@x", "a@y", "a@z"]]},
+           rounds=[{"screened": {}, "candidates": cand, "on_top": [],
+                    "current_excess": [9e-5, 7e-5]}],
+           model=(("a", "x", 1.0),), excess_after=[0.9e-7, 0.9e-6])
+    models = {tuple(m["keys"]): m["excess"] for m in P.inputs(d)["models"]}
+    assert models[("a@y",)] == [1e-7, 7e-5]
+    assert models[("a@z",)] == [0.9e-7, 0.9e-6]        # never fitted: the named one's
+    assert models[("a@x",)] == [0.9e-7, 0.9e-6]

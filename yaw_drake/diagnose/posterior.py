@@ -91,6 +91,9 @@ def inputs(d) -> dict:
     def mates(key):
         return next((g for g in groups if key in g), [key])
 
+    fitted = {(tuple(info.get("on_top") or ()), k) for info in d.rounds
+              for k in info["candidates"]}
+
     for rnd, info in enumerate(d.rounds[:2]):
         fixed = () if rnd == 0 else (info.get("on_top") or ())
         cur = list(info.get("current_excess") or d.excess_before)
@@ -106,9 +109,9 @@ def inputs(d) -> dict:
     if d.model:
         final = tuple(E.key_of(m[0], m[1]) for m in d.model)
         put(final, d.excess_after)
-        for i, key in enumerate(final):          # the final model's group-mates alike
+        for i, key in enumerate(final):          # the final model's unfitted group-mates
             for g in mates(key):
-                if g not in final:
+                if g not in final and (final[:i], g) not in fitted:
                     put(final[:i] + (g,) + final[i + 1:], d.excess_after)
     return {"records": recs,
             "models": [{"keys": list(k), "excess": v} for k, v in models.items()]}
