@@ -89,3 +89,8 @@ def test_a_fitted_group_mate_keeps_its_own_excess():
     assert models[("a@y",)] == [1e-7, 7e-5]
     assert models[("a@z",)] == [0.9e-7, 0.9e-6]        # never fitted: the named one's
     assert models[("a@x",)] == [0.9e-7, 0.9e-6]
+
+
+def test_nothing_fitted_is_not_called_unexplained():
+    post = P.compute(raw([((), 1e-3)]))
+    assert post["p_none"] > 0.9

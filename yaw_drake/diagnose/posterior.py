@@ -162,7 +162,10 @@ def compute(raw: dict, constants: dict = None) -> dict:
     fitted = [m for m in models if m["keys"]]
     best = min(fitted, key=lambda m: sum(e / si for e, si in zip(m["excess"], s))) \
         if fitted else models[0]
-    ex_u = [min(max(b, 0.0), r["allow"]) for b, r in zip(best["excess"], recs)]
+    # with nothing fitted (nothing detected) the data say nothing for or against an effect
+    # outside the library: it leaves what none leaves
+    ex_u = ([min(max(b, 0.0), r["allow"]) for b, r in zip(best["excess"], recs)] if fitted
+            else [max(e, 0.0) for e in best["excess"]])
     ex_u = [min(x, max(e0, 0.0)) for x, e0 in zip(ex_u, (r["E0"] for r in recs))]
     log_u = math.log(PRIOR["unexplained"]) + loglik(ex_u) - lam
     top = max(logs + [log_u])
