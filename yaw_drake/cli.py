@@ -223,7 +223,8 @@ def cmd_diagnosis_suite(args):
                 "calibrated on the nominal baseline")
     from .diagnose.suite import MANEUVERS, markdown, run_suite
     s = run_suite(args.out, args.records, args.seed, tuple(args.maneuver or MANEUVERS),
-                  args.scheduler, args.workers, progress=True, thresholds=args.thresholds)
+                  args.scheduler, args.workers, progress=True, thresholds=args.thresholds,
+                  perturb=args.perturb, noise=args.noise)
     print(markdown(s), file=sys.stderr)
     return s
 
@@ -484,7 +485,10 @@ def parser() -> argparse.ArgumentParser:
             "between 0.5x and 5x each effect's detection threshold, about 10 % out-of-library "
             "decoys through --set), diagnose each (one JSON per record in --out as it "
             "completes; a rerun resumes) and write the confusion matrix, isolation rate, false "
-            "alarms, decoys flagged, parameter errors, interval coverage and time per record.",
+            "alarms, decoys flagged, parameter errors, interval coverage, location claims, "
+            "probability calibration (reliability.png) and time per record. --perturb and "
+            "--noise draw the records at other levels (sizes relative to the detection "
+            "threshold at those levels; diagnose is not told them).",
             set_help="refused (exit 2): the suite draws its own differences and scores them "
                      "with thresholds calibrated on the nominal baseline")
     p.add_argument("--out", required=True, help="directory for the records and summary.json")
@@ -496,6 +500,11 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--thresholds", default=None, metavar="FILE.json", help="a calibration "
                    "diagnosis-calibrate wrote (default: the packaged thresholds; maneuvers it "
                    "lacks are calibrated into OUT/diagnosis_thresholds.json)")
+    p.add_argument("--perturb", type=float, default=None, metavar="F", help="nuisance level "
+                   "the records are drawn at (default: the calibration's); a resume at other "
+                   "levels is refused")
+    p.add_argument("--noise", type=float, default=None, metavar="N", help="sensor noise the "
+                   "records are drawn at, fraction of span (default: the calibration's)")
     p = add("diagnosis-calibrate", cmd_diagnosis_calibrate, "measure the diagnosis thresholds "
             "on clean perturbed records (into a file of yours)",
             "Synthesize clean perturbed noisy records of each maneuver, diagnose them against "
