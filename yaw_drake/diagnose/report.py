@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 
 from ..jsonable import jsonable
-from ..model.config import scenario_text
+from ..model.config import scenario_from_yaml, scenario_text
 from ..plots import diagnosis as plot
 from ..runtime import outputs
-from . import decide, effects as E, isolability, posterior
+from . import decide, effects as E, html_report, isolability, posterior
 from .result import DiagnosisResult
 from .fitting import baseline_scenario, calibrated_part, interval, overrides_for
 from .residuals import full_residual, whiteness, window_gaps
@@ -343,7 +343,7 @@ def summary(rep) -> str:
 def file_names(files) -> list:
     """The names ``write`` gives its files in ``out``, for the records ``files``."""
     stems = [Path(f).stem for f in files]
-    return (["report.json", "augmented_scenario.yaml", "candidates.png"]
+    return (["report.json", html_report.NAME, "augmented_scenario.yaml", "candidates.png"]
             + [f"augmented_{s}.yaml" for s in stems[1:]]
             + [f"{kind}_{s}.png" for s in stems for kind in ("traces", "residuals")])
 
@@ -356,24 +356,34 @@ def check_out(out, files):
 
 
 def write(d: DiagnosisResult, out) -> Path:
-    """Write the plots, the augmented scenario(s) and, last, the report (``d.report``, which
-    gains ``outputs``) into ``out``: each file atomic, none over a file diagnose did not write,
-    nothing else in ``out`` touched (the record itself may sit there): ``runtime.outputs``."""
+    """Write the plots, the augmented scenario(s), the one-page ``report.html`` and, last, the
+    report (``d.report``, which gains ``outputs``) into ``out``: each file atomic, none over a
+    file diagnose did not write, nothing else in ``out`` touched (the record itself may sit
+    there): ``runtime.outputs``. Each augmented scenario opens with a comment saying what was
+    added and how its keys map to the reported parameters (``html_report.scenario_comment``)."""
     rep = d.report
     out = Path(out)
     check_out(out, [r.path for r in d.records])
     plots = _plots(d, rep, out)
     added = ", ".join(e["key"] for e in rep["missing_effects"] + rep["partial_effects"])
+    where = "missing_effects" if rep["missing_effects"] else "partial_effects"
+    entries = rep["missing_effects"] + rep["partial_effects"]
     for ci, drv in enumerate(d.drives):
         text = scenario_text(drv.scenario_name, overrides_for(drv, d.model, d.drives[0]),
                              f"augmented by yaw-drake diagnose of {d.records[ci].path}: "
                              f"{added or 'nothing added'} (verdict {rep['verdict']})")
         name = "augmented_scenario.yaml" if ci == 0 else \
             f"augmented_{Path(d.records[ci].path).stem}.yaml"
-        outputs.write_text(out, name, text)
+        per = [(f"{where}[{i}]", e, overrides_for(drv, (m,), d.drives[0])[len(drv.overrides):])
+               for i, (e, m) in enumerate(zip(entries, d.model))]
+        sc = scenario_from_yaml(text, str(out / name))
+        outputs.write_text(out, name, html_report.scenario_comment(rep, sc, drv, per,
+                                                                   d.records[ci].path) + text)
     rep["outputs"] = {"report": str(out / "report.json"),
+                      "report_html": str(out / html_report.NAME),
                       "augmented_scenario": str(out / "augmented_scenario.yaml"),
                       "plots": [str(out / Path(p).name) for p in plots]}
+    html_report.write(rep, out)
     outputs.write_text(out, "report.json", json.dumps(jsonable(rep), indent=2))
     return out
 
@@ -392,12 +402,14 @@ def _plots(d: DiagnosisResult, rep, out: Path) -> list:
             ch[c] = (p.y[c], y0, aug, p.masks[c])
             rs[c] = (full_residual(p, c, base[ci]["y"][c]),
                      full_residual(p, c, final[ci]["y"][c]) if d.model else None, p.spans[c])
-        title = (f"{rec.path}: {rep['verdict']}; gap {rep['files'][ci]['gap_before']:.4f} -> "
-                 f"{rep['files'][ci]['gap_after']:.4f}")
+        title = (f"{Path(rec.path).name}: {rep['verdict']}; gap "
+                 f"{html_report.pct(rep['files'][ci]['gap_before'])} -> "
+                 f"{html_report.pct(rep['files'][ci]['gap_after'])} of span")
         files.append(plot.traces(p.t, ch, d.windows[ci], out / f"traces_{stem}.png", title))
         files.append(plot.residuals(p.t, rs, d.windows[ci], out / f"residuals_{stem}.png", title))
     rows = []
     named = {e["key"] for e in rep["missing_effects"] + rep["partial_effects"]}
+    g0 = rep["gap_before"]
     for c in rep["candidates"]:
         if c["round"] != 1 and not c["fitted"]:
             continue
@@ -405,9 +417,15 @@ def _plots(d: DiagnosisResult, rep, out: Path) -> list:
         if expl is None:
             r = d.rounds[c["round"] - 1]["screened"].get(c["key"], {})
             expl = r.get("explained_predicted", 0.0)
-        rows.append((f"{c['key']} (round {c['round']})", c["score"], expl,
-                     c["key"] in named and c.get("supported", False)))
-    rows.sort(key=lambda r: (r[1] is None, -(r[1] or 0.0), -r[2]))
+        # shares of the gap (RMS): removed by the fit, or predicted by the screening (a share
+        # of the excess, the gap squared)
+        removed = 1.0 - c["gap_after"] / g0 if c.get("gap_after") is not None and g0 > 0 \
+            else None
+        predicted = 1.0 - math.sqrt(max(0.0, 1.0 - expl)) if expl is not None else None
+        rows.append((f"{c['key']} (round {c['round']})", c.get("probability"), removed,
+                     predicted, c["key"] in named and c.get("supported", False)))
+    rows.sort(key=lambda r: (r[1] is None, -(r[1] or 0.0), r[2] is None, -(r[2] or 0.0),
+                             -(r[3] or 0.0)))
     if rows:
         files.append(plot.candidates(rows, out / "candidates.png",
                                      f"candidates: {rep['verdict']}"))
