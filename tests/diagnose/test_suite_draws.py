@@ -68,21 +68,29 @@ TODAY = {
 
 
 def test_draws_at_the_calibration_levels_are_todays():
+    """The same records as before the levels, except the static sweep's sizes: its noise floor
+    (0.002) lies above the gap its excess threshold makes (0.0012), and a gap below the noise
+    floor is never named, so its sizes are 0.002 / sqrt(tau) = 1.67 times before."""
     cal = decide.load_calibration()
+    sweep = cal["noise"] / math.sqrt(cal["maneuvers"]["static_sweep"]["excess_threshold"])
+    assert 1.6 < sweep < 1.8
     for (seed, i), (man, dur, rseed, decoy, hidden) in TODAY.items():
+        k = sweep if man == "static_sweep" else 1.0
         for s in (suite.draw(seed, i, list(suite.MANEUVERS), cal),
                   suite.draw(seed, i, list(suite.MANEUVERS), cal, cal["nuisance"], cal["noise"])):
             assert (s["maneuver"], s["duration_s"], s["seed"], s["decoy"]) == (man, dur, rseed,
                                                                                 decoy)
-            assert [(h["key"], h["size"]) for h in s["hidden"]] == hidden
-            assert (s["perturb"], s["noise"], s["size_factor"]) == (cal["nuisance"],
-                                                                     cal["noise"], 1.0)
+            assert [h["key"] for h in s["hidden"]] == [h[0] for h in hidden]
+            assert [h["size"] for h in s["hidden"]] == pytest.approx([k * h[1] for h in hidden],
+                                                                     rel=1e-12)
+            assert (s["perturb"], s["noise"]) == (cal["nuisance"], cal["noise"])
+            assert s["size_factor"] == pytest.approx(k)
 
 
 def expected_factor(cal, s, perturb, noise):
-    """The module doc's factor, written out again: max(1, F/F_cal, N/max(sqrt(tau), N_cal))."""
+    """The module doc's factor, written out again: max(1, F/F_cal, N/sqrt(tau))."""
     tau = suite.calibration_entry(cal, s["maneuver"], s["duration_s"])["excess_threshold"]
-    return max(1.0, perturb / cal["nuisance"], noise / max(math.sqrt(tau), cal["noise"]))
+    return max(1.0, perturb / cal["nuisance"], noise / math.sqrt(tau))
 
 
 @pytest.mark.parametrize("perturb,noise", [(0.03, 0.01), (0.03, 0.002), (0.02, 0.006)])
@@ -104,21 +112,20 @@ def test_draws_at_other_levels_scale_the_sizes_by_the_factor(perturb, noise):
             assert 5.0 * size <= E.EFFECTS[h["effect"]].size_bounds[1]
         for h, h0 in zip(s["hidden"], at_cal["hidden"]):
             if h["key"] == h0["key"]:      # same rng: same multiple, size times the factor
-                assert h["size"] == pytest.approx(h0["size"] * s["size_factor"], rel=1e-12)
-                scaled += s["size_factor"] > 1.0
+                k = s["size_factor"] / at_cal["size_factor"]
+                assert h["size"] == pytest.approx(h0["size"] * k, rel=1e-12)
+                scaled += k > 1.0
     assert scaled >= 10
 
 
 def test_factor_at_1pct_noise_3pct_nuisance():
     """At 3 % nuisance and 1 % noise the noise floor decides on every default maneuver: the
     pedal release's calibrated size makes a gap sqrt(1.64e-5) = 0.0040, so 0.01 / 0.0040 = 2.5;
-    the static sweep's calibration noise (0.002) already lay above its sqrt(tau) (0.0012),
-    so there the noise counts relative to it: 5."""
+    the static sweep's sqrt(1.43e-6) = 0.0012, so 8.4."""
     cal = decide.load_calibration()
-    for man, dur, want in (("pedal_release", None, 0.01 / math.sqrt(
-            cal["maneuvers"]["pedal_release"]["excess_threshold"])),
-                           ("static_sweep", None, 5.0)):
-        entry = suite.calibration_entry(cal, man, dur)
+    for man in ("pedal_release", "static_sweep"):
+        entry = suite.calibration_entry(cal, man, None)
+        want = 0.01 / math.sqrt(cal["maneuvers"][man]["excess_threshold"])
         assert suite.size_factor(entry, cal, 0.03, 0.01) == pytest.approx(want)
         assert suite.size_factor(entry, cal, 0.03, 0.01) > 0.03 / cal["nuisance"]
 

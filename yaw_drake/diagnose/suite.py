@@ -17,16 +17,17 @@ The levels: records are synthesized at the nuisance ``--perturb F`` and the sens
 them. The calibration's detection size is at F_cal and N_cal; at other levels the sizes are
 drawn relative to the detection size *at the levels drawn*, the calibrated size times
 
-    size_factor = max(1, F / F_cal, N / max(sqrt(tau_cal), N_cal)),
+    size_factor = max(1, F / F_cal, N / sqrt(tau_cal)),
 
 tau_cal the maneuver's calibrated excess threshold: the threshold scales (F / F_cal)^2
 (``decide.thresholds``), so a near-linear effect's detection size scales F / F_cal; and an
 effect whose gap (sqrt of the excess, a fraction of span) lies below the noise floor (about N)
-is never named, and the calibrated size makes a gap sqrt(tau_cal), so the size scales with
-N / sqrt(tau_cal). Where the calibration's own noise already lies above sqrt(tau_cal) (the
-static sweep: 0.002 against 0.0012) its detection size was measured at that noise, so the
-noise term is taken relative to N_cal there: at the calibration levels the factor is 1 and the
-draws are those of a suite without levels. Only locations where 5x the scaled size stays within
+is never named (``workflow``: the traces show nothing to explain), and the calibrated size
+makes a gap sqrt(tau_cal), so the size scales with N / sqrt(tau_cal). The static sweep's
+threshold is so low (sqrt(tau_cal) = 0.0012) that the noise floor decides even at the
+calibration's noise (0.002): its detection size is 1.67 times the excess threshold's, and the
+suite draws it so; on the other maneuvers the factor is 1 at the calibration levels. Only
+locations where 5x the scaled size stays within
 the effect's ``size_bounds`` are drawn (fewer effects where none is left); the factor is stored
 in each spec (``size_factor``), with ``perturb`` and ``noise``. A suite's ``results.jsonl``
 holds one pair of levels: resuming it at others is refused (exit 2).
@@ -104,11 +105,10 @@ def levels(cal, perturb=None, noise=None) -> tuple:
 
 def size_factor(entry, cal, perturb, noise) -> float:
     """The detection size at the levels (perturb, noise) over the calibrated one (module doc):
-    max(1, F / F_cal, N / max(sqrt(tau_cal), N_cal))."""
+    max(1, F / F_cal, N / sqrt(tau_cal))."""
     f_cal = float(cal.get("nuisance", DEFAULT_PERTURB))
-    n_cal = float(cal.get("noise", DEFAULT_NOISE))
     tau = float(entry.get("excess_threshold", 0.0))
-    nf = noise / max(math.sqrt(tau), n_cal) if max(tau, n_cal) > 0 else 1.0
+    nf = noise / math.sqrt(tau) if tau > 0 else 1.0
     return float(max(1.0, perturb / f_cal if f_cal > 0 else 1.0, nf))
 
 
