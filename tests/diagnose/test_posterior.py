@@ -83,12 +83,17 @@ def test_a_fitted_group_mate_keeps_its_own_excess():
            excess_threshold=[1.4e-6, 1.6e-5], problems=[Prob(), Prob()], residuals_before=[{}, {}],
            calibration={}, isolability={"groups": [["a@x", "a@y", "a@z"]]},
            rounds=[{"screened": {}, "candidates": cand, "on_top": [],
-                    "current_excess": [9e-5, 7e-5]}],
+                    "current_excess": [9e-5, 7e-5]},
+                   {"screened": {"b@w": {"explained_predicted": 0.5}},
+                    "candidates": {"c@v": {"excess_after": [0.8e-7, 0.8e-6]}},
+                    "on_top": ["a@x"], "current_excess": [1e-7, 1e-6]}],
            model=(("a", "x", 1.0),), excess_after=[0.9e-7, 0.9e-6])
     models = {tuple(m["keys"]): m["excess"] for m in P.inputs(d)["models"]}
     assert models[("a@y",)] == [1e-7, 7e-5]
     assert models[("a@z",)] == [0.9e-7, 0.9e-6]        # never fitted: the named one's
     assert models[("a@x",)] == [0.9e-7, 0.9e-6]
+    assert models[("a@x", "c@v")] == [0.8e-7, 0.8e-6]          # round 2: on top of a@x
+    assert models[("a@x", "b@w")] == [0.5e-7, 0.5e-6]          # screened only
 
 
 def test_nothing_fitted_is_not_called_unexplained():

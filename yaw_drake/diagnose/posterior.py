@@ -95,7 +95,7 @@ def inputs(d) -> dict:
               for k in info["candidates"]}
 
     for rnd, info in enumerate(d.rounds[:2]):
-        fixed = () if rnd == 0 else (info.get("on_top") or ())
+        fixed = tuple(info.get("on_top") or ()) if rnd else ()
         cur = list(info.get("current_excess") or d.excess_before)
         for key, q in info["screened"].items():
             if key not in info["candidates"] and key not in fixed:
