@@ -77,7 +77,7 @@ def test_a_fitted_group_mate_keeps_its_own_excess():
             return 0.002
 
     rec = NS(metadata={"maneuver": "static_sweep"}, t=np.array([0.0, 60.0]))
-    thr = NS(calibrated_at=0.02)
+    thr = NS(calibrated_at=0.02, nuisance=0.02)
     cand = {"a@x": {"excess_after": [1e-7, 1e-6]}, "a@y": {"excess_after": [1e-7, 7e-5]}}
     d = NS(nuisance=0.02, records=[rec, rec], thresholds=[thr, thr], excess_before=[9e-5, 7e-5],
            excess_threshold=[1.4e-6, 1.6e-5], problems=[Prob(), Prob()], residuals_before=[{}, {}],
@@ -99,3 +99,13 @@ def test_a_fitted_group_mate_keeps_its_own_excess():
 def test_nothing_fitted_is_not_called_unexplained():
     post = P.compute(raw([((), 1e-3)]))
     assert post["p_none"] > 0.9
+
+
+def test_a_second_effect_must_explain_more_than_the_first_ones_misfit():
+    """On a large gap a right effect leaves (3 F)^2 of it: a second effect taking up a part of
+    that does not raise the posterior; one taking up several times the clean scale does."""
+    recs = [{"s": 1e-6 + (3 * 0.02) ** 2 * 1e-3, "allow": 1e-5, "E0": 1e-3}]
+    kinds = {"joint_friction": ["pedal", "summing"], "rod_end_backlash": ["front", "input"]}
+    keys = ["joint_friction@summing", "rod_end_backlash@front"]
+    assert not P.adds(recs, keys, [4.0e-6], [2.5e-6], kinds)
+    assert P.adds(recs, keys, [4.0e-5], [2.0e-6], kinds)

@@ -64,21 +64,46 @@ def _clean_mean(calibration, maneuver, duration_s):
     return float(med) if med is not None else None
 
 
+def scales(calibration, records, thresholds, excess_before, excess_threshold) -> list:
+    """Per record the likelihood's scale ``s`` (module doc), what a right model may leave
+    (``allow``), the baseline's excess and the threshold."""
+    out = []
+    for rec, thr, e0, tau in zip(records, thresholds, excess_before, excess_threshold):
+        F = thr.nuisance
+        m = _clean_mean(calibration, rec.metadata.get("maneuver"), float(rec.t[-1] - rec.t[0]))
+        m = (m if m and m > 0 else tau / 4.6) * (F / thr.calibrated_at) ** 2
+        out.append({"s": m + (K_TYP * F) ** 2 * e0,
+                    "allow": max(tau, decide.explained_fraction(F) * e0), "E0": e0,
+                    "threshold": tau})
+    return out
+
+
+def adds(recs: list, keys: list, without: list, with_: list, kinds: dict,
+         constants: dict = None) -> bool:
+    """Does one more effect (the last of ``keys``) raise the posterior over the model of the
+    others (``without``: its excess per record; ``with_``: the excess with it)? ``kinds``:
+    kind -> the locations the library offers. The second effect of a pair must explain more
+    than the nuisance's misfit of the first: on a unit 3 % off nominal, a right friction
+    leaves a residual that a clearance of 0.05 mm takes up, and Delta BIC called it strong."""
+    c = dict(DEFAULTS, **(constants or {}))
+    T = float(c["temperature"])
+    gain = sum((max(a, 0.0) - max(b, 0.0)) / max(r["s"], 1e-300)
+               for a, b, r in zip(without, with_, recs)) / T
+    models = [{"keys": list(keys[:-1])}, {"keys": list(keys)}]
+    models += [{"keys": [f"{k}@{loc}" if loc else k]} for k, locs in kinds.items()
+               for loc in locs]
+    pri = _priors(models)
+    return gain + math.log(max(pri[1], 1e-300)) - math.log(max(pri[0], 1e-300)) > 0
+
+
 def inputs(d) -> dict:
     """What the posterior needs of a diagnosis ``d`` (``result.DiagnosisResult``), as plain
     JSON: per record the scales, per candidate model its keys and excess per record. Stored in
     the report (``posterior.raw``) so that a suite can recompute the probabilities with other
     constants without running anything again."""
-    F = d.nuisance
-    recs = []
-    for rec, thr, e0, tau, p, r0 in zip(d.records, d.thresholds, d.excess_before,
-                                        d.excess_threshold, d.problems, d.residuals_before):
-        m = _clean_mean(d.calibration, rec.metadata.get("maneuver"),
-                        float(rec.t[-1] - rec.t[0]))
-        m = (m if m and m > 0 else tau / 4.6) * (F / thr.calibrated_at) ** 2
-        recs.append({"s": m + (K_TYP * F) ** 2 * e0,
-                     "allow": max(tau, decide.explained_fraction(F) * e0), "E0": e0,
-                     "threshold": tau, "gap": p.gap(r0), "noise_floor": p.noise_floor()})
+    recs = scales(d.calibration, d.records, d.thresholds, d.excess_before, d.excess_threshold)
+    for r, p, r0 in zip(recs, d.problems, d.residuals_before):
+        r.update({"gap": p.gap(r0), "noise_floor": p.noise_floor()})
     models = {(): list(d.excess_before)}
 
     def put(keys, exc):

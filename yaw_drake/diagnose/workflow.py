@@ -33,7 +33,7 @@ from ..model import measured
 from ..errors import RunError
 from ..model.config import load_scenario
 from ..runtime.parallel import Runner
-from . import decide, driving, effects as E, isolability
+from . import decide, driving, effects as E, isolability, posterior
 from .evaluate import REGIME_SIGNALS, run_job, Job
 from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine, fit_candidate,
                       fit_joint, interval, predict, signature_size, baseline_scenario,
@@ -176,7 +176,12 @@ class Diagnosis:
         # say (an understated nuisance lowers them): the traces show no difference to explain
         self.below_noise = all(p.gap(r) <= p.noise_floor() for p, r in zip(self.problems, res0))
         detected = (any(e > t for e, t in zip(self.E0, self.tau)) and not self.below_noise)
+        self.scales = posterior.scales(self.calibration, self.recs, self.thr, self.E0, self.tau)
+        self.kinds = {}
+        for e, loc in keys:
+            self.kinds.setdefault(e, []).append(loc)
         for rnd in range(opts.max_effects if detected else 0):
+            self._on_top = model
             if rnd > 0:
                 # a candidate the channels cannot tell from a named effect is that effect's
                 # size again, split over two places (a summing-lever clearance fitted at the
@@ -201,15 +206,27 @@ class Diagnosis:
                     # the same signature, at the size that scales with its detection
                     # threshold (a nonlinear effect's screening scale is far off at large
                     # sizes: a 2 mm clearance at the summing lever screened at 1.45 mm)
-                    size = rnd_info["candidates"][best]["size"]
-                    starts = dict(ranked)
-                    for k in more:
-                        r = self._threshold_ratio(k, E.split_key(best))
-                        if r is not None:
-                            lo, hi = E.EFFECTS[k[0]].size_bounds
-                            starts[k] = dict(ranked[k], start=min(max(size * r, lo), hi))
+                    starts = self._starts_from(ranked, rnd_info, best, more)
                     results += self._fit(model, more, starts, sig,
                                          f"round {rnd + 1}: its ambiguity group")
+                    rnd_info = self._rank(cur, cur_E, results, ranked)
+            best = rnd_info["best"]
+            if (best is not None and rnd_info["candidates"][best]["supported"]
+                    and not decide.explained(list(rnd_info["results"][best]["excess"]),
+                                             self.E0, self.tau, self.thr[0].nuisance)):
+                # it leaves more than a right effect would: the same kind at the locations not
+                # fitted yet. A group's representative is its best screened member, and on
+                # several records the screening can order a kind's locations otherwise than
+                # the fits do (a summing-lever friction on a static sweep and a pedal release:
+                # the input link screened first, the pedal fitted best, the summing lever never
+                # fitted)
+                eff = E.split_key(best)[0]
+                same = [k for k in ranked if k[0] == eff
+                        and E.key_of(*k) not in rnd_info["candidates"]]
+                if same:
+                    starts = self._starts_from(ranked, rnd_info, best, same)
+                    results += self._fit(model, same, starts, sig,
+                                         f"round {rnd + 1}: {eff} at its other locations")
                     rnd_info = self._rank(cur, cur_E, results, ranked)
             rnd_info["on_top"] = [E.key_of(*m[:2]) for m in model]     # for the posterior
             rnd_info["current_excess"] = list(cur_E)
@@ -279,6 +296,18 @@ class Diagnosis:
 
     def _signature_size(self, key) -> float:
         return signature_size(key[0], E.key_of(*key), self.detection)
+
+    def _starts_from(self, ranked, rnd_info, best, keys) -> dict:
+        """The screening's starts, those of ``keys`` at the size the best's fit says, scaled
+        by their detection thresholds' ratio to the best's where both are calibrated."""
+        size = rnd_info["candidates"][best]["size"]
+        starts = dict(ranked)
+        for k in keys:
+            r = self._threshold_ratio(k, E.split_key(best))
+            if r is not None:
+                lo, hi = E.EFFECTS[k[0]].size_bounds
+                starts[k] = dict(ranked[k], start=min(max(size * r, lo), hi))
+        return starts
 
     def _threshold_ratio(self, key, other):
         """Detection threshold of ``key`` over that of ``other`` on the first record where both
@@ -375,6 +404,10 @@ class Diagnosis:
             key = E.key_of(r["effect"], r["location"])
             dbic = m_cur - self._m2ll(r["outputs"]) - math.log(max(n_eff, 2.0))
             sup, drop, worst = decide.supported(cur_E, r["excess"], self.tau, dbic)
+            on_top = [E.key_of(*m[:2]) for m in getattr(self, "_on_top", ())]
+            if sup and on_top:      # a second effect: it must raise the posterior too
+                sup = posterior.adds(self.scales, on_top + [key], cur_E, r["excess"],
+                                     self.kinds, posterior.settings(self.calibration))
             info["candidates"][key] = {"delta_bic": dbic, "supported": sup,
                                        "excess_drop_thresholds": drop,
                                        "worst_increase_thresholds": worst,

@@ -1,0 +1,130 @@
+"""Fit the posterior's two constants (diagnose/posterior.py: the temperature T and the
+unexplained model's Occam penalty) on diagnosis-suite results, and write them into a
+thresholds file under ``probability``.
+
+    python scripts/calibrate_probability.py SUITE_DIR [SUITE_DIR ...] --into FILE.json
+        [--check SUITE_DIR ...]
+
+Each results.jsonl row carries its posterior's inputs (``posterior.raw``), so nothing is run:
+the probabilities are recomputed on a grid of the constants, and the pair kept is the one
+with the least log loss over every event a row can tell (each effect kind a candidate there:
+present or not; nothing present; something out of the library). The claims' expected
+calibration error (the suite's ``probability_calibration_error``) is printed for the fitted
+rows and for the ``--check`` rows (suites not fitted on). --into names a file of yours (or the
+package's data/diagnosis_thresholds.json, from a checkout): its other keys are kept.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from yaw_drake.diagnose import effects as E, posterior as P, suite
+from yaw_drake.errors import InputError
+from yaw_drake.runtime import outputs
+
+log = logging.getLogger("calibrate_probability")
+TEMPERATURES = np.exp(np.linspace(math.log(0.1), math.log(100.0), 37))
+PENALTIES = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0)
+
+
+def rows_of(dirs) -> list:
+    rows = []
+    for d in dirs:
+        f = Path(d) / "results.jsonl"
+        if not f.is_file():
+            raise InputError(str(f), "no results.jsonl")
+        for line in f.read_text().splitlines():
+            if line.strip():
+                r = json.loads(line)
+                if "error" not in r and (r.get("posterior") or {}).get("raw"):
+                    rows.append(r)
+    return rows
+
+
+def events(r, post) -> list:
+    """(probability, happened?) of every event the row can tell."""
+    s = r["spec"]
+    hidden = {h["effect"] for h in s["hidden"]}
+    kinds = {E.split_key(k)[0] for m in r["posterior"]["raw"]["models"] for k in m["keys"]}
+    out = [(post["kind"].get(k, 0.0), k in hidden) for k in sorted(kinds | hidden)]
+    out.append((post["p_none"], not hidden and not s["decoy"]))
+    out.append((post["p_unexplained"], bool(s["decoy"])))
+    return out
+
+
+def rescored(r, consts) -> dict:
+    """The row with its probabilities recomputed under ``consts``."""
+    post = P.compute(r["posterior"]["raw"], consts)
+    out = dict(r, posterior=dict(r["posterior"], p_none=post["p_none"],
+                                 p_unexplained=post["p_unexplained"]))
+    out["named"] = [dict(e, **P.location(post, e["key"])) for e in r.get("named") or []]
+    return out, post
+
+
+def log_loss(rows, consts) -> float:
+    tot, n = 0.0, 0
+    for r in rows:
+        _, post = rescored(r, consts)
+        for p, y in events(r, post):
+            p = min(max(p, 1e-4), 1 - 1e-4)
+            tot -= math.log(p if y else 1 - p)
+            n += 1
+    return tot / max(n, 1)
+
+
+def ece(rows, consts):
+    claims = [c for r in rows for c in suite.probability_claims(rescored(r, consts)[0])]
+    return suite.calibration_error(claims)[0], len(claims)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("suites", nargs="+")
+    ap.add_argument("--into", required=True)
+    ap.add_argument("--check", nargs="*", default=[])
+    a = ap.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    try:
+        rows = rows_of(a.suites)
+        check = rows_of(a.check) if a.check else []
+        target = Path(a.into)
+        data = json.loads(target.read_text()) if target.is_file() else {}
+    except (InputError, ValueError) as e:
+        print(f"yaw-drake: {e}", file=sys.stderr)
+        return 2
+    if not rows:
+        print(f"yaw-drake: {a.suites[0]}: no rows with posterior inputs", file=sys.stderr)
+        return 2
+    best = None
+    for lam in PENALTIES:
+        for T in TEMPERATURES:
+            c = {"temperature": float(T), "unexplained_penalty": float(lam)}
+            L = log_loss(rows, c)
+            if best is None or L < best[0]:
+                best = (L, c)
+    L, c = best
+    e_fit, n_fit = ece(rows, c)
+    e_def, _ = ece(rows, P.DEFAULTS)
+    log.info("fitted on %d rows: T %.3g, penalty %.3g, log loss %.4f (defaults %.4f); claims' "
+             "calibration error %.3f (n=%d; defaults %.3f)", len(rows), c["temperature"],
+             c["unexplained_penalty"], L, log_loss(rows, P.DEFAULTS), e_fit, n_fit, e_def)
+    if check:
+        e_chk, n_chk = ece(check, c)
+        log.info("check on %d rows not fitted on: calibration error %.3f (n=%d)", len(check),
+                 e_chk, n_chk)
+    c["source"] = (f"fitted on {len(rows)} diagnosis-suite records ({', '.join(a.suites)}): "
+                   f"least log loss over the kinds present, nothing present and out of "
+                   f"library; claims' calibration error {e_fit:.3f} (n={n_fit})")
+    data["probability"] = c
+    outputs.write_text(target.parent, target.name, json.dumps(data, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
