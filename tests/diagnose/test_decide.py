@@ -36,6 +36,17 @@ def test_explained_fraction_follows_the_nuisance():
     assert decide.explained([0.9], [1.5], thr, 0.02)          # within the threshold itself
 
 
+def test_a_residual_below_the_noise_floor_is_explained_when_the_gap_fell_by_70_percent():
+    """Static sweep + pedal release with a 12 N summing friction at 3 % nuisance (2 % assumed):
+    the sweep's gap fell from 0.023 to 0.0035, below its noise floor 0.0103, yet 8.75
+    thresholds remained."""
+    base, thr, floor = [0.023 ** 2], [1.43e-6], [0.0103 ** 2]
+    assert not decide.explained([0.0035 ** 2], base, thr, 0.02)
+    assert decide.explained([0.0035 ** 2], base, thr, 0.02, floor)
+    assert not decide.explained([0.0080 ** 2], base, thr, 0.02, floor)   # cut by 65 % only
+    assert not decide.explained([0.0110 ** 2], [0.05 ** 2], thr, 0.02, floor)  # above floor
+
+
 def test_clean_quantile_takes_the_skewed_tail():
     """Excesses drawn from a zero-inflated gamma: the quantile estimated from 40 of them lies
     near the true 99 % point, above a normal fit's (which misses the skew)."""

@@ -37,7 +37,7 @@ def test_a_difference_the_nuisance_alone_makes_gives_no_certainty():
 
 
 def test_nothing_left_to_explain_is_none():
-    post = P.compute(raw([((), 0.5e-5), (("joint_friction@pedal",), 0.3e-5)], e0=0.5e-5))
+    post = P.compute(raw([((), 0.5e-5), (("joint_friction@pedal",), 0.4e-5)], e0=0.5e-5))
     assert post["p_none"] > 0.5
     assert post["p_unexplained"] < 0.2
 
@@ -59,8 +59,9 @@ def test_temperature_softens():
     models = [((), 1e-3), (("a@x",), 1.0e-5), (("a@y",), 3.0e-5)]
     hot = P.location(P.compute(raw(models), {"temperature": 10.0}), "a@x")
     cold = P.location(P.compute(raw(models), {"temperature": 1.0}), "a@x")
-    assert 0.5 < hot["location_confidence"] < cold["location_confidence"]
-    assert math.isclose(cold["location_confidence"], 1 / (1 + math.exp(-2.0)), rel_tol=1e-6)
+    assert 0.5 < hot["location_confidence"] < cold["location_confidence"] < 0.95
+    # at the assumed nuisance alone the odds would be exp(2 / T)
+    assert cold["location_confidence"] < 1 / (1 + math.exp(-2.0))
 
 
 def test_a_fitted_group_mate_keeps_its_own_excess():

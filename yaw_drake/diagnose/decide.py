@@ -21,7 +21,8 @@ Decision rules (``verdict``):
   ``max_effects``), then one backward pass drops any named effect whose removal costs less
   than a threshold;
 * ``named`` when what remains is within max(threshold, ``explained_fraction(F)`` x the
-  baseline's excess) on every record: a right effect fitted to a unit whose other parameters
+  baseline's excess) on every record, or below the record's noise floor with the gap cut by
+  at least 70 % (``FLOOR_CUT``): a right effect fitted to a unit whose other parameters
   differ by +-F from nominal still misses part of its own signature, about (k F)^2 of its
   excess for a signature that moves k per cent per per cent of nuisance; ``MISFIT_K`` = 5
   allows k up to 5 (measured on the suite's right diagnoses of large gaps: 0.002-0.006 of the
@@ -44,6 +45,8 @@ from ..errors import InputError
 PACKAGED = Path(resources.files("yaw_drake") / "data" / "diagnosis_thresholds.json")
 STRONG_SUPPORT = 10.0     # Delta BIC_eff
 MISFIT_K = 5.0            # explained_fraction(F) = (MISFIT_K F)^2 (module doc)
+FLOOR_CUT = 0.7           # a residual below the noise floor is explained when the gap fell
+                          # by this share (``explained``; the gap metric: sqrt of the excess)
 # used when the calibration has no entry for a maneuver: the largest calibrated threshold
 FALLBACK = "largest calibrated"
 # maneuvers with no schedule of their own (``driving.GENERIC``) have entries of their own
@@ -168,9 +171,16 @@ def supported(before: list, after: list, thr: list, delta_bic: float) -> tuple:
     return ok, float(sum(drops)), float(max(worst, 0.0))
 
 
-def explained(final: list, base: list, thr: list, nuisance: float = 0.02) -> bool:
+def explained(final: list, base: list, thr: list, nuisance: float = 0.02,
+              floor: list = None) -> bool:
+    """Each record within max(threshold, explained_fraction x baseline's excess), or (``floor``:
+    the noise floor squared per record) left below its noise floor with its gap cut by at
+    least ``FLOOR_CUT``: a gap the traces' noise hides is nothing left to explain, whatever
+    an understated nuisance makes of the thresholds."""
     frac = explained_fraction(nuisance)
-    return all(f <= max(t, frac * b) for f, b, t in zip(final, base, thr))
+    floor = floor or [0.0] * len(final)
+    return all(f <= max(t, frac * b) or (f <= n2 and f <= (1.0 - FLOOR_CUT) ** 2 * b)
+               for f, b, t, n2 in zip(final, base, thr, floor))
 
 
 def confidence(delta_bics: dict) -> dict:

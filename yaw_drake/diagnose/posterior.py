@@ -13,8 +13,10 @@ a 99 % quantile 4-7 times their median, as a chi-square of 2-3) with the mean
 
     s_r = m_clean,r (F / F_cal)^2 + (K_TYP F)^2 E0_r,
 
-and the likelihood of M is  log L_M = -sum_r E_M,r / (s_r T), where T (the *temperature*)
-is the one constant the suite calibrates (``DEFAULTS``; a calibration file may carry its own
+and the likelihood of M is  log L_M = -sum_r [log s_r + E_M,r / s_r] / T, averaged over the
+nuisance level (s_r scales as F^2; F log-uniform between half and twice the assumed one, so
+that a statement off by 1.5x either way lies inside), where T (the *temperature*)
+is the constant the suite calibrates (``DEFAULTS``; a calibration file may carry its own
 under ``probability``). Every sample counting as independent, as Delta BIC did, gave
 confidences of 1.00 on differences the nuisance alone makes.
 
@@ -42,8 +44,29 @@ K_TYP = 3.0            # typical misfit: k of (k F)^2 (decide: k = 2-4 on right 
 PRIOR = {"none": 0.50, "single": 0.35, "pair": 0.10, "unexplained": 0.05}   # assumed
 DEFAULTS = {"temperature": 1.0, "unexplained_penalty": math.log(20.0),
             "source": "uncalibrated defaults"}
+NUISANCE_GRID = tuple(math.exp(u) for u in
+                      [math.log(0.5) + i * math.log(4.0) / 8 for i in range(9)])   # x assumed F
 CLAIM = 0.9            # a location is claimed at location_confidence >= CLAIM
 SET_MASS = 0.95        # a location set holds this share of its kind's probability
+
+
+def _loglik_at(k, excess, s, T):
+    """log L of the excess per record at a nuisance k times the assumed: each record's
+    excess exponential of mean k^2 s_r (both parts of s grow as F^2), tempered by T."""
+    return -sum(math.log(k * k * si) + max(e, 0.0) / (k * k * si)
+                for e, si in zip(excess, s)) / T
+
+
+def _log_mean(vals):
+    top = max(vals)
+    return top + math.log(sum(math.exp(v - top) for v in vals) / len(vals))
+
+
+def log_marginal(excess, s, T=1.0) -> float:
+    """log L of a model's excess per record, averaged over the nuisance level: log-uniform
+    between half and twice the assumed one (``NUISANCE_GRID``), so that a statement off by
+    1.5x either way still lies well inside."""
+    return _log_mean([_loglik_at(k, excess, s, T) for k in NUISANCE_GRID])
 
 
 def settings(calibration: dict) -> dict:
@@ -87,8 +110,8 @@ def adds(recs: list, keys: list, without: list, with_: list, kinds: dict,
     leaves a residual that a clearance of 0.05 mm takes up, and Delta BIC called it strong."""
     c = dict(DEFAULTS, **(constants or {}))
     T = float(c["temperature"])
-    gain = sum((max(a, 0.0) - max(b, 0.0)) / max(r["s"], 1e-300)
-               for a, b, r in zip(without, with_, recs)) / T
+    s = [max(r["s"], 1e-300) for r in recs]
+    gain = log_marginal(with_, s, T) - log_marginal(without, s, T)
     models = [{"keys": list(keys[:-1])}, {"keys": list(keys)}]
     models += [{"keys": [f"{k}@{loc}" if loc else k]} for k, locs in kinds.items()
                for loc in locs]
@@ -179,7 +202,7 @@ def compute(raw: dict, constants: dict = None) -> dict:
     s = [max(r["s"], 1e-300) for r in recs]
 
     def loglik(exc):
-        return -sum(max(e, 0.0) / si for e, si in zip(exc, s)) / T
+        return log_marginal(exc, s, T)
 
     priors = _priors(models)
     logs = [math.log(p) + loglik(m["excess"]) if p > 0 else -math.inf
@@ -188,11 +211,13 @@ def compute(raw: dict, constants: dict = None) -> dict:
     best = min(fitted, key=lambda m: sum(e / si for e, si in zip(m["excess"], s))) \
         if fitted else models[0]
     # with nothing fitted (nothing detected) the data say nothing for or against an effect
-    # outside the library: it leaves what none leaves
-    ex_u = ([min(max(b, 0.0), r["allow"]) for b, r in zip(best["excess"], recs)] if fitted
-            else [max(e, 0.0) for e in best["excess"]])
-    ex_u = [min(x, max(e0, 0.0)) for x, e0 in zip(ex_u, (r["E0"] for r in recs))]
-    log_u = math.log(PRIOR["unexplained"]) + loglik(ex_u) - lam
+    # outside the library: it leaves what none leaves; else it takes the excess down to what
+    # a right effect may leave at that nuisance level (the allowance scales as F^2)
+    e0 = [max(r["E0"], 0.0) for r in recs]
+    log_u = math.log(PRIOR["unexplained"]) - lam + (
+        _log_mean([_loglik_at(k, [min(max(b, 0.0), k * k * r["allow"], z)
+                                  for b, r, z in zip(best["excess"], recs, e0)], s, T)
+                   for k in NUISANCE_GRID]) if fitted else loglik(e0))
     top = max(logs + [log_u])
     w = [math.exp(v - top) if math.isfinite(v) else 0.0 for v in logs]
     wu = math.exp(log_u - top)

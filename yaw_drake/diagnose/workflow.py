@@ -212,8 +212,7 @@ class Diagnosis:
                     rnd_info = self._rank(cur, cur_E, results, ranked)
             best = rnd_info["best"]
             if (best is not None and rnd_info["candidates"][best]["supported"]
-                    and not decide.explained(list(rnd_info["results"][best]["excess"]),
-                                             self.E0, self.tau, self.thr[0].nuisance)):
+                    and not self._explained(rnd_info["results"][best]["excess"])):
                 # it leaves more than a right effect would: the same kind at the locations not
                 # fitted yet. A group's representative is its best screened member, and on
                 # several records the screening can order a kind's locations otherwise than
@@ -235,7 +234,7 @@ class Diagnosis:
             if best is None or not rnd_info["candidates"][best]["supported"]:
                 break
             r = rnd_info["results"][best]
-            if (not decide.explained(list(r["excess"]), self.E0, self.tau, self.thr[0].nuisance)
+            if (not self._explained(list(r["excess"]))
                     or unresolved(r)):
                 r = self._polish(model, r, f"round {rnd + 1}: polish")
             k = (r["effect"], r["location"])
@@ -296,6 +295,11 @@ class Diagnosis:
 
     def _signature_size(self, key) -> float:
         return signature_size(key[0], E.key_of(*key), self.detection)
+
+    def _explained(self, excess) -> bool:
+        """``decide.explained`` of ``excess`` per record, with the records' noise floors."""
+        return decide.explained(list(excess), self.E0, self.tau, self.thr[0].nuisance,
+                                [p.noise_floor() ** 2 for p in self.problems])
 
     def _starts_from(self, ranked, rnd_info, best, keys) -> dict:
         """The screening's starts, those of ``keys`` at the size the best's fit says, scaled
@@ -451,7 +455,7 @@ class Diagnosis:
         model = tuple(new)
         outs = self._run_models([model], "backward: refitted model")[0]
         exc = self._excess(outs)
-        if len(model) > 1 and not decide.explained(exc, self.E0, self.tau, self.thr[0].nuisance):
+        if len(model) > 1 and not self._explained(exc):
             model, outs, exc, fits = self._joint(model, outs, exc, fits)
         return model, outs, exc, fits
 
@@ -466,7 +470,7 @@ class Diagnosis:
         fallback = model
         J0 = self._m2ll(outs)
         best = self._joint_search([model], "backward: joint fit")
-        if not decide.explained(best["excess"], self.E0, self.tau, self.thr[0].nuisance):
+        if not self._explained(best["excess"]):
             named = [m[:2] for m in model]
             seen = {k: r["size"] for rd in self.rounds for k, r in rd["results"].items()}
             moved = [model[:i] + ((e, loc, seen.get(E.key_of(e, loc), m[2])),) + model[i + 1:]
@@ -532,7 +536,7 @@ class Diagnosis:
             p.set_n_eff(r)
         E1 = [p.excess(r) for p, r in zip(self.problems, res1)]
         if self.model:
-            verdict = ("named" if decide.explained(E1, self.E0, self.tau, self.thr[0].nuisance)
+            verdict = ("named" if self._explained(E1)
                        else "unexplained")
         else:
             verdict = ("unexplained" if any(e > t for e, t in zip(self.E0, self.tau))
