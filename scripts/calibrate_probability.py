@@ -31,6 +31,7 @@ from yaw_drake.runtime import outputs
 log = logging.getLogger("calibrate_probability")
 TEMPERATURES = np.exp(np.linspace(math.log(0.1), math.log(100.0), 37))
 PENALTIES = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0)
+WRONG_MAX = 0.03      # location claims wrong, at most (the target is 5 %: a margin for new data)
 
 
 def rows_of(dirs) -> list:
@@ -78,6 +79,25 @@ def log_loss(rows, consts) -> float:
     return tot / max(n, 1)
 
 
+def location_score(rows, consts) -> tuple:
+    """(log loss of the hidden location's share, share of location claims that are wrong,
+    claims) over the rows' named effects of a hidden kind with several locations."""
+    tot, n, claims, wrong = 0.0, 0, 0, 0
+    for r in rows:
+        r2, post = rescored(r, consts)
+        for e in r2["named"]:
+            h = [x for x in r["spec"]["hidden"] if x["effect"] == e["name"]]
+            if not h or len(E.EFFECTS[e["name"]].locations) < 2:
+                continue
+            share = post["location_share"].get(h[0]["key"], 0.0)
+            tot -= math.log(min(max(share, 1e-4), 1.0))
+            n += 1
+            if e["location_claimed"]:
+                claims += 1
+                wrong += e["key"] != h[0]["key"]
+    return tot / max(n, 1), (wrong / claims if claims else 0.0), claims
+
+
 def ece(rows, consts):
     claims = [c for r in rows for c in suite.probability_claims(rescored(r, consts)[0])]
     return suite.calibration_error(claims)[0], len(claims)
@@ -109,6 +129,22 @@ def main(argv=None):
             if best is None or L < best[0]:
                 best = (L, c)
     L, c = best
+    # where to place it: its own temperature, the sharpest whose claims (>= 0.9) are wrong at
+    # most WRONG_MAX of the time, with the least log loss of the true location's share
+    ok = []
+    for T in TEMPERATURES:
+        cl = dict(c, location_temperature=float(T))
+        ll, wrong, claims = location_score(rows, cl)
+        log.info("  location temperature %.3g: log loss %.4f, claims %d, wrong %.3f", T, ll,
+                 claims, wrong)
+        if wrong <= WRONG_MAX:
+            ok.append((ll, float(T), claims, wrong))
+    if ok:
+        ll, T_loc, claims, wrong = min(ok)
+    else:
+        T_loc, claims, wrong = float(TEMPERATURES[-1]), 0, 0.0
+    c["location_temperature"] = T_loc
+    log.info("location temperature %.3g: %d claims, %.3f wrong", T_loc, claims, wrong)
     e_fit, n_fit = ece(rows, c)
     e_def, _ = ece(rows, P.DEFAULTS)
     log.info("fitted on %d rows: T %.3g, penalty %.3g, log loss %.4f (defaults %.4f); claims' "
@@ -116,11 +152,14 @@ def main(argv=None):
              c["unexplained_penalty"], L, log_loss(rows, P.DEFAULTS), e_fit, n_fit, e_def)
     if check:
         e_chk, n_chk = ece(check, c)
-        log.info("check on %d rows not fitted on: calibration error %.3f (n=%d)", len(check),
-                 e_chk, n_chk)
+        _, wrong_chk, claims_chk = location_score(check, c)
+        log.info("check on %d rows not fitted on: calibration error %.3f (n=%d); location "
+                 "claims %d, wrong %.3f", len(check), e_chk, n_chk, claims_chk, wrong_chk)
     c["source"] = (f"fitted on {len(rows)} diagnosis-suite records ({', '.join(a.suites)}): "
                    f"least log loss over the kinds present, nothing present and out of "
-                   f"library; claims' calibration error {e_fit:.3f} (n={n_fit})")
+                   f"library; claims' calibration error {e_fit:.3f} (n={n_fit}); location "
+                   f"temperature: the sharpest whose claims are wrong <= {WRONG_MAX:g} "
+                   f"({claims} claims, {wrong:.3f} wrong)")
     data["probability"] = c
     outputs.write_text(target.parent, target.name, json.dumps(data, indent=1))
     return 0

@@ -193,19 +193,11 @@ def _priors(models) -> list:
     return out
 
 
-def compute(raw: dict, constants: dict = None) -> dict:
-    """The probabilities of ``raw``'s models (``inputs``) under ``constants``
-    (``settings``): models, the kinds' and keys' probabilities."""
-    c = dict(DEFAULTS, **(constants or {}))
-    T, lam = float(c["temperature"]), float(c["unexplained_penalty"])
+def _weights(raw, priors, T, lam) -> tuple:
+    """(probability per model, probability of unexplained) at temperature T."""
     recs, models = raw["records"], raw["models"]
     s = [max(r["s"], 1e-300) for r in recs]
-
-    def loglik(exc):
-        return log_marginal(exc, s, T)
-
-    priors = _priors(models)
-    logs = [math.log(p) + loglik(m["excess"]) if p > 0 else -math.inf
+    logs = [math.log(p) + log_marginal(m["excess"], s, T) if p > 0 else -math.inf
             for p, m in zip(priors, models)]
     fitted = [m for m in models if m["keys"]]
     best = min(fitted, key=lambda m: sum(e / si for e, si in zip(m["excess"], s))) \
@@ -217,28 +209,49 @@ def compute(raw: dict, constants: dict = None) -> dict:
     log_u = math.log(PRIOR["unexplained"]) - lam + (
         _log_mean([_loglik_at(k, [min(max(b, 0.0), k * k * r["allow"], z)
                                   for b, r, z in zip(best["excess"], recs, e0)], s, T)
-                   for k in NUISANCE_GRID]) if fitted else loglik(e0))
+                   for k in NUISANCE_GRID]) if fitted else log_marginal(e0, s, T))
     top = max(logs + [log_u])
     w = [math.exp(v - top) if math.isfinite(v) else 0.0 for v in logs]
     wu = math.exp(log_u - top)
     tot = sum(w) + wu
-    probs = [x / tot for x in w]
-    out_models = []
-    for m, p in zip(models, probs):
-        out_models.append({"label": " + ".join(m["keys"]) or "none", "keys": m["keys"],
-                           "probability": p})
-    out_models.append({"label": "unexplained", "keys": [], "probability": wu / tot})
-    out_models.sort(key=lambda m: -m["probability"])
+    return [x / tot for x in w], wu / tot
+
+
+def _sums(models, probs) -> tuple:
     kind, key = {}, {}
     for m, p in zip(models, probs):
         for k in m["keys"]:
             key[k] = key.get(k, 0.0) + p
         for eff in {E.split_key(k)[0] for k in m["keys"]}:
             kind[eff] = kind.get(eff, 0.0) + p
+    return kind, key
+
+
+def compute(raw: dict, constants: dict = None) -> dict:
+    """The probabilities of ``raw``'s models (``inputs``) under ``constants``
+    (``settings``): models, the kinds' and keys' probabilities. Which location of a kind is
+    weighed at its own temperature (``location_temperature``): the fits of one kind at two
+    places differ by the search's resolution as well as by the data, which the comparison
+    with none or another kind does not feel; the suite calibrates both."""
+    c = dict(DEFAULTS, **(constants or {}))
+    T, lam = float(c["temperature"]), float(c["unexplained_penalty"])
+    T_loc = float(c.get("location_temperature") or T)
+    models = raw["models"]
+    priors = _priors(models)
+    probs, pu = _weights(raw, priors, T, lam)
+    kind, key = _sums(models, probs)
+    kind_l, key_l = _sums(models, _weights(raw, priors, T_loc, lam)[0]) if T_loc != T \
+        else (kind, key)
+    out_models = [{"label": " + ".join(m["keys"]) or "none", "keys": m["keys"],
+                   "probability": p} for m, p in zip(models, probs)]
+    out_models.append({"label": "unexplained", "keys": [], "probability": pu})
+    out_models.sort(key=lambda m: -m["probability"])
+    share = {k: p / kind_l[E.split_key(k)[0]] if kind_l.get(E.split_key(k)[0], 0) > 0 else 0.0
+             for k, p in key_l.items()}
     return {"models": out_models, "p_none": probs[0] if not models[0]["keys"] else 0.0,
-            "p_unexplained": wu / tot, "kind": kind, "key": key,
-            "constants": {"temperature": T, "unexplained_penalty": lam,
-                          "source": c.get("source", "")}}
+            "p_unexplained": pu, "kind": kind, "key": key, "location_share": share,
+            "constants": {"temperature": T, "location_temperature": T_loc,
+                          "unexplained_penalty": lam, "source": c.get("source", "")}}
 
 
 def location(post: dict, key: str) -> dict:
@@ -246,14 +259,16 @@ def location(post: dict, key: str) -> dict:
     the named ``key`` under ``post`` (``compute``)."""
     eff = E.split_key(key)[0]
     pk = post["kind"].get(eff, 0.0)
-    same = sorted(((k, p) for k, p in post["key"].items() if E.split_key(k)[0] == eff),
+    share = post.get("location_share") or {
+        k: p / pk if pk > 0 else 0.0 for k, p in post["key"].items()}
+    same = sorted(((k, p) for k, p in share.items() if E.split_key(k)[0] == eff),
                   key=lambda kp: -kp[1])
-    conf = post["key"].get(key, 0.0) / pk if pk > 0 else 0.0
+    conf = share.get(key, 0.0)
     held, loc_set = 0.0, []
     for k, p in same:
         loc_set.append(k)
         held += p
-        if pk <= 0 or held >= SET_MASS * pk:
+        if held >= SET_MASS:
             break
     if key not in loc_set:
         loc_set.insert(0, key)
