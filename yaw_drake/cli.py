@@ -187,7 +187,8 @@ def cmd_diagnose(args):
     from .diagnose.workflow import Options, run_diagnosis
     opts = Options(nuisance=args.nuisance, input_mode=args.input, max_effects=args.max_effects,
                    workers=args.workers, scheduler=args.scheduler, baseline_sets=args.set,
-                   thresholds=args.thresholds, channel_map=args.map, dialect=_dialect(args))
+                   thresholds=args.thresholds, channel_map=args.map, dialect=_dialect(args),
+                   next_test=not args.no_next_test)
     result = run_diagnosis(args.files, out=args.out, options=opts)
     print_summary(result.report)
     return result.report
@@ -478,6 +479,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--max-effects", type=int, default=2)
     p.add_argument("--thresholds", default=None, metavar="FILE.json", help="a calibration "
                    "diagnosis-calibrate wrote (default: the packaged thresholds)")
+    p.add_argument("--no-next-test", action="store_true", help="no next_test: skip designing "
+                   "the test that would tell an ambiguity set apart (its runs)")
     _record_arguments(p)
     p = add("diagnosis-suite", cmd_diagnosis_suite, "N records drawn from a seed, diagnosed and "
             "scored (resumable)",

@@ -16,6 +16,7 @@ from ..model.config import scenario_from_yaml, scenario_text
 from ..plots import diagnosis as plot
 from ..runtime import outputs
 from . import decide, effects as E, html_report, isolability, posterior
+from . import next_test as NT
 from .result import DiagnosisResult
 from .fitting import baseline_scenario, calibrated_part, interval, overrides_for
 from .residuals import full_residual, whiteness, window_gaps
@@ -204,8 +205,10 @@ def _maneuvers_separating(key, others, cal) -> dict:
     return out
 
 
-def build(d: DiagnosisResult) -> dict:
-    """report.json's dict (the keys of docs/interfaces.md and more) of the diagnosis ``d``."""
+def build(d: DiagnosisResult, next_test: bool = True) -> dict:
+    """report.json's dict (the keys of docs/interfaces.md and more) of the diagnosis ``d``;
+    ``next_test``: the test that would tell an ambiguity set apart (``next_test.build``; its
+    runs are on top of the diagnosis'), else null."""
     res0, res1 = d.residuals_before, d.residuals_after
     E1 = d.excess_after
     gaps0 = [p.gap(r) for p, r in zip(d.problems, res0)]
@@ -289,6 +292,7 @@ def build(d: DiagnosisResult) -> dict:
                  "wall_s": d.wall_s,
                  "note": "derivative evaluations of runs made now (memoized runs count 0)"},
     }
+    rep["next_test"] = NT.build(d, rep) if next_test else None
     return jsonable(rep)
 
 
@@ -343,7 +347,8 @@ def summary(rep) -> str:
 def file_names(files) -> list:
     """The names ``write`` gives its files in ``out``, for the records ``files``."""
     stems = [Path(f).stem for f in files]
-    return (["report.json", html_report.NAME, "augmented_scenario.yaml", "candidates.png"]
+    return (["report.json", html_report.NAME, "augmented_scenario.yaml", "candidates.png",
+             NT.SCENARIO_NAME, NT.PLOT_NAME]
             + [f"augmented_{s}.yaml" for s in stems[1:]]
             + [f"{kind}_{s}.png" for s in stems for kind in ("traces", "residuals")])
 
@@ -383,6 +388,7 @@ def write(d: DiagnosisResult, out) -> Path:
                       "report_html": str(out / html_report.NAME),
                       "augmented_scenario": str(out / "augmented_scenario.yaml"),
                       "plots": [str(out / Path(p).name) for p in plots]}
+    rep["outputs"]["next_test"] = [str(p) for p in NT.write(d, rep, out)]
     html_report.write(rep, out)
     outputs.write_text(out, "report.json", json.dumps(jsonable(rep), indent=2))
     return out

@@ -37,7 +37,7 @@ from . import decide, driving, effects as E, isolability, posterior
 from .evaluate import REGIME_SIGNALS, run_job, Job
 from .fitting import (JOINT_SPAN, Case, FitTask, JointTask, available, combine, fit_candidate,
                       fit_joint, interval, predict, signature_size, baseline_scenario,
-                      overrides_for)
+                      overrides_for, rescaled, score)
 from . import uncertainty as U
 from .nuisance import perturbation
 from .report import build, check_out, write
@@ -70,6 +70,8 @@ class Options:
     client: object = None         # an existing dask.distributed.Client
     channel_map: object = None    # --map: a channel map file (or a loaded channel_map.ChannelMap)
     dialect: dict = None          # --delimiter/--decimal: {"delimiter", "decimal"} of CSV records
+    next_test: bool = True        # report the test that would tell an ambiguity set apart
+                                  # (``next_test``; its runs on top of the diagnosis')
 
 
 def unresolved(fit) -> bool:
@@ -363,9 +365,10 @@ class Diagnosis:
         self.runs += new["runs"] * len(self.cases)
         log.log(self.level, "  %s: %d runs, size %.4g -> %.4g", label, new["runs"], r["size"],
                 new["size"])
-        if not new["J"] < r["J"]:
+        # r's J rescored: the round reset N_eff from its best residual since r was scored
+        if not new["J"] < score(self.cases, r["outputs"])[0]:
             return r
-        old = list(r["points"]) if reuse else []
+        old = rescaled(r["points"], r.get("n_eff_fit"), new["n_eff_fit"]) if reuse else []
         pts = {round(math.log(s), 9): (s, J, e) for s, J, e in old + list(new["points"])}
         out = dict(new)
         out["points"] = [pts[u] for u in sorted(pts)]
@@ -559,7 +562,7 @@ def run_diagnosis(files, out=None, options: Options = None) -> DiagnosisResult:
     if out is not None:                   # a user's file in the way: exit 2 before the work
         check_out(out, files)
     result = Diagnosis(list(files), opts).run()
-    result.report = build(result)
+    result.report = build(result, next_test=opts.next_test)
     _data_quality(result)
     for f, drv in zip(result.report.get("files", []), result.drives):
         f["input"]["timing"] = jsonable(drv.timing)    # release, holds, reversals (driving)
