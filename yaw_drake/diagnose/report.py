@@ -37,7 +37,7 @@ def _placed(d, m, ci=0):
     return E.at_size(sc, m[0], m[1], m[2]), sc
 
 
-def _named_entry(d, m, rnd_infos):
+def _named_entry(d, m, rnd_infos, nuisance_scale=1.0):
     key = E.key_of(m[0], m[1])
     placed, sc = _placed(d, m)
     e = E.EFFECTS[m[0]]
@@ -52,7 +52,7 @@ def _named_entry(d, m, rnd_infos):
         return None if size is None else float(e.values_at(size, base)[prim])
 
     iv = _with_grid(fit, m[2], iv, e.size_bounds) if fit else iv
-    iv = _with_nuisance(d, key, m[2], iv, e.size_bounds)
+    iv = _with_nuisance(d, key, m[2], iv, e.size_bounds, nuisance_scale)
     lo, hi = param_at(iv.get("low")), param_at(iv.get("high"))
     if lo is not None and hi is not None and lo > hi:
         lo, hi = hi, lo
@@ -119,13 +119,13 @@ def _with_grid(fit, size, iv, bounds):
     return out
 
 
-def _with_nuisance(d, key, size, iv, bounds):
+def _with_nuisance(d, key, size, iv, bounds, scale=1.0):
     """The statistical interval widened by the nuisance spread (quadrature in log size)."""
     u = d.uncertainty
     if not u or key not in u["keys"] or iv.get("sd_log") is None:
         return iv
     i = u["keys"].index(key)
-    var_n = float(u["cov_log"][i, i])
+    var_n = float(u["cov_log"][i, i]) * scale ** 2
     if not math.isfinite(var_n):
         return iv
     sd = math.sqrt(iv["sd_log"] ** 2 + var_n)       # sd_log: profile and search resolution
@@ -147,7 +147,10 @@ def _with_nuisance(d, key, size, iv, bounds):
                            f"(parabola through the fit's evaluations: Hessian) and the search's "
                            f"resolution, nuisance part from "
                            f"{u['draws']} runs with the nuisances drawn at +-{u['nuisance']:g} "
-                           f"(first-order shift of the estimate), in quadrature; Student's t "
+                           f"(first-order shift of the estimate)"
+                           + (f", times {scale:.2f} (the nuisance the record shows over the "
+                              f"assumed)" if scale > 1.0 else "")
+                           + f", in quadrature; Student's t "
                            f"{mult:.2f} at {dof:.1f} degrees of freedom")})
     return out
 
@@ -213,8 +216,12 @@ def build(d: DiagnosisResult, next_test: bool = True) -> dict:
     E1 = d.excess_after
     gaps0 = [p.gap(r) for p, r in zip(d.problems, res0)]
     gaps1 = [p.gap(r) for p, r in zip(d.problems, res1)]
-    named = [_named_entry(d, m, d.rounds) for m in d.model]
     post = posterior.posterior(d)
+    nuis = posterior.nuisance_check(d, post)
+    # the draws were made at the assumed nuisance; where the record shows a larger one the
+    # nuisance part of the intervals grows with it (at most twice: the posterior's range)
+    k_nuis = min(max(nuis.get("estimate", d.nuisance) / d.nuisance, 1.0), 2.0)
+    named = [_named_entry(d, m, d.rounds, k_nuis) for m in d.model]
     for n in named:         # probabilities with model discrepancy (``posterior``)
         n.update(posterior.location(post, n["key"]))
         n["confidence"] = n["probability"]       # deprecated: the same as probability
@@ -271,7 +278,7 @@ def build(d: DiagnosisResult, next_test: bool = True) -> dict:
         "posterior": post,
         "nuisance": {"assumed": d.nuisance,
                      "source": "stated" if d.nuisance_stated else "calibration",
-                     **posterior.nuisance_check(d, post)},
+                     "interval_scale": k_nuis, **nuis},
         "ambiguity_sets": [n["ambiguity_set"] for n in named if len(n["ambiguity_set"]) > 1],
         "isolability": {k: d.isolability[k] for k in ("magnitude_over_threshold", "candidates",
                                               "detectable", "inseparable_pairs", "groups",
