@@ -168,7 +168,8 @@ def run_record(args) -> dict:
                         seed=spec["seed"], sets=spec["sets"], duration_s=spec["duration_s"],
                         perturb=spec.get("perturb", DEFAULT_PERTURB),
                         noise=spec.get("noise", DEFAULT_NOISE))
-        res = run_diagnosis([path], options=Options(workers=0, progress=False, thresholds=cal))
+        res = run_diagnosis([path], options=Options(workers=0, progress=False, thresholds=cal,
+                                                      next_test=False))
     except outputs.Refused:         # the output folder refuses: the command's bad input
         raise
     except Exception as e:          # a failed record is a result too (and not retried forever)
