@@ -5,13 +5,20 @@ to every record at once.
   case plus a tuple of ``(effect, location, size)``, put in through the library's switch;
 * screening (``predict``): from a candidate's signature at its reference size (one run per
   record), the size that a linear scaling of the signature would fit and the weighted share
-  of the residual it would explain;
+  of the residual it would explain; the fit starts where the cost is least along the secant
+  of the calibrated residual between size 0 and the reference size (``combine``);
 * ``fit_candidate`` (a Dask task: every run inside the worker): a bounded search over
-  u = log(size) for the minimum of -2 log L_eff summed over the records, starting from the
-  screening's size: a coarse bracket, then safeguarded parabolic steps through the best three
-  points (the cost of a clearance or a breakaway is not smooth, so the steps never leave the
-  bracket of evaluated points without a new evaluation); returns every evaluation, the best
-  outputs and a neighbour's (a finite-difference sensitivity);
+  u = log(size) for the minimum of -2 log L_eff summed over the records, from the screening's
+  start: each step a Gauss-Newton step on the residual vectors of the best evaluations
+  (``model_step``: the residual interpolated in the size, linear through two, quadratic
+  through three), inside the bracket of evaluated points and a factor 4 of the best; where
+  that model puts the optimum at an evaluation the search brackets it, then takes
+  golden-section steps into the larger side of the bracket whose end costs more than
+  ``LEVEL_DJ`` above the best (a clearance's residual bends sharply above its optimum, where
+  the model misses); it stops early when no side needs it (the cost is smooth in
+  the size: the 25-27 % errors of front clearances came from a start 5-9x too small and a
+  factor-2 walk that spent the budget before any refinement); returns every evaluation, the
+  best outputs and a neighbour's (a finite-difference sensitivity);
 * ``fit_joint`` (a Dask task): the sizes of several named effects searched together (a bounded
   search in their log sizes): effects fitted one at a time share what each
   explains of the other (a friction fitted first takes up part of a clearance's lost motion),
@@ -101,11 +108,13 @@ def score(cases, outs) -> tuple:
 # ---------------------------------------------------------------------------
 # screening
 def predict(case, base_y: dict, sig_y: dict) -> dict:
-    """Linear-scaling prediction for one record: alpha (size / reference size), explained
-    share of the weighted residual, the signature's excess at the reference size, and the
-    excess of the run at the reference size itself (``excess_ref``)."""
+    """Linear-scaling prediction for one record: the explained share of the weighted residual
+    (``num``, ``den``, ``tot``: the signature against the residual), the signature's excess at
+    the reference size, the excess of the run at the reference size itself (``excess_ref``),
+    and the size ratio the fit starts from (``fit_num`` / ``fit_den``, see ``combine``)."""
     p = case.problem
-    num = den = tot = sig_exc = 0.0
+    num = den = tot = sig_exc = fit_num = fit_den = 0.0
+    r_ref = p.residuals(sig_y)
     for c in p.channels:
         k = p.masks[c]
         a, b, r0 = p.calibrate(c, base_y[c])
@@ -115,11 +124,21 @@ def predict(case, base_y: dict, sig_y: dict) -> dict:
         den += w * float(s @ s)
         tot += w * float(r0 @ r0)
         sig_exc += np.mean(s ** 2) / p.spans[c] ** 2
+        # the secant of the calibrated residual between size 0 and the reference size, in the
+        # fit's own metric (mean squares over the spans, as -2 log L_eff)
+        d = r_ref[c] - r0
+        wf = 1.0 / (len(d) * len(p.channels) * p.spans[c] ** 2)
+        fit_num -= wf * float(r0 @ d)
+        fit_den += wf * float(d @ d)
     alpha = num / den if den > 0 else 0.0
     explained = (num * num / den / tot) if (den > 0 and tot > 0 and alpha > 0) else 0.0
+    # records weighted as in -2 log L_eff: N_eff / mean square of the residual
+    s0 = p.raw_gap(p.residuals(base_y)) ** 2
+    scale = (p.total_n_eff() if p.n_eff else 1.0) / max(s0, 1e-300)
     return {"alpha": alpha, "explained": explained, "num": num, "den": den, "tot": tot,
+            "fit_num": scale * fit_num, "fit_den": scale * fit_den,
             "signature_excess": sig_exc / len(p.channels),
-            "excess_ref": p.excess(p.residuals(sig_y))}
+            "excess_ref": p.excess(r_ref)}
 
 
 SIGNATURE_MULTIPLE = 2.0    # signatures at >= this x the detection threshold (signature_size)
@@ -148,16 +167,27 @@ def calibrated_part(s, m):
 def combine(preds: list, current_excess: list, thresholds: list) -> dict:
     """One screening score over several records: the linear prediction (sums of the weighted
     inner products) and the share of the current excess (in threshold units) that the run at
-    the reference size removed; ``explained`` is the larger of the two."""
+    the reference size removed; ``explained`` is the larger of the two.
+
+    ``alpha`` (the fit's start, as a multiple of the reference size) is the minimum of the fit's
+    cost along the secant of the *calibrated* residual between size 0 and the reference size
+    (``alpha_linear``: the signature's own scaling onto the residual, which a sensor's scale
+    and bias take up: what calibration leaves of a front rod-end clearance's signature on the
+    position channels is ~27 % of it (norm), and that scaling started its fits 5-9x too
+    small on pedal releases)."""
     num = sum(q["num"] for q in preds)
     den = sum(q["den"] for q in preds)
     tot = sum(q["tot"] for q in preds)
-    alpha = num / den if den > 0 else 0.0
-    linear = (num * num / den / tot) if (den > 0 and tot > 0 and alpha > 0) else 0.0
+    alpha_lin = num / den if den > 0 else 0.0
+    linear = (num * num / den / tot) if (den > 0 and tot > 0 and alpha_lin > 0) else 0.0
+    f_num = sum(q.get("fit_num", 0.0) for q in preds)
+    f_den = sum(q.get("fit_den", 0.0) for q in preds)
+    alpha = f_num / f_den if f_den > 0 else alpha_lin
     cur = sum(e / t for e, t in zip(current_excess, thresholds))
     ref = sum(q["excess_ref"] / t for q, t in zip(preds, thresholds))
     at_ref = max(0.0, 1.0 - ref / cur) if cur > 0 else 0.0
-    return {"alpha": alpha, "explained_linear": linear, "explained_at_reference": at_ref,
+    return {"alpha": alpha, "alpha_linear": alpha_lin, "explained_linear": linear,
+            "explained_at_reference": at_ref,
             "explained": max(linear, at_ref),
             "signature_excess": float(np.mean([q["signature_excess"] for q in preds]))}
 
@@ -177,12 +207,104 @@ class FitTask:
     step: float = math.log(2.0)   # first bracketing step in log(size)
 
 
+TRUST = math.log(4.0)      # the search's largest step from its best evaluation, in log(size)
+RESOLUTION = 0.03          # a step nearer than this to an evaluation (3 % in size) is not run
+PROBE = math.log(1.25)     # the bracketing step beside an optimum the model converged on
+LEVEL_DJ = 2.0             # a bracket end less than this above the best (-2 log L units;
+                           # chi2_1 95 % is 3.84) needs no refinement on its side
+
+
+def weighted_residual(cases, res, weights) -> np.ndarray:
+    """The calibrated residuals of every case as one vector: each channel over its span and
+    sqrt(samples x channels), each case times sqrt(its weight), so that its squared norm is
+    sum_i w_i s_i, s_i the mean square whose log -2 log L_eff takes (``Problem.m2ll``)."""
+    parts = []
+    for c, r, w in zip(cases, res, weights):
+        p = c.problem
+        n = len(p.channels)
+        for ch in p.channels:
+            x = np.asarray(r[ch], float)
+            parts.append(x * math.sqrt(w / (max(len(x), 1) * n)) / p.spans[ch])
+    return np.concatenate(parts)
+
+
+def model_step(sizes, vectors, lo, hi):
+    """The log(size) in [lo, hi] where |V(size)|^2 is least, V the residual vector interpolated
+    in the size itself through the evaluations (``sizes[0]``, ``vectors[0]``: the best one;
+    linear through two, quadratic through three); None when the interpolant is flat.
+
+    The residual of a clearance is nearly linear in the clearance (the lost motion), so this
+    is a Gauss-Newton step on the residual, not a parabola through the cost: it lands near the
+    optimum from two evaluations on one side of it, where J's own parabola in log(size) (J is
+    steep above a clearance's optimum and shallow below) needs a bracket first."""
+    c0, v0 = sizes[0], vectors[0]
+    xs = [s - c0 for s in sizes[1:]]
+    dv = [v - v0 for v in vectors[1:]]
+    b = np.zeros_like(v0)
+    if len(xs) >= 2 and abs(xs[0] - xs[1]) > 1e-6 * max(abs(xs[0]), abs(xs[1])):
+        m = np.array([[xs[0], xs[0] ** 2], [xs[1], xs[1] ** 2]])
+        a, b = np.linalg.solve(m, np.array([dv[0], dv[1]]))
+    else:
+        a = dv[0] / xs[0]
+    q = [float(b @ b), 2.0 * float(a @ b), float(a @ a) + 2.0 * float(v0 @ b),
+         2.0 * float(v0 @ a), float(v0 @ v0)]               # |V0 + a x + b x^2|^2, x^4 first
+    if q[0] <= 0.0 and q[2] <= 0.0:
+        return None
+    u = np.linspace(lo, hi, 401)
+    return float(u[int(np.argmin(np.polyval(q, np.exp(u) - c0)))])
+
+
+def _next_size(pts, cases, lo, hi, step):
+    """The next log(size) of the search (``fit_candidate``), or None when it has converged."""
+    ok = [v for v in pts if math.isfinite(pts[v][0])]
+    if not ok:
+        return None
+    b = min(ok, key=lambda v: pts[v][0])
+    below = [v for v in pts if v < b - 1e-9]           # failed runs bound the search too
+    above = [v for v in pts if v > b + 1e-9]
+    low_end, high_end = (max(below) if below else None), (min(above) if above else None)
+    lo_t = max(lo, b - TRUST, low_end if low_end is not None else -math.inf)
+    hi_t = min(hi, b + TRUST, high_end if high_end is not None else math.inf)
+    # the model's step: through the best and its neighbours on each side, else the nearest
+    usable = lambda v: v in ok and pts[v][3] is not None and abs(v - b) <= TRUST  # noqa: E731
+    nb = [v for v in (low_end, high_end) if v is not None and usable(v)]
+    others = sorted((v for v in ok if v != b and v not in nb and usable(v)),
+                    key=lambda v: abs(v - b))
+    nb = (nb + others)[:2]
+    step_m = None
+    if nb and pts[b][3] is not None:
+        w = [c.problem.total_n_eff() / max(c.problem.raw_gap(r) ** 2, 1e-300)
+             for c, r in zip(cases, pts[b][3])]
+        vec = [weighted_residual(cases, pts[v][3], w) for v in [b] + nb]
+        step_m = model_step([math.exp(v) for v in [b] + nb], vec, lo_t, hi_t)
+    if step_m is not None and min(abs(step_m - v) for v in pts) >= RESOLUTION:
+        return step_m
+    # no model, or it puts the optimum at an evaluation: bracket the best first
+    d = step if not nb else min(step, PROBE)
+    if low_end is None and b > lo + 1e-6:
+        return max(b - d, lo)
+    if high_end is None and b < hi - 1e-6:
+        return min(b + d, hi)
+    # golden section into the larger side of the bracket where the optimum's place matters:
+    # its end costs more than LEVEL_DJ above the best (else the profile is level there and
+    # the interval reaches past it) and lies farther than 2 RESOLUTION (the model missed: a
+    # clearance's residual bends sharply above its optimum; 1.5 mm hidden, the quadratic
+    # through 1.28, 1.68 and 1.86 mm put it at 1.68)
+    sides = [(b - v, sgn) for v, sgn in ((low_end, -1.0), (high_end, 1.0))
+             if v is not None and abs(b - v) >= 2.0 * RESOLUTION
+             and not pts[v][0] - pts[b][0] <= LEVEL_DJ]
+    if not sides:
+        return None
+    g, sgn = max(sides, key=lambda x: abs(x[0]))
+    return b + sgn * 0.381966 * abs(g)
+
+
 def fit_candidate(task: FitTask) -> dict:
     """Bounded search of the candidate's size (module doc). Returns {'points': [(size, J,
     excess per case)], 'size', 'J', 'outputs' (best, per case), 'neighbour': (size, outputs)}."""
     e = E.EFFECTS[task.effect]
     lo, hi = (math.log(b) for b in e.size_bounds)
-    pts = {}          # u -> (J, excess, outputs)
+    pts = {}          # u -> (J, excess, outputs, residuals)
     evals = [0]
 
     def f(u):
@@ -193,46 +315,21 @@ def fit_candidate(task: FitTask) -> dict:
         model = tuple(task.fixed) + ((task.effect, task.location, math.exp(u)),)
         outs = [run_job(c.job(model)) for c in task.cases]
         evals[0] += sum(o.get("evals", 0) for o in outs)
-        J, exc, _ = score(task.cases, outs)
-        pts[u] = (J, exc, outs)
+        J, exc, res = score(task.cases, outs)
+        pts[u] = (J, exc, outs, res)
         return J
 
     for size, outs in task.known:
-        J, exc, _ = score(task.cases, outs)
-        pts[math.log(size)] = (J, exc, outs)
+        J, exc, res = score(task.cases, outs)
+        pts[math.log(size)] = (J, exc, outs, res)
     u0 = min(max(math.log(max(task.start_size, 1e-300)), lo), hi)
     n0 = len(pts)
     f(u0)
-    # coarse bracket: step outwards (a factor of 2 by default) until the cost rises on both sides
-    step = task.step
-    for direction in (-1.0, 1.0):
-        u = u0
-        while len(pts) - n0 < task.budget:
-            un = min(max(u + direction * step, lo), hi)
-            if abs(un - u) < 1e-6:
-                break
-            if f(un) > f(u):
-                break
-            u = un
-    # parabolic refinement through the best three points
     while len(pts) - n0 < task.budget:
-        us = sorted(pts)
-        js = [pts[v][0] for v in us]
-        i = int(np.argmin(js))
-        if i == 0 or i == len(us) - 1:
-            if us[i] in (lo, hi) or abs(us[i] - lo) < 1e-6 or abs(us[i] - hi) < 1e-6:
-                break
-            f(us[i] + (-step if i == 0 else step))
-            continue
-        (a, fa), (b, fb), (c, fc) = (us[i - 1], js[i - 1]), (us[i], js[i]), (us[i + 1], js[i + 1])
-        den = (b - a) * (fb - fc) - (b - c) * (fb - fa)
-        num = (b - a) ** 2 * (fb - fc) - (b - c) ** 2 * (fb - fa)
-        un = b - 0.5 * num / den if den != 0 else 0.5 * (a + b)
-        if not (a < un < c) or not math.isfinite(un):
-            un = 0.5 * (a + b) if (b - a) > (c - b) else 0.5 * (b + c)
-        if min(abs(un - v) for v in us) < 0.03:      # 3 % in size: well inside any interval
+        u = _next_size(pts, task.cases, lo, hi, task.step)
+        if u is None or any(abs(u - v) < 1e-3 for v in pts):
             break
-        f(un)
+        f(u)
     us = sorted(pts)
     best = min(us, key=lambda v: pts[v][0])
     others = [v for v in us if v != best and math.isfinite(pts[v][0])]
@@ -244,6 +341,17 @@ def fit_candidate(task: FitTask) -> dict:
             "neighbour": (math.exp(nb), pts[nb][2]) if nb is not None else None,
             "runs": len(pts) - n0, "evals": evals[0],
             "n_eff_fit": float(sum(c.problem.total_n_eff() for c in task.cases))}
+
+
+def rescaled(points, n_from, n_to) -> list:
+    """A fit's evaluations (size, J, excess) with J put on other effective sample sizes: J is
+    N_eff x log(mean square), and the workflow resets N_eff from the best candidate's residual
+    after a round, so a later search around the same optimum (the polish) scores on another
+    scale (exact for one record, the totals' ratio for several)."""
+    if not n_from or not n_to:
+        return list(points)
+    k = n_to / n_from
+    return [(s, J * k, e) for s, J, e in points]
 
 
 JOINT_SPAN = math.log(1.6)        # fit_joint's design half-width around the start, log(size)
