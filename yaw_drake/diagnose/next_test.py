@@ -672,6 +672,11 @@ def build(d, rep: dict, design_mode: str = "auto", budget: int = BUDGET) -> dict
                          "evaluation": _public(des_ev) if des_ev else None,
                          "evaluations": des["evaluations"], "cost": des["cost"],
                          "scenario_file": None, "plot": None}
+    # the contract (docs/interfaces.md): "separates" the keys it tells apart, "why" in words;
+    # the pairs under "separated_pairs" (and "inseparable")
+    out["separated_pairs"] = [list(p) for p in out["separates"]]
+    out["separates"] = sorted({k for p in out["separated_pairs"] for k in p})
+    out["why"] = out["reason"]
     out["cost"] = {"simulations": sims,
                    "note": "runs of the members and a baseline for the next test (memoized runs "
                            "counted too), on top of the diagnosis' model_runs"}
@@ -724,6 +729,7 @@ def write(d, rep: dict, out) -> list:
     dj["scenario_file"] = str(yaml_path)
     if nt["kind"] == "designed":
         nt["scenario_file"] = dj["scenario_file"]
+        nt["maneuver"] = SCENARIO_NAME      # what synth --maneuver takes (relative to --out)
         nt["plot"] = dj["plot"]
     return paths
 
