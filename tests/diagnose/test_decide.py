@@ -30,7 +30,7 @@ def test_explained_fraction_follows_the_nuisance():
     assert decide.explained_fraction(0.04) == pytest.approx(4 * decide.explained_fraction(0.02))
     assert decide.explained_fraction(1.0) == 1.0
     base, thr = [100.0], [1.0]
-    f = decide.explained_fraction(0.02)
+    f = decide.explained_fraction(decide.NUISANCE_SLACK * 0.02)     # 1.5x understated
     assert decide.explained([0.9 * f * 100.0], base, thr, 0.02)
     assert not decide.explained([1.1 * f * 100.0], base, thr, 0.02)
     assert decide.explained([0.9], [1.5], thr, 0.02)          # within the threshold itself

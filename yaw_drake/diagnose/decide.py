@@ -20,9 +20,9 @@ Decision rules (``verdict``):
 * the best supported candidate is named, the next round looks for another on top (at most
   ``max_effects``), then one backward pass drops any named effect whose removal costs less
   than a threshold;
-* ``named`` when what remains is within max(threshold, ``explained_fraction(F)`` x the
-  baseline's excess) on every record, or below the record's noise floor with the gap cut by
-  at least 70 % (``FLOOR_CUT``): a right effect fitted to a unit whose other parameters
+* ``named`` when what remains is within max(threshold, ``explained_fraction(1.5 F)`` x the
+  baseline's excess) on every record (``NUISANCE_SLACK``: the level may be understated
+  1.5x), or below the record's noise floor with the gap cut by at least 70 % (``FLOOR_CUT``): a right effect fitted to a unit whose other parameters
   differ by +-F from nominal still misses part of its own signature, about (k F)^2 of its
   excess for a signature that moves k per cent per per cent of nuisance; ``MISFIT_K`` = 5
   allows k up to 5 (measured on the suite's right diagnoses of large gaps: 0.002-0.006 of the
@@ -45,6 +45,11 @@ from ..errors import InputError
 PACKAGED = Path(resources.files("yaw_drake") / "data" / "diagnosis_thresholds.json")
 STRONG_SUPPORT = 10.0     # Delta BIC_eff
 MISFIT_K = 5.0            # explained_fraction(F) = (MISFIT_K F)^2 (module doc)
+NUISANCE_SLACK = 1.5     # the misfit a right effect may leave is allowed at 1.5x the assumed
+                          # nuisance (``explained``): nobody knows their unit's tolerances
+                          # exactly, and a level understated by 1.5x must not turn a right
+                          # effect into "unexplained"; decoys leave (11-15 F)^2, right effects
+                          # (2-4 F)^2, so (7.5 F)^2 still tells them apart
 FLOOR_CUT = 0.7           # a residual below the noise floor is explained when the gap fell
                           # by this share (``explained``; the gap metric: sqrt of the excess)
 # used when the calibration has no entry for a maneuver: the largest calibrated threshold
@@ -177,7 +182,7 @@ def explained(final: list, base: list, thr: list, nuisance: float = 0.02,
     the noise floor squared per record) left below its noise floor with its gap cut by at
     least ``FLOOR_CUT``: a gap the traces' noise hides is nothing left to explain, whatever
     an understated nuisance makes of the thresholds."""
-    frac = explained_fraction(nuisance)
+    frac = explained_fraction(NUISANCE_SLACK * nuisance)
     floor = floor or [0.0] * len(final)
     return all(f <= max(t, frac * b) or (f <= n2 and f <= (1.0 - FLOOR_CUT) ** 2 * b)
                for f, b, t, n2 in zip(final, base, thr, floor))

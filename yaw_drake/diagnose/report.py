@@ -285,7 +285,8 @@ def build(d: DiagnosisResult, next_test: bool = True) -> dict:
                                               "separating_channels")},
         "thresholds": {"excess": d.excess_threshold,
                        "strong_support_delta_bic": decide.STRONG_SUPPORT,
-                       "explained_fraction_left": decide.explained_fraction(d.nuisance),
+                       "explained_fraction_left": decide.explained_fraction(
+                           decide.NUISANCE_SLACK * d.nuisance),
                        "calibration": d.thresholds[0].to_json(),
                        "calibration_file": d.calibration_file or "packaged defaults",
                        "rules": decide.__doc__.split("Decision rules")[1].strip()},
