@@ -21,15 +21,16 @@ Decision rules (``verdict``):
   ``max_effects``), then one backward pass drops any named effect whose removal costs less
   than a threshold;
 * ``named`` when what remains is within max(threshold, ``explained_fraction(1.5 F)`` x the
-  baseline's excess) on every record (``NUISANCE_SLACK``: the level may be understated
-  1.5x), or below the record's noise floor with the gap cut by at least 70 % (``FLOOR_CUT``): a right effect fitted to a unit whose other parameters
-  differ by +-F from nominal still misses part of its own signature, about (k F)^2 of its
-  excess for a signature that moves k per cent per per cent of nuisance; ``MISFIT_K`` = 5
-  allows k up to 5 (measured on the suite's right diagnoses of large gaps: 0.002-0.006 of the
-  baseline's excess left, k = 2-4 at F = 0.02; the out-of-library feel-damping decoys left
-  0.05-0.09, k = 11-15); ``unexplained`` when a residual above the threshold remains that the named
-  effects do not explain (the supported effects are then reported as ``partial_effects``) or
-  when nothing is supported but the baseline's excess is above threshold; ``none`` otherwise.
+  baseline's excess) on every record (``NUISANCE_SLACK``: the level may be understated 1.5x), or
+  below the record's noise floor with the gap cut by at least 70 % (``FLOOR_CUT``): a right effect
+  fitted to a unit whose other parameters differ by +-F from nominal still misses part of its own
+  signature, about (k F)^2 of its excess for a signature that moves k per cent per per cent of
+  nuisance; ``MISFIT_K`` = 5 allows k up to 5 (measured on the suite's right diagnoses of large
+  gaps: 0.002-0.006 of the baseline's excess left, k = 2-4 at F = 0.02; the out-of-library feel-
+  damping decoys left 0.05-0.09, k = 11-15); ``unexplained`` when a residual above the threshold
+  remains that the named effects do not explain (the supported effects are then reported as
+  ``partial_effects``) or when nothing is supported but the baseline's excess is above threshold;
+  ``none`` otherwise.
 """
 from __future__ import annotations
 
