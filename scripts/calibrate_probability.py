@@ -10,8 +10,10 @@ the probabilities are recomputed on a grid of the constants, and the pair kept i
 with the least log loss over every event a row can tell (each effect kind a candidate there:
 present or not; nothing present; something out of the library). The claims' expected
 calibration error (the suite's ``probability_calibration_error``) is printed for the fitted
-rows and for the ``--check`` rows (suites not fitted on). --into names a file of yours (or the
-package's data/diagnosis_thresholds.json, from a checkout): its other keys are kept.
+rows and for the ``--check`` rows (suites not fitted on). The constants are added to a copy
+of ``--from`` (default: the packaged thresholds) written to ``--into``, a new file (or one
+this script wrote); in a checkout the packaged yaw_drake/data/diagnosis_thresholds.json is
+then replaced by that copy by hand.
 """
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from yaw_drake.diagnose import effects as E, posterior as P, suite
+from yaw_drake.diagnose import decide, effects as E, posterior as P, suite
 from yaw_drake.errors import InputError
 from yaw_drake.runtime import outputs
 
@@ -46,6 +48,17 @@ def rows_of(dirs) -> list:
                 if "error" not in r and (r.get("posterior") or {}).get("raw"):
                     rows.append(r)
     return rows
+
+
+def suites_text(dirs) -> str:
+    """'seed S, N records at perturb F, noise N' of each suite (its summary.json)."""
+    out = []
+    for d in dirs:
+        f = Path(d) / "summary.json"
+        s = json.loads(f.read_text()) if f.is_file() else {}
+        out.append(f"seed {s.get('seed')}, {s.get('records_scored')} records at perturb "
+                   f"{s.get('perturb')}, noise {s.get('noise')}")
+    return "; ".join(out)
 
 
 def events(r, post) -> list:
@@ -107,6 +120,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("suites", nargs="+")
     ap.add_argument("--into", required=True)
+    ap.add_argument("--from", dest="source", default=None, help="the thresholds file to add "
+                    "the constants to (default: the packaged one)")
     ap.add_argument("--check", nargs="*", default=[])
     a = ap.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
@@ -114,7 +129,7 @@ def main(argv=None):
         rows = rows_of(a.suites)
         check = rows_of(a.check) if a.check else []
         target = Path(a.into)
-        data = json.loads(target.read_text()) if target.is_file() else {}
+        data = decide.load_calibration(a.source)
     except (InputError, ValueError) as e:
         print(f"yaw-drake: {e}", file=sys.stderr)
         return 2
@@ -155,13 +170,17 @@ def main(argv=None):
         _, wrong_chk, claims_chk = location_score(check, c)
         log.info("check on %d rows not fitted on: calibration error %.3f (n=%d); location "
                  "claims %d, wrong %.3f", len(check), e_chk, n_chk, claims_chk, wrong_chk)
-    c["source"] = (f"fitted on {len(rows)} diagnosis-suite records ({', '.join(a.suites)}): "
+    c["source"] = (f"fitted on {len(rows)} diagnosis-suite records ({suites_text(a.suites)}): "
                    f"least log loss over the kinds present, nothing present and out of "
                    f"library; claims' calibration error {e_fit:.3f} (n={n_fit}); location "
                    f"temperature: the sharpest whose claims are wrong <= {WRONG_MAX:g} "
                    f"({claims} claims, {wrong:.3f} wrong)")
     data["probability"] = c
-    outputs.write_text(target.parent, target.name, json.dumps(data, indent=1))
+    try:
+        outputs.write_text(target.parent, target.name, json.dumps(data, indent=1))
+    except outputs.Refused as e:
+        print(f"yaw-drake: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
