@@ -32,7 +32,7 @@ from yaw_drake.runtime import outputs
 
 log = logging.getLogger("calibrate_probability")
 TEMPERATURES = np.exp(np.linspace(math.log(0.1), math.log(100.0), 37))
-PENALTIES = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0)
+PENALTIES = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0, 32.0)
 WRONG_MAX = 0.03      # location claims wrong, at most (the target is 5 %: a margin for new data)
 
 

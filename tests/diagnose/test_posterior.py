@@ -97,9 +97,13 @@ def test_a_fitted_group_mate_keeps_its_own_excess():
     assert models[("a@x", "b@w")] == [0.5e-7, 0.5e-6]          # screened only
 
 
-def test_nothing_fitted_is_not_called_unexplained():
+def test_nothing_fitted_is_not_called_unexplained_nor_certainly_none():
+    """Nothing detected: an effect too small to tell keeps its prior share."""
     post = P.compute(raw([((), 1e-3)]))
-    assert post["p_none"] > 0.9
+    assert post["p_unexplained"] < 0.05
+    p_sub = (P.PRIOR["single"] + P.PRIOR["pair"]) * P.BELOW_DETECTION
+    assert post["p_none"] == __import__("pytest").approx(
+        (1 - post["p_unexplained"]) * P.PRIOR["none"] / (P.PRIOR["none"] + p_sub))
 
 
 def test_a_second_effect_must_explain_more_than_the_first_ones_misfit():

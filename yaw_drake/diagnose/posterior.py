@@ -20,9 +20,11 @@ is the constant the suite calibrates (``DEFAULTS``; a calibration file may carry
 under ``probability``). Every sample counting as independent, as Delta BIC did, gave
 confidences of 1.00 on differences the nuisance alone makes.
 
-*Unexplained* is the model that can take the excess down to what right effects are allowed to
-leave, A_r = max(threshold, explained_fraction x E0) (``decide.explained``) but no lower,
-with an Occam factor exp(-LAMBDA_U) for its unlimited freedom (also calibrated).
+*Unexplained* is the model that fits as well as the best fitted one and, besides, takes up what
+that one leaves beyond what right effects may leave at 1.5x the assumed nuisance,
+A_r = max(threshold, explained_fraction x E0) (``decide.explained``), counted in the
+likelihood's scale there, at an Occam factor exp(-LAMBDA_U) for its unlimited freedom (also
+calibrated).
 
 Priors (assumed, a unit in service more often has nothing wrong): none 0.5, one effect 0.35
 split equally over the kinds and then over the locations of each kind, two effects 0.10 split
@@ -46,6 +48,8 @@ DEFAULTS = {"temperature": 1.0, "unexplained_penalty": math.log(20.0),
             "source": "uncalibrated defaults"}
 NUISANCE_GRID = tuple(math.exp(u) for u in
                       [math.log(0.5) + i * math.log(4.0) / 8 for i in range(9)])   # x assumed F
+BELOW_DETECTION = 0.5  # assumed: of the units with an effect, the share too small to detect
+                       # (sizes log-uniform over a decade either side of the threshold)
 CLAIM = 0.9            # a location is claimed at location_confidence >= CLAIM
 SET_MASS = 0.95        # a location set holds this share of its kind's probability
 
@@ -202,14 +206,18 @@ def _weights(raw, priors, T, lam) -> tuple:
     fitted = [m for m in models if m["keys"]]
     best = min(fitted, key=lambda m: sum(e / si for e, si in zip(m["excess"], s))) \
         if fitted else models[0]
-    # with nothing fitted (nothing detected) the data say nothing for or against an effect
-    # outside the library: it leaves what none leaves; else it takes the excess down to what
-    # a right effect may leave at that nuisance level (the allowance scales as F^2)
+    # unexplained: the best fitted model, plus what it leaves beyond what a right effect may
+    # leave at 1.5x the assumed nuisance (the verdict's allowance, ``decide.NUISANCE_SLACK``),
+    # in units of the likelihood's scale there; with nothing fitted (nothing detected) the
+    # data say nothing for or against an effect outside the library: it leaves what none does
     e0 = [max(r["E0"], 0.0) for r in recs]
-    log_u = math.log(PRIOR["unexplained"]) - lam + (
-        _log_mean([_loglik_at(k, [min(max(b, 0.0), k * k * r["allow"], z)
-                                  for b, r, z in zip(best["excess"], recs, e0)], s, T)
-                   for k in NUISANCE_GRID]) if fitted else log_marginal(e0, s, T))
+    k2 = decide.NUISANCE_SLACK ** 2
+    if fitted:
+        gain = sum(max(max(b, 0.0) - k2 * r["allow"], 0.0) / (k2 * si)
+                   for b, r, si in zip(best["excess"], recs, s)) / T
+        log_u = math.log(PRIOR["unexplained"]) - lam + log_marginal(best["excess"], s, T) + gain
+    else:
+        log_u = math.log(PRIOR["unexplained"]) - lam + log_marginal(e0, s, T)
     top = max(logs + [log_u])
     w = [math.exp(v - top) if math.isfinite(v) else 0.0 for v in logs]
     wu = math.exp(log_u - top)
@@ -245,10 +253,20 @@ def compute(raw: dict, constants: dict = None) -> dict:
     out_models = [{"label": " + ".join(m["keys"]) or "none", "keys": m["keys"],
                    "probability": p} for m, p in zip(models, probs)]
     out_models.append({"label": "unexplained", "keys": [], "probability": pu})
+    p_none = probs[0] if not models[0]["keys"] else 0.0
+    if len(models) == 1:
+        # nothing detected, nothing fitted: an effect too small to tell leaves what none
+        # leaves, and keeps its prior share (``BELOW_DETECTION``)
+        p_sub = (PRIOR["single"] + PRIOR["pair"]) * BELOW_DETECTION
+        below = p_none * p_sub / (PRIOR["none"] + p_sub)
+        p_none -= below
+        out_models[0]["probability"] = p_none
+        out_models.append({"label": "an effect too small to tell", "keys": [],
+                           "probability": below})
     out_models.sort(key=lambda m: -m["probability"])
     share = {k: p / kind_l[E.split_key(k)[0]] if kind_l.get(E.split_key(k)[0], 0) > 0 else 0.0
              for k, p in key_l.items()}
-    return {"models": out_models, "p_none": probs[0] if not models[0]["keys"] else 0.0,
+    return {"models": out_models, "p_none": p_none,
             "p_unexplained": pu, "kind": kind, "key": key, "location_share": share,
             "constants": {"temperature": T, "location_temperature": T_loc,
                           "unexplained_penalty": lam, "source": c.get("source", "")}}

@@ -413,8 +413,10 @@ class Diagnosis:
             sup, drop, worst = decide.supported(cur_E, r["excess"], self.tau, dbic)
             on_top = [E.key_of(*m[:2]) for m in getattr(self, "_on_top", ())]
             if sup and on_top:      # a second effect: it must raise the posterior too
+                # (at the likelihood's own scale, T = 1: the calibrated temperatures are for
+                # the reported probabilities, this rule was measured without them)
                 sup = posterior.adds(self.scales, on_top + [key], cur_E, r["excess"],
-                                     self.kinds, posterior.settings(self.calibration))
+                                     self.kinds)
             info["candidates"][key] = {"delta_bic": dbic, "supported": sup,
                                        "excess_drop_thresholds": drop,
                                        "worst_increase_thresholds": worst,
