@@ -415,8 +415,14 @@ class Diagnosis:
             if sup and on_top:      # a second effect: it must raise the posterior too
                 # (at the likelihood's own scale, T = 1: the calibrated temperatures are for
                 # the reported probabilities, this rule was measured without them)
-                sup = posterior.adds(self.scales, on_top + [key], cur_E, r["excess"],
-                                     self.kinds)
+                # Only records whose residual still stands above their noise floor count: a
+                # gap the noise hides is nothing left to explain (a spurious 0.09 mm summing
+                # clearance took up the sweep's 0.0058 under its 0.0103 floor)
+                vis = [i for i, (e, p) in enumerate(zip(cur_E, self.problems))
+                       if math.sqrt(max(e, 0.0)) > p.noise_floor()]
+                sup = bool(vis) and posterior.adds(
+                    [self.scales[i] for i in vis], on_top + [key], [cur_E[i] for i in vis],
+                    [r["excess"][i] for i in vis], self.kinds)
             info["candidates"][key] = {"delta_bic": dbic, "supported": sup,
                                        "excess_drop_thresholds": drop,
                                        "worst_increase_thresholds": worst,
