@@ -365,8 +365,10 @@ class Diagnosis:
         self.runs += new["runs"] * len(self.cases)
         log.log(self.level, "  %s: %d runs, size %.4g -> %.4g", label, new["runs"], r["size"],
                 new["size"])
-        # r's J rescored: the round reset N_eff from its best residual since r was scored
-        if not new["J"] < score(self.cases, r["outputs"])[0]:
+        # r's J rescored where its runs had these fixed effects: the round reset N_eff from its
+        # best residual since r was scored
+        old_J = score(self.cases, r["outputs"])[0] if reuse and r.get("outputs") else r["J"]
+        if not new["J"] < old_J:
             return r
         old = rescaled(r["points"], r.get("n_eff_fit"), new["n_eff_fit"]) if reuse else []
         pts = {round(math.log(s), 9): (s, J, e) for s, J, e in old + list(new["points"])}
