@@ -199,7 +199,12 @@ def _priors(models) -> list:
 
 def _weights(raw, priors, T, lam) -> tuple:
     """(probability per model, probability of unexplained) at temperature T."""
-    recs, models = raw["records"], raw["models"]
+    recs = raw["records"]
+    fl = [floor(r) for r in recs]
+    # what the noise hides is told apart by nothing: an excess below the record's floor
+    # counts as the floor
+    models = [dict(m, excess=[max(e, f) for e, f in zip(m["excess"], fl)])
+              for m in raw["models"]]
     s = [max(r["s"], 1e-300) for r in recs]
     logs = [math.log(p) + log_marginal(m["excess"], s, T) if p > 0 else -math.inf
             for p, m in zip(priors, models)]
@@ -213,8 +218,8 @@ def _weights(raw, priors, T, lam) -> tuple:
     e0 = [max(r["E0"], 0.0) for r in recs]
     k2 = decide.NUISANCE_SLACK ** 2
     if fitted:
-        gain = sum(max(max(b, 0.0) - k2 * r["allow"], 0.0) / (k2 * si)
-                   for b, r, si in zip(best["excess"], recs, s)) / T
+        gain = sum(max(max(b, 0.0) - max(k2 * r["allow"], f), 0.0) / (k2 * si)
+                   for b, r, si, f in zip(best["excess"], recs, s, fl)) / T
         log_u = math.log(PRIOR["unexplained"]) - lam + log_marginal(best["excess"], s, T) + gain
     else:
         log_u = math.log(PRIOR["unexplained"]) - lam + log_marginal(e0, s, T)
@@ -223,6 +228,15 @@ def _weights(raw, priors, T, lam) -> tuple:
     wu = math.exp(log_u - top)
     tot = sum(w) + wu
     return [x / tot for x in w], wu / tot
+
+
+def floor(rec: dict) -> float:
+    """The excess below which a record tells nothing (``decide.explained``): its noise floor
+    squared, where the gap is cut by ``decide.FLOOR_CUT`` from the baseline's."""
+    nf = rec.get("noise_floor")
+    if nf is None:
+        return 0.0
+    return min(nf * nf, (1.0 - decide.FLOOR_CUT) ** 2 * max(rec["E0"], 0.0))
 
 
 def _sums(models, probs) -> tuple:
