@@ -446,5 +446,7 @@ def _plots(d: DiagnosisResult, rep, out: Path) -> list:
     return files
 
 
-def print_summary(rep, stream=sys.stderr):
-    print(summary(rep), file=stream, flush=True)
+def print_summary(rep, stream=None):
+    """The summary to ``stream`` (default: sys.stderr as it is now, not as it was when this
+    module was imported: a test's captured stream is closed after it)."""
+    print(summary(rep), file=stream or sys.stderr, flush=True)
