@@ -36,7 +36,11 @@ PENALTIES = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0, 32.0)
 WRONG_MAX = 0.03      # location claims wrong, at most (the target is 5 %: a margin for new data)
 
 
+CAL = decide.load_calibration()
+
+
 def rows_of(dirs) -> list:
+    cal = CAL
     rows = []
     for d in dirs:
         f = Path(d) / "results.jsonl"
@@ -46,7 +50,7 @@ def rows_of(dirs) -> list:
             if line.strip():
                 r = json.loads(line)
                 if "error" not in r and (r.get("posterior") or {}).get("raw"):
-                    rows.append(r)
+                    rows.append(P.rescore_row(r, P.settings(cal), cal)[0])
     return rows
 
 
@@ -72,13 +76,9 @@ def events(r, post) -> list:
     return out
 
 
-def rescored(r, consts) -> dict:
+def rescored(r, consts) -> tuple:
     """The row with its probabilities recomputed under ``consts``."""
-    post = P.compute(r["posterior"]["raw"], consts)
-    out = dict(r, posterior=dict(r["posterior"], p_none=post["p_none"],
-                                 p_unexplained=post["p_unexplained"]))
-    out["named"] = [dict(e, **P.location(post, e["key"])) for e in r.get("named") or []]
-    return out, post
+    return P.rescore_row(r, consts, CAL)
 
 
 def log_loss(rows, consts) -> float:

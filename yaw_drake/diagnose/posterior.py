@@ -166,7 +166,55 @@ def inputs(d) -> dict:
                 if g not in final and (final[:i], g) not in fitted:
                     put(final[:i] + (g,) + final[i + 1:], d.excess_after)
     return {"records": recs,
-            "models": [{"keys": list(k), "excess": v} for k, v in models.items()]}
+            "models": [{"keys": list(k), "excess": v} for k, v in models.items()],
+            "classes": classes(d.calibration, d.records)}
+
+
+def classes(calibration, records) -> dict:
+    """key -> its class: the keys the calibrated isolability table of *every* record's
+    maneuver puts in one group with it (a pair one record separates is not pooled)."""
+    tables = []
+    for rec in records:
+        found = decide._entry(rec.metadata.get("maneuver"), float(rec.t[-1] - rec.t[0]),
+                              calibration or {})
+        tables.append((found[1].get("isolability") or {}).get("groups", []) if found else [])
+    keys = {k for groups in tables for g in groups for k in g}
+    return {k: "|".join(str(next((i for i, g in enumerate(groups) if k in g), k))
+                        for groups in tables) for k in sorted(keys)}
+
+
+def pooled(raw: dict) -> list:
+    """``raw``'s models with the keys of one class (``classes``) pooled: each member carries
+    the best (least summed excess) fit of any member, every member present. The channels
+    cannot tell them apart on any record; what their fits differ by is the search's and the
+    nuisance's, and a location would otherwise be claimed on it."""
+    cls = raw.get("classes") or {}
+    if not cls:
+        return raw["models"]
+
+    def canon(keys):
+        return tuple(sorted(cls.get(k, k) for k in keys))
+
+    best = {}
+    for m in raw["models"]:
+        c = canon(m["keys"])
+        if c not in best or sum(m["excess"]) < sum(best[c]):
+            best[c] = m["excess"]
+    members = {}
+    for k, c in cls.items():
+        members.setdefault(c, []).append(k)
+    out = {}
+    for m in raw["models"]:
+        opts = [[k] + [x for x in members.get(cls.get(k), []) if x != k] for k in m["keys"]]
+        combos = [[]]
+        for o in opts:
+            combos = [c + [x] for c in combos for x in o]
+        for keys in combos:
+            if len(set(keys)) < len(keys):
+                continue
+            t = tuple(sorted(keys))
+            out.setdefault(t, best[canon(m["keys"])])
+    return [{"keys": list(k), "excess": list(v)} for k, v in out.items()]
 
 
 def _priors(models) -> list:
@@ -258,6 +306,7 @@ def compute(raw: dict, constants: dict = None) -> dict:
     c = dict(DEFAULTS, **(constants or {}))
     T, lam = float(c["temperature"]), float(c["unexplained_penalty"])
     T_loc = float(c.get("location_temperature") or T)
+    raw = dict(raw, models=pooled(raw))
     models = raw["models"]
     priors = _priors(models)
     probs, pu = _weights(raw, priors, T, lam)
@@ -364,3 +413,23 @@ def discrepancy_sd(fit: dict, size: float, post: dict):
            if math.isfinite(J) and exc is not None and len(exc) == len(recs)]
     iv = interval(pts, size)
     return iv.get("sd_log")
+
+
+def rescore_row(row: dict, constants: dict, calibration: dict) -> tuple:
+    """A suite's results row with its probabilities recomputed from its stored inputs
+    (``posterior.raw``) under ``constants``: (row, posterior). Rows made before the classes
+    were stored take them from ``calibration``'s table of their maneuver."""
+    raw = dict(row["posterior"]["raw"])
+    if "classes" not in raw:
+        from types import SimpleNamespace
+        s = row["spec"]
+        dur = s.get("duration_s") or next(
+            (e["duration_s"] for e in calibration["maneuvers"].values()
+             if e.get("maneuver") == s["maneuver"]), 1.0)
+        raw["classes"] = classes(calibration, [SimpleNamespace(
+            metadata={"maneuver": s["maneuver"]}, t=[0.0, float(dur)])])
+    post = compute(raw, constants)
+    out = dict(row, posterior=dict(row["posterior"], p_none=post["p_none"],
+                                   p_unexplained=post["p_unexplained"], raw=raw))
+    out["named"] = [dict(e, **location(post, e["key"])) for e in row.get("named") or []]
+    return out, post

@@ -299,6 +299,11 @@ def rescore(out_dir) -> dict:
             "thresholds": prev.get("thresholds"),
             "perturb": made[0][0] if len(made) == 1 else None,
             "noise": made[0][1] if len(made) == 1 else None}
+    # the probabilities again from each row's stored inputs, under the calibration's constants
+    # (the posterior may have been recalibrated since the rows were made)
+    from . import posterior as P
+    rows = [P.rescore_row(r, P.settings(cal), cal)[0]
+            if "error" not in r and (r.get("posterior") or {}).get("raw") else r for r in rows]
     return _finish(out, rows, cal, meta)
 
 
