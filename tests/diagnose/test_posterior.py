@@ -114,3 +114,20 @@ def test_a_second_effect_must_explain_more_than_the_first_ones_misfit():
     keys = ["joint_friction@summing", "rod_end_backlash@front"]
     assert not P.adds(recs, keys, [4.0e-6], [2.5e-6], kinds)
     assert P.adds(recs, keys, [4.0e-5], [2.0e-6], kinds)
+
+
+def test_keys_no_record_can_tell_apart_are_pooled_and_never_claimed():
+    """Two frictions one isolability group on the maneuver: their fits' difference is the
+    search's and the nuisance's; pooled they share the kind and no location is claimed. A
+    key of its own class keeps its own fit."""
+    r = raw([((), 1e-3), (("joint_friction@pedal",), 1.0e-5),
+             (("joint_friction@forward_cable",), 4.0e-5), (("joint_friction@summing",), 9e-5)])
+    r["classes"] = {"joint_friction@pedal": "0", "joint_friction@forward_cable": "0",
+                    "joint_friction@summing": "1"}
+    post = P.compute(r, {"temperature": 1.0, "location_temperature": 0.3})
+    loc = P.location(post, "joint_friction@pedal")
+    assert loc["location_confidence"] == __import__("pytest").approx(0.5, abs=0.01)
+    assert not loc["location_claimed"]
+    assert set(loc["location_set"]) == {"joint_friction@pedal", "joint_friction@forward_cable"}
+    unpooled = P.compute(dict(r, classes={}), {"temperature": 1.0, "location_temperature": 0.3})
+    assert P.location(unpooled, "joint_friction@pedal")["location_claimed"]
