@@ -336,10 +336,11 @@ def summary(rep) -> str:
         prim = [k for k in e["interval_95"] if k not in ("size", "method")][0]
         lo, hi = e["interval_95"][prim]
         iv = f" [{lo:.3g}, {hi:.3g}]" if lo is not None and hi is not None else ""
-        conf = (f", probability {e['probability']:.2f}, location {e['location_confidence']:.2f}"
-                if e.get("probability") is not None else "")
-        amb = (f"; cannot be told from {', '.join(k for k in e['ambiguity_set'] if k != e['key'])}"
-               if len(e["ambiguity_set"]) > 1 else "")
+        conf = (f", probability {_p(e['probability'])}, at this location "
+                f"{_p(e['location_confidence'])}" if e.get("probability") is not None else "")
+        others = [k for k in e.get("location_set") or e["ambiguity_set"] if k != e["key"]]
+        amb = (f"; {'location not claimed: ' if not e.get('location_claimed', True) else ''}"
+               f"cannot be told from {', '.join(others)}" if others else "")
         lines.append(f"  {e['key']}: {prim} = {e['parameters'][prim]:.4g}{iv} (95 %){conf}{amb}")
     if rep["verdict"] == "unexplained":
         where = rep["unexplained_where"][:3]
@@ -349,7 +350,15 @@ def summary(rep) -> str:
                       if where else ""))
     if rep["verdict"] == "none":
         lines.append("  the gap is within noise and nuisance: nothing named")
+    nt = rep.get("next_test")
+    if nt and nt.get("maneuver"):
+        lines.append(f"  next test: {nt['maneuver']} ({nt.get('why') or nt.get('reason', '')})")
     return "\n".join(lines)
+
+
+def _p(p) -> str:
+    """A probability as the data support it: never 1.00 or 0.00."""
+    return ">0.99" if p > 0.99 else "<0.01" if p < 0.01 else f"{p:.2f}"
 
 
 def file_names(files) -> list:
