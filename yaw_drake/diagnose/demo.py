@@ -26,7 +26,12 @@ def run_demo(out, hidden: str = HIDDEN, seed: int = 11, progress: bool = True) -
     log.info("diagnosis demo: hidden %s\n%s", hidden, summary(rep))
     return {"record": str(rec), "hidden": truth.to_json()["hidden"], "verdict": rep["verdict"],
             "named": [{"name": e["name"], "parameters": e["parameters"],
-                       "interval_95": e["interval_95"], "confidence": e["confidence"]}
+                       "interval_95": e["interval_95"], "confidence": e["confidence"],
+                       "probability": e.get("probability"),
+                       "location_confidence": e.get("location_confidence"),
+                       "location_set": e.get("location_set")}
                       for e in rep["missing_effects"]],
+            "report_html": rep.get("outputs", {}).get("report_html"),
+            "next_test": (rep.get("next_test") or {}).get("maneuver"),
             "gap_before": rep["gap_before"], "gap_after": rep["gap_after"],
             "report": str(d / "report.json"), "plots": rep.get("outputs", {}).get("plots", [])}
