@@ -80,6 +80,7 @@ P_EFFECTS = {0: 0.22, 1: 0.5, 2: 0.18}    # the rest (0.1): a decoy
 P_DECOY = 0.10
 MANEUVERS = ("pedal_release", "static_sweep", "rudder_doublet@8")
 MAGNITUDE = (0.5, 5.0)
+RUN_BUDGET = 50           # simulations of the record per diagnosis (the issue's cost target)
 CLAIM = 0.9              # a location is claimed at location_confidence >= CLAIM (issue 24)
 BINS = 10                # equal-width probability bins of the calibration error
 
@@ -487,6 +488,9 @@ def score(rows, cal) -> dict:
         "time_per_record_s": {"median": float(np.median(walls)) if walls else None,
                               "mean": float(np.mean(walls)) if walls else None},
         "model_runs_per_record_median": float(np.median(runs)) if runs else None,
+        "model_runs_per_record_p90": float(np.percentile(runs, 90)) if runs else None,
+        "model_runs_per_record_max": float(max(runs)) if runs else None,
+        "model_runs_within_50": rate([x <= RUN_BUDGET for x in runs]),
         "confusion": conf,
         "detection_thresholds": {k: {kk: vv["parameters"] for kk, vv in
                                      v.get("detection_thresholds", {}).items()}
@@ -525,6 +529,11 @@ def markdown(s) -> str:
              f"| probability calibration error ({BINS} bins, n={s['probability_n']}) | "
              f"{_fmt(s['probability_calibration_error'])} | <= 0.10 |",
              f"| time per record (median) | {s['time_per_record_s']['median'] or 0:.0f} s | |",
+             f"| simulations per diagnosis (median, p90, max) | "
+             f"{s.get('model_runs_per_record_median') or 0:.0f}, "
+             f"{s.get('model_runs_per_record_p90') or 0:.0f}, "
+             f"{s.get('model_runs_per_record_max') or 0:.0f}; "
+             f"{pct(s.get('model_runs_within_50'))} within {RUN_BUDGET} | <= {RUN_BUDGET} |",
              "", "Detection by magnitude (x detection threshold): " +
              ", ".join(f"{b}: {pct(v['rate'])} (n={v['n']})"
                        for b, v in s["detection_by_magnitude"].items()), "",
