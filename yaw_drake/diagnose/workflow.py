@@ -414,7 +414,12 @@ class Diagnosis:
             dbic = m_cur - self._m2ll(r["outputs"]) - math.log(max(n_eff, 2.0))
             sup, drop, worst = decide.supported(cur_E, r["excess"], self.tau, dbic)
             on_top = [E.key_of(*m[:2]) for m in getattr(self, "_on_top", ())]
-            if sup and on_top:      # a second effect: it must raise the posterior too
+            if sup and on_top and self._explained(cur_E):
+                # a second effect where the first already explains what the verdict asks: it
+                # must raise the posterior too (a right effect on a unit 3 % off nominal
+                # leaves a misfit that another takes up); where the first leaves more than a
+                # right one would, the support rules above decide, as they did (a 2.5x dead
+                # band beside a 4.2x friction would be lost in the first's misfit scale)
                 # (at the likelihood's own scale, T = 1: the calibrated temperatures are for
                 # the reported probabilities, this rule was measured without them)
                 # Only records whose residual still stands above their noise floor count: a
