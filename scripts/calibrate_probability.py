@@ -33,6 +33,7 @@ from yaw_drake.runtime import outputs
 log = logging.getLogger("calibrate_probability")
 TEMPERATURES = np.exp(np.linspace(math.log(0.1), math.log(100.0), 37))
 PENALTIES = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0, 24.0, 32.0)
+CLAIMS_KEPT = 0.8     # of the most claims any temperature makes while right
 WRONG_MAX = 0.03      # location claims wrong, at most (the target is 5 %: a margin for new data)
 
 
@@ -144,8 +145,8 @@ def main(argv=None):
             if best is None or L < best[0]:
                 best = (L, c)
     L, c = best
-    # where to place it: its own temperature, the sharpest whose claims (>= 0.9) are wrong at
-    # most WRONG_MAX of the time, with the least log loss of the true location's share
+    # where to place it: its own temperature; among those whose claims (>= 0.9) are wrong at
+    # most WRONG_MAX of the time, the most claims, at the softest temperature that makes them
     ok = []
     for T in TEMPERATURES:
         cl = dict(c, location_temperature=float(T))
@@ -155,7 +156,11 @@ def main(argv=None):
         if wrong <= WRONG_MAX:
             ok.append((ll, float(T), claims, wrong))
     if ok:
-        ll, T_loc, claims, wrong = min(ok)
+        # nearly as many claims as stay right (CLAIMS_KEPT of the most), at the softest
+        # temperature that still makes them: a maximum at one sharp temperature is fragile
+        most = max(o[2] for o in ok)
+        ll, T_loc, claims, wrong = max((o for o in ok if o[2] >= CLAIMS_KEPT * most),
+                                       key=lambda o: o[1])
     else:
         T_loc, claims, wrong = float(TEMPERATURES[-1]), 0, 0.0
     c["location_temperature"] = T_loc
@@ -173,7 +178,7 @@ def main(argv=None):
     c["source"] = (f"fitted on {len(rows)} diagnosis-suite records ({suites_text(a.suites)}): "
                    f"least log loss over the kinds present, nothing present and out of "
                    f"library; claims' calibration error {e_fit:.3f} (n={n_fit}); location "
-                   f"temperature: the sharpest whose claims are wrong <= {WRONG_MAX:g} "
+                   f"temperature: the most claims wrong <= {WRONG_MAX:g}, softest "
                    f"({claims} claims, {wrong:.3f} wrong)")
     data["probability"] = c
     try:

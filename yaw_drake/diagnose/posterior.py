@@ -335,9 +335,13 @@ def compute(raw: dict, constants: dict = None) -> dict:
                           "unexplained_penalty": lam, "source": c.get("source", "")}}
 
 
-def location(post: dict, key: str) -> dict:
+def location(post: dict, key: str, others=()) -> dict:
     """``probability``, ``location_confidence``, ``location_claimed`` and ``location_set`` of
-    the named ``key`` under ``post`` (``compute``)."""
+    the named ``key`` under ``post`` (``compute``); ``others``: the other named effects' keys.
+    Beside another effect a location is claimed only where every other location of its kind
+    was fitted beside it too: one fitted alone, where the other's signature dominated, says
+    nothing of it there (a rudder doublet's summing-lever clearance, fitted alone beside a
+    friction, lost to the input rod end's, fitted with it)."""
     eff = E.split_key(key)[0]
     pk = post["kind"].get(eff, 0.0)
     share = post.get("location_share") or {
@@ -353,8 +357,12 @@ def location(post: dict, key: str) -> dict:
             break
     if key not in loc_set:
         loc_set.insert(0, key)
+    claimed = bool(conf >= CLAIM)
+    if claimed and others:
+        tried = {tuple(sorted(m["keys"])) for m in post["models"]}
+        claimed = all(tuple(sorted([k, *others])) in tried for k, _ in same if k != key)
     return {"probability": pk, "location_confidence": conf,
-            "location_claimed": bool(conf >= CLAIM), "location_set": loc_set}
+            "location_claimed": claimed, "location_set": loc_set}
 
 
 def posterior(d) -> dict:
@@ -431,5 +439,7 @@ def rescore_row(row: dict, constants: dict, calibration: dict) -> tuple:
     post = compute(raw, constants)
     out = dict(row, posterior=dict(row["posterior"], p_none=post["p_none"],
                                    p_unexplained=post["p_unexplained"], raw=raw))
-    out["named"] = [dict(e, **location(post, e["key"])) for e in row.get("named") or []]
+    keys = [e["key"] for e in row.get("named") or []]
+    out["named"] = [dict(e, **location(post, e["key"], [k for k in keys if k != e["key"]]))
+                    for e in row.get("named") or []]
     return out, post

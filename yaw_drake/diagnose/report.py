@@ -223,7 +223,7 @@ def build(d: DiagnosisResult, next_test: bool = True) -> dict:
     k_nuis = min(max(nuis.get("estimate", d.nuisance) / d.nuisance, 1.0), 2.0)
     named = [_named_entry(d, m, d.rounds, k_nuis) for m in d.model]
     for n in named:         # probabilities with model discrepancy (``posterior``)
-        n.update(posterior.location(post, n["key"]))
+        n.update(posterior.location(post, n["key"], [x["key"] for x in named if x is not n]))
         n["confidence"] = n["probability"]       # deprecated: the same as probability
         n["ambiguity_set"] = sorted(set(n["ambiguity_set"]) | set(n["location_set"]))
         for a in n.get("alternatives") or []:
