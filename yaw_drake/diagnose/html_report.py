@@ -24,6 +24,8 @@ from pathlib import Path
 from ..runtime import outputs
 from ..units import si_factor
 from . import effects as E
+from ..plots.diagnosis import channel_label
+from ..model.config import get_field
 
 log = logging.getLogger(__name__)
 
@@ -284,7 +286,6 @@ def verdict_sentence(rep: dict) -> str:
 def channel_words(column: str) -> tuple:
     """('rudder (deg)', 1.0): a channel column in words with the unit it is shown in, and the
     factor from its value to that unit (``plots.diagnosis.channel_label``)."""
-    from ..plots.diagnosis import channel_label
     return channel_label(column)
 
 
@@ -310,7 +311,6 @@ def scenario_comment(rep: dict, sc_aug, drive, per_effect: list, record: str) ->
     effect added (``per_effect``: [(report entry path, entry, its --set strings here)]) the
     scenario keys it sets and how each reported parameter follows from them, with the values
     of the scenario ``sc_aug`` (the file's own, loaded back)."""
-    from ..model.config import get_field
     rec = str(record).replace("\n", " ")
     lines = [f"yaw-drake diagnose of {rec}: verdict {rep.get('verdict')} "
              f"(report.json and report.html beside this file).",

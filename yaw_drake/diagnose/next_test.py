@@ -70,6 +70,11 @@ from .driving import DRIVE_TRANSIENT_S
 from .evaluate import Job, run_job
 from .fitting import calibrated_part, overrides_for
 from .timing import span
+from ..model import measured
+from . import driving
+from .residuals import Problem
+from .synth import synth
+from ..plots.common import plt, save
 
 log = logging.getLogger(__name__)
 
@@ -489,10 +494,6 @@ def clean_check(d, prof: Profile, seeds=CHECK_SEEDS, sims: _Sims = None) -> dict
     it (``driving.drive``): the baseline's excess in the rig's thresholds, and whether every
     one stays within 1 (module doc, 4)."""
     import tempfile
-    from ..model import measured
-    from . import driving
-    from .residuals import Problem
-    from .synth import synth
     sims = sims or _Sims()
     out = []
     with tempfile.TemporaryDirectory(prefix="yaw-drake-next-test-") as tmp:
@@ -793,7 +794,6 @@ def scenario_file_text(d, nt: dict, des: dict) -> str:
 
 def plot(des: dict, nt: dict, path):
     """The profile and each member's predicted pedal force and rudder (engineering axes)."""
-    from ..plots.common import plt, save
     ev = des["evaluation"]
     pred = ev["prediction"]
     p, lim = des["profile"], des["limits"]

@@ -41,6 +41,7 @@ import math
 from itertools import combinations
 
 from . import decide, effects as E, isolability
+from .fitting import interval
 
 K_TYP = 3.0            # typical misfit: k of (k F)^2 (decide: k = 2-4 on right diagnoses)
 PRIOR = {"none": 0.50, "single": 0.35, "pair": 0.10, "unexplained": 0.05}   # assumed
@@ -413,7 +414,6 @@ def discrepancy_sd(fit: dict, size: float, post: dict):
     nuisance's discrepancy (module doc: -2 log L = 2 sum_r E_r / (s_r T)) rather than the
     sensor noise: a parabola through the fit's evaluations (``fitting.interval``). None when
     the evaluations do not bracket the optimum."""
-    from .fitting import interval
     recs = post["raw"]["records"]
     T = float(post["constants"]["temperature"])
     pts = [(sz, 2.0 * sum(max(e, 0.0) / max(r["s"], 1e-300) for e, r in zip(exc, recs)) / T,

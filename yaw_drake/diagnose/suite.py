@@ -73,6 +73,8 @@ from .calibrate import calibrate, entry_name
 from .decoys import DECOYS, visible_decoys
 from .synth import DEFAULT_NOISE, DEFAULT_PERTURB, synth
 from .workflow import Options, run_diagnosis
+from . import posterior as P
+from ..plots.reliability import reliability
 
 log = logging.getLogger(__name__)
 
@@ -302,14 +304,12 @@ def rescore(out_dir) -> dict:
             "noise": made[0][1] if len(made) == 1 else None}
     # the probabilities again from each row's stored inputs, under the calibration's constants
     # (the posterior may have been recalibrated since the rows were made)
-    from . import posterior as P
     rows = [P.rescore_row(r, P.settings(cal), cal)[0]
             if "error" not in r and (r.get("posterior") or {}).get("raw") else r for r in rows]
     return _finish(out, rows, cal, meta)
 
 
 def _finish(out, rows, cal, meta) -> dict:
-    from ..plots.reliability import reliability
     summary = score(rows, cal)
     summary.update(meta)
     summary["size_factors"] = {
