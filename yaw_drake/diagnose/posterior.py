@@ -172,16 +172,20 @@ def inputs(d) -> dict:
 
 
 def classes(calibration, records) -> dict:
-    """key -> its class: the keys the calibrated isolability table of *every* record's
-    maneuver puts in one group with it (a pair one record separates is not pooled)."""
+    """key -> its class: the keys of its kind the calibrated isolability table of *every*
+    record's maneuver puts in one group with it (a pair one record separates is not
+    pooled)."""
     tables = []
     for rec in records:
         found = decide._entry(rec.metadata.get("maneuver"), float(rec.t[-1] - rec.t[0]),
                               calibration or {})
         tables.append((found[1].get("isolability") or {}).get("groups", []) if found else [])
     keys = {k for groups in tables for g in groups for k in g}
-    return {k: "|".join(str(next((i for i, g in enumerate(groups) if k in g), k))
-                        for groups in tables) for k in sorted(keys)}
+    # within a kind only: locations are what the fits cannot be trusted to tell apart; two
+    # kinds a table groups (a doublet's frictions and cable stretch) keep their own fits
+    return {k: E.split_key(k)[0] + ":" + "|".join(
+        str(next((i for i, g in enumerate(groups) if k in g), k)) for groups in tables)
+        for k in sorted(keys)}
 
 
 def pooled(raw: dict) -> list:
@@ -426,9 +430,11 @@ def discrepancy_sd(fit: dict, size: float, post: dict):
 def rescore_row(row: dict, constants: dict, calibration: dict) -> tuple:
     """A suite's results row with its probabilities recomputed from its stored inputs
     (``posterior.raw``) under ``constants``: (row, posterior). Rows made before the classes
-    were stored take them from ``calibration``'s table of their maneuver."""
+    were stored (or kept within a kind) take them from ``calibration``'s table of their
+    maneuver."""
     raw = dict(row["posterior"]["raw"])
-    if "classes" not in raw:
+    if "classes" not in raw or not all(":" in v for v in raw["classes"].values()):
+        # made before the classes were stored, or before they were kept within a kind
         from types import SimpleNamespace
         s = row["spec"]
         dur = s.get("duration_s") or next(
