@@ -23,7 +23,7 @@ from pathlib import Path
 
 from ..runtime import outputs
 from ..units import si_factor
-from . import effects as E
+from . import effects as E, posterior
 from ..plots.diagnosis import channel_label
 from ..model.config import get_field
 
@@ -31,7 +31,7 @@ log = logging.getLogger(__name__)
 
 NAME = "report.html"
 MAX_BYTES = 1_500_000        # the page's size limit (images scaled down together past it)
-CLAIM = 0.9                  # location_confidence of a claim (posterior.CLAIM), for reports
+CLAIM = posterior.CLAIM      # location_confidence of a claim, for reports without the flag
                              # made before location_claimed existed
 
 # effect -> what it is, in words (the start of its sentence, before its place)

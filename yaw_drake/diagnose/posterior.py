@@ -40,7 +40,7 @@ from __future__ import annotations
 import math
 from itertools import combinations
 
-from . import decide, effects as E, isolability
+from . import decide, effects as E
 from .fitting import interval
 
 K_TYP = 3.0            # typical misfit: k of (k F)^2 (decide: k = 2-4 on right diagnoses)
@@ -118,8 +118,7 @@ def adds(recs: list, keys: list, without: list, with_: list, kinds: dict,
     s = [max(r["s"], 1e-300) for r in recs]
     gain = log_marginal(with_, s, T) - log_marginal(without, s, T)
     models = [{"keys": list(keys[:-1])}, {"keys": list(keys)}]
-    models += [{"keys": [f"{k}@{loc}" if loc else k]} for k, locs in kinds.items()
-               for loc in locs]
+    models += [{"keys": [E.key_of(k, loc)]} for k, locs in kinds.items() for loc in locs]
     pri = _priors(models)
     return gain + math.log(max(pri[1], 1e-300)) - math.log(max(pri[0], 1e-300)) > 0
 
@@ -378,15 +377,6 @@ def posterior(d) -> dict:
     post["raw"] = raw
     post["method"] = " ".join(__doc__.split("\n\n")[1].split())
     return post
-
-
-def below_noise(d) -> bool:
-    """Every record's gap before lies below its noise floor: nothing may be named."""
-    return all(p.gap(r) <= p.noise_floor() for p, r in zip(d.problems, d.residuals_before))
-
-
-__all__ = ["compute", "inputs", "location", "posterior", "settings", "below_noise",
-           "isolability"]
 
 
 def nuisance_check(d, post: dict) -> dict:

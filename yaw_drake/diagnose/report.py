@@ -64,7 +64,9 @@ def _named_entry(d, m, rnd_infos, nuisance_scale=1.0):
                                  "sd_log", "sd_log_profile", "sd_log_grid", "sd_log_statistical",
                                  "sd_log_nuisance", "multiplier", "dof")}},
              "baseline_parameters": base}
-    # confidence: BIC weights of the round that named it, the a priori group sharing its score
+    # the ambiguity set and the alternatives' BIC weights from the round that named it, the a
+    # priori group sharing its score (probability and location_confidence: ``build``, from
+    # the posterior)
     info = next((r for r in rnd_infos if key in r["candidates"] and r["best"] == key), None)
     group = isolability.group_of(d.isolability, key)
     if info is not None:
@@ -74,9 +76,6 @@ def _named_entry(d, m, rnd_infos, nuisance_scale=1.0):
         w = decide.confidence(dbic)
         best = dbic[key]
         amb = sorted({k for k, v in dbic.items() if v >= best - decide.STRONG_SUPPORT} | set(group))
-        same = sum(v for k, v in w.items() if E.split_key(k)[0] == m[0])
-        entry["confidence"] = float(same)
-        entry["location_confidence"] = float(w[key] / same) if same > 0 else 0.0
         entry["delta_bic"] = best
         entry["ambiguity_set"] = amb
         alts = []
@@ -90,7 +89,7 @@ def _named_entry(d, m, rnd_infos, nuisance_scale=1.0):
                          "weight": w.get(k, 0.0)})
         entry["alternatives"] = sorted(alts, key=lambda a: -a["delta_bic"])
     else:
-        entry.update({"confidence": None, "ambiguity_set": sorted(group)})
+        entry["ambiguity_set"] = sorted(group)
     entry["identifiability"] = _identifiability(d, m, fit, iv, entry["ambiguity_set"])
     return entry
 

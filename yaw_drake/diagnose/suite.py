@@ -83,7 +83,7 @@ P_DECOY = 0.10
 MANEUVERS = ("pedal_release", "static_sweep", "rudder_doublet@8")
 MAGNITUDE = (0.5, 5.0)
 RUN_BUDGET = 50           # simulations of the record per diagnosis (the issue's cost target)
-CLAIM = 0.9              # a location is claimed at location_confidence >= CLAIM (issue 24)
+CLAIM = P.CLAIM          # a location is claimed at location_confidence >= CLAIM (posterior)
 BINS = 10                # equal-width probability bins of the calibration error
 
 

@@ -183,7 +183,6 @@ class Diagnosis:
         for e, loc in keys:
             self.kinds.setdefault(e, []).append(loc)
         for rnd in range(opts.max_effects if detected else 0):
-            self._on_top = model
             if rnd > 0:
                 # a candidate the channels cannot tell from a named effect is that effect's
                 # size again, split over two places (a summing-lever clearance fitted at the
@@ -197,7 +196,7 @@ class Diagnosis:
             log.log(self.level, "  round %d: screened %d, fitting %s", rnd + 1, len(ranked),
                     ", ".join(E.key_of(*k) for k in fin))
             results = self._fit(model, fin, ranked, sig, f"round {rnd + 1}: fits")
-            rnd_info = self._rank(cur, cur_E, results, ranked)
+            rnd_info = self._rank(cur, cur_E, results, ranked, model)
             best = rnd_info["best"]
             if best is not None and rnd_info["candidates"][best]["supported"]:
                 # the members of its ambiguity group, fitted too: their parameters differ
@@ -211,7 +210,7 @@ class Diagnosis:
                     starts = self._starts_from(ranked, rnd_info, best, more)
                     results += self._fit(model, more, starts, sig,
                                          f"round {rnd + 1}: its ambiguity group")
-                    rnd_info = self._rank(cur, cur_E, results, ranked)
+                    rnd_info = self._rank(cur, cur_E, results, ranked, model)
             best = rnd_info["best"]
             if (best is not None and rnd_info["candidates"][best]["supported"]
                     and not self._explained(rnd_info["results"][best]["excess"])):
@@ -228,7 +227,7 @@ class Diagnosis:
                     starts = self._starts_from(ranked, rnd_info, best, same)
                     results += self._fit(model, same, starts, sig,
                                          f"round {rnd + 1}: {eff} at its other locations")
-                    rnd_info = self._rank(cur, cur_E, results, ranked)
+                    rnd_info = self._rank(cur, cur_E, results, ranked, model)
             rnd_info["on_top"] = [E.key_of(*m[:2]) for m in model]     # for the posterior
             rnd_info["current_excess"] = list(cur_E)
             self.rounds.append(rnd_info)
@@ -236,7 +235,7 @@ class Diagnosis:
             if best is None or not rnd_info["candidates"][best]["supported"]:
                 break
             r = rnd_info["results"][best]
-            if (not self._explained(list(r["excess"]))
+            if (not self._explained(r["excess"])
                     or unresolved(r)):
                 r = self._polish(model, r, f"round {rnd + 1}: polish")
             k = (r["effect"], r["location"])
@@ -394,9 +393,10 @@ class Diagnosis:
                 break
         return fin
 
-    def _rank(self, cur, cur_E, results, ranked) -> dict:
+    def _rank(self, cur, cur_E, results, ranked, model=()) -> dict:
         """Delta BIC_eff of each fitted candidate over the current model, with the effective
-        sample sizes of the best candidate's residual."""
+        sample sizes of the best candidate's residual; ``model``: the effects already named,
+        on top of which a candidate is a second effect."""
         ok = [r for r in results if math.isfinite(r["J"])]
         info = {"candidates": {}, "results": {}, "best": None, "screened": {}}
         for k, q in ranked.items():
@@ -413,7 +413,7 @@ class Diagnosis:
             key = E.key_of(r["effect"], r["location"])
             dbic = m_cur - self._m2ll(r["outputs"]) - math.log(max(n_eff, 2.0))
             sup, drop, worst = decide.supported(cur_E, r["excess"], self.tau, dbic)
-            on_top = [E.key_of(*m[:2]) for m in getattr(self, "_on_top", ())]
+            on_top = [E.key_of(*m[:2]) for m in model]
             if sup and on_top and self._explained(cur_E):
                 # a second effect where the first already explains what the verdict asks: it
                 # must raise the posterior too (a right effect on a unit 3 % off nominal
