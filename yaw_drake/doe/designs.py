@@ -141,10 +141,16 @@ def unit_sample(kind: str, k: int, n: int, seed: int, second_order=False) -> np.
     raise ValueError(kind)
 
 
-def scale_unit(u: np.ndarray, factors) -> np.ndarray:
-    """Unit-cube samples to factor values (linear, or uniform in log10 for scale: log)."""
+def scale_unit(u: np.ndarray, factors, limits=None) -> np.ndarray:
+    """Unit-cube samples to factor values (linear, or uniform in log10 for scale: log; a fleet
+    factor through its distribution's quantile function at ``limits[name]``, default the
+    limit in force: ``doe.tolerances``)."""
     out = np.empty_like(u, dtype=float)
+    limits = limits or {}
     for j, f in enumerate(factors):
+        if getattr(f, "tolerance", None) is not None:
+            out[:, j] = f.tolerance.ppf(u[:, j], limits.get(f.name))
+            continue
         lo, hi = (float(v) for v in f.range)
         if f.scale == "log":
             out[:, j] = 10 ** (np.log10(lo) + u[:, j] * (np.log10(hi) - np.log10(lo)))
@@ -153,8 +159,9 @@ def scale_unit(u: np.ndarray, factors) -> np.ndarray:
     return out
 
 
-def generate(design, factors, where="design") -> DesignMatrix:
-    """The runs of ``design`` (a ``study.Design``) over ``factors`` (``study.Factor``)."""
+def generate(design, factors, where="design", limits=None) -> DesignMatrix:
+    """The runs of ``design`` (a ``study.Design``) over ``factors`` (``study.Factor``);
+    ``limits``: a fleet factor's limits other than those in force (``doe.tolerances``)."""
     k = len(factors)
     names = [f.name for f in factors]
     kind = design.type
@@ -177,10 +184,12 @@ def generate(design, factors, where="design") -> DesignMatrix:
                   for row in coded]
     else:
         coded = unit_sample(kind, k, design.samples, design.seed, design.second_order)
-        vals = scale_unit(coded, factors)
+        vals = scale_unit(coded, factors, limits)
         values = [{f.name: float(v) for f, v in zip(factors, row)} for row in vals]
         info.update({"samples": design.samples, "seed": design.seed})
         if kind == "saltelli":
             info["second_order"] = design.second_order
+        if limits:
+            info["limits"] = dict(limits)
     info["runs"] = len(values)
     return DesignMatrix(coded, values, info)

@@ -100,9 +100,10 @@ def _check_level(study, base, factor, value):
                          f"value {value!r}: {e.where.split(': ', 1)[-1]}: {e.what}") from None
 
 
-def make_plan(study: Study, overrides=()) -> Plan:
+def make_plan(study: Study, overrides=(), limits=None) -> Plan:
     """The study's runs, every level checked against the scenario (InputError before anything
-    runs). ``overrides``: the command line's ``--set``, applied on top of the study's ``set``."""
+    runs). ``overrides``: the command line's ``--set``, applied on top of the study's ``set``;
+    ``limits``: fleet factors' limits other than those in force (``doe.fleet``)."""
     overrides = list(overrides)
     try:
         base, where = scenario_mapping(study.scenario, overrides=list(study.set) + overrides)
@@ -114,7 +115,7 @@ def make_plan(study: Study, overrides=()) -> Plan:
         ends = f.levels if f.levels is not None else f.range
         for value in ends:
             _check_level(study, base, f, value)
-    design = generate(study.design, study.factors, f"{study.where}: design")
+    design = generate(study.design, study.factors, f"{study.where}: design", limits)
     reference = None
     if study.reference is not None:
         reference = _reference(study, base)

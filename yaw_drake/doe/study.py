@@ -39,6 +39,7 @@ from ..model.config import DATA_DIR, check_keys, deep_merge, parse_yaml
 from ..errors import InputError
 from .protocols import PROTOCOLS
 from .responses import check_responses
+from .tolerances import parse as parse_tolerance
 
 STUDIES_DIR = DATA_DIR / "studies"
 DESIGN_TYPES = ("full_factorial", "fractional_factorial", "plackett_burman", "latin_hypercube",
@@ -57,6 +58,9 @@ class Factor:
     unit: str = ""                     # for labels only (the values are SI)
     thesis_name: str = ""              # the thesis' name of the factor (F1...)
     description: str = ""
+    fleet: typing.Any = None           # the fleet study: new part, wear, limit (doe.tolerances);
+                                       # sampled designs then draw from it instead of range
+    tolerance: typing.Any = dc.field(default=None, repr=False)   # fleet, parsed (set by checks)
 
     @property
     def numeric(self) -> bool:
@@ -112,6 +116,8 @@ class Study:
     objective: str = ""                # the response column the analysis ranks effects on
     threshold: float = 0.0             # Monte Carlo: the objective's limit for the tolerance band
     thesis: Thesis = dc.field(default_factory=Thesis)
+    fleet: typing.Any = None           # the fleet study's block (doe.fleet.FleetSpec): response,
+                                       # threshold, target, refinement and verification runs
     where: str = ""                    # the file it came from (messages)
 
 
@@ -241,6 +247,15 @@ def check_study(s: Study):
         _strings(f.paths, f"{where}.paths", "paths")
         if not f.paths:
             raise InputError(f"{where}.paths", "a factor needs at least one scenario path")
+        if f.fleet is not None:
+            if d.type in TWO_LEVEL:
+                raise InputError(f"{where}.fleet", f"a fleet distribution needs a sampled "
+                                 f"design, not {d.type}")
+            if f.range is not None:
+                raise InputError(f"{where}.range", "give range or fleet, not both")
+            f.tolerance = parse_tolerance(f.fleet, f.name, f"{where}.fleet")
+            f.range = list(f.tolerance.support())      # the fleet's span at the limits in force
+            continue
         if d.type in TWO_LEVEL:
             if f.levels is None:
                 raise InputError(f"{where}.levels", f"a {d.type} needs levels: [low, high]")
