@@ -7,15 +7,17 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput
 from scipy.integrate import quad
 from scipy.linalg import expm, solve_discrete_lyapunov
-from scipy.signal import welch
+from scipy.signal import sosfreqz, welch
 
 from yaw_drake.errors import InputError
 from pydrake.systems.primitives import LinearSystem, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
 from yaw_drake.systems.turbulence import (NoTurbulence, VonKarmanLateral, add_turbulence,
-                                          filter_psd, held_noise_samples, seed_turbulence,
-                                          shaping_filter, smooth_gust, von_karman_lateral_psd)
+                                          band_filter, band_knot_period, band_limit,
+                                          band_limited_gust, filter_psd, held_noise_samples,
+                                          seed_turbulence, shaping_filter, smooth_gust,
+                                          von_karman_lateral_psd)
 
 V = 175.6     # m/s, yaw-kick case TAS
 
@@ -82,7 +84,7 @@ def test_seeded_run_variance_and_spectrum(realization):
     print(f"variance {y.var():.4f}, expected {var_exp:.4f}, rel se {rel_se:.4f}")
 
 
-@pytest.mark.parametrize("realization", ["held_noise", "smooth"])
+@pytest.mark.parametrize("realization", ["held_noise", "smooth", "band_limited"])
 def test_seed_reproducible_and_distinct(realization):
     p = VonKarmanLateral(seed=3, sample_period_s=0.02, realization=realization)
     a, b = _seeded_run(p, 5.0), _seeded_run(p, 5.0)
@@ -140,7 +142,85 @@ def test_smooth_gust_is_c2_with_no_events():
     d2 = pp.derivative(2)
     jumps = [abs(d2.value(tk + 1e-9)[0, 0] - d2.value(tk - 1e-9)[0, 0]) for tk in t[1:-1]]
     assert max(jumps) < 1e-4 * np.max(np.abs([d2.value(tk)[0, 0] for tk in t]))
-    for realization, events in (("smooth", 0), ("held_noise", 1)):
+    for realization, events in (("smooth", 0), ("band_limited", 0), ("held_noise", 1)):
         b = DiagramBuilder()
         add_turbulence(b, VonKarmanLateral(realization=realization), V, duration_s=2.0)
         assert b.Build().CreateDefaultContext().num_discrete_state_groups() == events
+
+
+# Welch with a Hann window and half-overlapping segments (scipy's default): one bin of one
+# estimate has relative variance (1 + 2 c^2) / K over K segments, c = 0.167 the overlap
+# correlation (Welch 1967); the mean over B adjacent bins divides it by B / (1 + 2 (2/3)^2 +
+# 2 (1/6)^2), the Hann window's correlation of adjacent and next-adjacent bins' periodograms.
+_WELCH_BIN_VAR = 1 + 2 * 0.167 ** 2
+_HANN_BAND_VAR = 1 + 2 * (2 / 3) ** 2 + 2 * (1 / 6) ** 2
+
+
+def _band_limited_expected(p):
+    """(omega rad/s, one-sided PSD per rad/s) of the band_limited samples' process: the exact
+    held-noise discretization's transfer function times the zero-phase low-pass's |H|^4."""
+    A, B, C, _ = shaping_filter(p, V, 1.0 / np.sqrt(p.sample_period_s))
+    n, h = A.shape[0], p.sample_period_s
+    M = expm(np.block([[A, B], [np.zeros((1, n + 1))]]) * h)
+    Phi, Gam = M[:n, :n], M[:n, n]
+    theta, hlp = sosfreqz(band_filter(p), worN=2 ** 15)
+    hd = np.array([C[0] @ np.linalg.solve(np.exp(1j * th) * np.eye(n) - Phi, Gam)
+                   for th in theta])
+    return theta / h, h / np.pi * np.abs(hd) ** 2 * np.abs(hlp) ** 4
+
+
+def test_band_limited_spectrum_and_variance():
+    """The default realization over 4 seeds x 1,200 s: its Welch PSD in the kept band against
+    the Von Karman target, within 4 standard deviations of the estimator plus the shaping
+    filter's own (computed) departure from the target there; its variance against the band-
+    limited process's, within 4 standard errors of the sample variance."""
+    seeds, t_run, t_drop, dt = (1, 2, 3, 4), 1200.0, 60.0, 0.02
+    p0 = VonKarmanLateral(sigma_m_per_s=1.0)
+    band = p0.band()
+    assert band == pytest.approx(20.0) and band_knot_period(p0) >= 0.03
+    ys = []
+    for seed in seeds:
+        pp, t, _ = band_limited_gust(VonKarmanLateral(seed=seed), V, t_run)
+        ts = np.arange(t_drop, t_run, dt)
+        ys.append(np.asarray(pp.vector_values(ts))[0])
+    nperseg = 4096
+    k_seg = (len(ys[0]) - nperseg) // (nperseg // 2) + 1
+    w = 2 * np.pi * welch(ys[0], fs=1 / dt, nperseg=nperseg)[0]
+    psd = np.mean([welch(y, fs=1 / dt, nperseg=nperseg)[1] for y in ys], 0) / (2 * np.pi)
+    target = von_karman_lateral_psd(w, 1.0, p0.scale_m, V)
+    we, se = _band_limited_expected(p0)
+    model = np.interp(w, we, se) / target            # the realized process's own PSD / target
+    for lo, hi in [(0.3, 1.0), (1.0, 3.0), (3.0, 8.0), (8.0, band)]:
+        sel = (w >= lo) & (w <= hi)
+        sd = np.sqrt(_WELCH_BIN_VAR * _HANN_BAND_VAR / (k_seg * sel.sum() * len(seeds)))
+        bias = np.max(np.abs(model[sel] - 1))
+        ratio = np.mean(psd[sel] / target[sel])
+        print(f"{lo}-{hi} rad/s: PSD / Von Karman {ratio:.4f}, estimator sd {sd:.4f}, "
+              f"filter's departure {bias:.4f}")
+        assert bias < 0.04                           # the order-5 fit (3 %) and the low-pass
+        assert abs(ratio - 1) < bias + 4 * sd
+    # above the band the spectrum falls away (what was cut)
+    assert np.mean(psd[w > 2 * band] / target[w > 2 * band]) < 0.05
+    # variance: the band-limited process's, (2 pi / T) int S^2 d omega the sample variance's
+    var_exp = np.trapezoid(se, we)
+    var_se = np.sqrt(2 * np.pi / (len(seeds) * (t_run - t_drop)) * np.trapezoid(se ** 2, we))
+    tail = quad(lambda x: von_karman_lateral_psd(x, 1.0, p0.scale_m, V), band, np.inf,
+                limit=400)[0]
+    print(f"variance {np.var(np.concatenate(ys)):.4f}, expected {var_exp:.4f} +- {var_se:.4f}"
+          f" (Von Karman above the band {tail:.4f})")
+    assert 1 - 2 * tail < var_exp < 1 - 0.5 * tail
+    assert np.var(np.concatenate(ys)) == pytest.approx(var_exp, abs=4 * var_se)
+
+
+def test_band_limited_defaults_and_limits():
+    """The band defaults to 20 rad/s where the samples allow it, else to their limit; a band
+    above that limit is refused; the realization starts near rest and is reproducible."""
+    assert VonKarmanLateral(sample_period_s=0.05).band() == pytest.approx(band_limit(0.05))
+    assert band_limit(0.05) < 20.0
+    with pytest.raises(InputError, match="band_rad_per_s"):
+        add_turbulence(DiagramBuilder(), VonKarmanLateral(sample_period_s=0.05,
+                                                          band_rad_per_s=20.0), V,
+                       duration_s=1.0)
+    pp, t, y = band_limited_gust(VonKarmanLateral(), V, 5.0)
+    assert np.allclose([pp.value(tk)[0, 0] for tk in t], y, atol=1e-12)
+    assert abs(y[0]) < 0.05 * np.max(np.abs(y))

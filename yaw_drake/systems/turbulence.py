@@ -19,18 +19,34 @@ that sequence has two-sided PSD h sinc^2 (flat = h below ~1/h rad/s), i.e. inten
 Dividing by sqrt(h) gives unit intensity: the filter input gain is sigma sqrt(T / h).
 The hold makes the gust PSD fall below the exact one above ~0.3/h rad/s (about 30 rad/s
 at h = 0.01 s); the Dutch roll (2 rad/s) and the aircraft modes lie far below.
-Two realizations of that same process (``realization``):
-* ``smooth`` (default): the exact samples x_{k+1} = Phi x_k + Gamma w_k of the held-noise
-  filter (Phi = e^{A h}, Gamma = int_0^h e^{A s} ds B; numpy's generator, ``seed``) are
-  computed before the run and joined by a C2 cubic spline in a TrajectorySource. The gust is
-  then a smooth function of time with no events: the integrator's steps are its own (no
-  step ends at the samples, no input discontinuity in the filter). Measured on kick_and_rest
-  (60 s, Radau3 1e-3, max step 10 ms, so that the steps end near the samples anyway): the
-  same cost, 208k evaluations smooth and 212k held (docs/performance.md).
+Three realizations of that same process (``realization``):
+* ``band_limited`` (default): the exact samples below, low-passed without phase (Butterworth
+  of order 8 forward and backward, corner 1.4 x the band: the PSD within 1 % up to the band,
+  -12 dB at the corner), kept every ``band_knot_period`` (the knots' Nyquist frequency 3x
+  the corner) and joined by a C2 cubic. The band (``band_rad_per_s``) defaults to 20 rad/s,
+  or to pi / (4.2 h) where the sample period h does not allow it (kick_and_rest's 0.05 s:
+  15 rad/s). Why 20 rad/s: what the gust drives lies below it, the Dutch roll (~2 rad/s), the
+  roll mode (2.6 rad/s) and the yaw damper's loop; above it the Von Karman spectrum holds 4 %
+  of sigma^2 (its -5/3 tail): measured on
+  ch5_kick_closed_loop 30 s, bands of 10, 20 and 40 rad/s give the same steps (21.5-23k) and
+  the rudder's peaks of 20 and 40 rad/s agree to 1e-5 deg (docs/performance.md). The step
+  size is no longer the gust's: the spline through the raw samples has a third derivative
+  that jumps at every knot by as much as the signal's own (its content up to the samples'
+  Nyquist frequency), which a variable-order BDF cannot step over at its higher orders; the
+  band-limited signal's jumps are smaller by (band x knot period)^k. Its variance is the
+  band's, sigma^2 less the tail cut (0.967 sigma^2 at 20 rad/s and h = 10 ms).
+* ``smooth``: the exact samples x_{k+1} = Phi x_k + Gamma w_k of the held-noise filter
+  (Phi = e^{A h}, Gamma = int_0^h e^{A s} ds B; numpy's generator, ``seed``) are computed
+  before the run and joined by a C2 cubic spline in a TrajectorySource. The gust is then a
+  smooth function of time with no events (no step ends at the samples, no input
+  discontinuity in the filter), but its knots set the step size (above). Measured on
+  kick_and_rest (60 s, Radau3 1e-3, max step 10 ms, so that the steps end near the samples
+  anyway): the same cost, 208k evaluations smooth and 212k held (docs/performance.md).
 * ``held_noise``: Drake's RandomSource (a discrete event every ``sample_period_s``) into the
   filter in the diagram. Seeding: RandomSource's seed lives in its context; call
   ``seed_turbulence(diagram, context)`` after creating the root context.
-Between the samples the two differ only above the hold's band (~0.3/h rad/s); at the samples
+``band_limited`` and ``smooth`` draw the same noise sequence for a seed. Between the samples
+``smooth`` and ``held_noise`` differ only above the hold's band (~0.3/h rad/s); at the samples
 the smooth form equals the held-noise filter driven by the same w_k
 (tests/systems/test_turbulence.py).
 """
@@ -44,6 +60,7 @@ from pydrake.trajectories import PiecewisePolynomial
 from pydrake.systems.primitives import (ConstantVectorSource, LinearSystem, RandomSource,
                                         TrajectorySource)
 from scipy.linalg import expm
+from scipy.signal import butter, sosfiltfilt
 
 from ..errors import require, require_positive
 from ..units import FOOT
@@ -53,6 +70,11 @@ _FIT5_ZEROS = (0.3865209, 6.29823263, 45.04023376, 334.78205773)
 _FIT5_POLES = (0.48317759, 1.21477639, 8.73562667, 62.58141108, 480.56426761)
 _MIL_NUM = (1.0, 2.7478, 0.3398)            # ascending powers of x
 _MIL_DEN = (1.0, 2.9958, 1.9754, 0.1539)
+# band_limited realization (module doc)
+BAND_RAD_PER_S = 20.0        # the band kept by default (module doc: why)
+_BAND_CUTOFF = 1.4           # the low-pass's corner over the band: the PSD within 1 % below it
+_BAND_ORDER = 8              # Butterworth order of each pass (zero phase: two passes)
+_KNOT_NYQUIST = 3.0          # the knots' Nyquist frequency over the low-pass's corner
 
 
 @dc.dataclass
@@ -74,8 +96,13 @@ class VonKarmanLateral:
     sample_period_s: float = 0.01     # white-noise hold period;
                                       # thesis flight model ran at 100 Hz (sec. 2.2.4)
     filter_order: int = 5             # 5: fitted filter; 3: MIL-HDBK-1797 approximation
-    realization: str = "smooth"       # smooth: precomputed samples, C2 spline, no events;
+    realization: str = "band_limited"  # band_limited: the exact samples low-passed, a C2
+                                      # spline with knots at band_knot_period(), no events;
+                                      # smooth: a C2 spline through the exact samples;
                                       # held_noise: RandomSource events into the filter (module doc)
+    band_rad_per_s: typing.Optional[float] = None   # rad/s, band_limited: the band kept
+                                      # (PSD within 1 %); None: BAND_RAD_PER_S or the samples'
+                                      # limit, the smaller (band(); module doc)
 
     def check(self, path):
         require_positive(self, path, "sigma_m_per_s", allow_zero=True)
@@ -84,9 +111,31 @@ class VonKarmanLateral:
                 f"must be 3 or 5, got {self.filter_order}")
         require(self.realization in REALIZATIONS, f"{path}.realization",
                 f"must be one of {', '.join(REALIZATIONS)}, got {self.realization!r}")
+        if self.band_rad_per_s is not None:
+            require_positive(self, path, "band_rad_per_s")
+            top = band_limit(self.sample_period_s)
+            require(self.realization != "band_limited" or self.band_rad_per_s <= top,
+                    f"{path}.band_rad_per_s",
+                    f"must be at most {top:.4g} rad/s at sample_period_s "
+                    f"{self.sample_period_s:g} s (pi / sample_period_s / "
+                    f"{_KNOT_NYQUIST * _BAND_CUTOFF:g}), got {self.band_rad_per_s:g}")
+
+    def band(self) -> float:
+        """The band_limited realization's band (rad/s): ``band_rad_per_s``, or by default
+        BAND_RAD_PER_S where the sample period allows it."""
+        if self.band_rad_per_s is not None:
+            return float(self.band_rad_per_s)
+        return min(BAND_RAD_PER_S, band_limit(self.sample_period_s))
 
 
-REALIZATIONS = ("smooth", "held_noise")
+REALIZATIONS = ("band_limited", "smooth", "held_noise")
+
+
+def band_limit(sample_period_s: float) -> float:
+    """The widest band (rad/s) the band_limited realization keeps at this sample period: the
+    low-pass's corner a third of the samples' Nyquist frequency (then a knot at every
+    sample)."""
+    return np.pi / sample_period_s / (_KNOT_NYQUIST * _BAND_CUTOFF)
 
 
 Turbulence = typing.Union[NoTurbulence, VonKarmanLateral]
@@ -164,6 +213,42 @@ def smooth_gust(params: VonKarmanLateral, airspeed_m_per_s: float, duration_s: f
     return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(t, y.reshape(1, -1), True), t, y
 
 
+def band_filter(params: VonKarmanLateral):
+    """The zero-phase low-pass of the ``band_limited`` realization as second-order sections at
+    the samples' rate (applied forward and backward: its PSD gain is |H|^4)."""
+    wc = _BAND_CUTOFF * params.band()
+    return butter(_BAND_ORDER, wc / (2 * np.pi), fs=1.0 / params.sample_period_s, output="sos")
+
+
+def band_knot_period(params: VonKarmanLateral) -> float:
+    """The knot period of the ``band_limited`` realization: the largest multiple of the sample
+    period whose Nyquist frequency is at least ``_KNOT_NYQUIST`` times the low-pass's corner."""
+    h = params.sample_period_s
+    m = int(np.floor(np.pi / (_KNOT_NYQUIST * _BAND_CUTOFF * params.band() * h)))
+    return h * max(m, 1)
+
+
+def band_limited_gust(params: VonKarmanLateral, airspeed_m_per_s: float, duration_s: float):
+    """The ``band_limited`` realization over [0, duration_s]: (PiecewisePolynomial, knot times,
+    knot values). The exact samples of ``smooth`` (the same seed, the same noise sequence),
+    zero before t = 0 (the filter starts at rest), low-passed without phase (``band_filter``),
+    then kept at every ``band_knot_period`` and joined by a C2 cubic. Samples run on beyond
+    the end so that neither the backward pass's start nor the spline's end condition reaches
+    the run."""
+    h = params.sample_period_s
+    sos = band_filter(params)
+    pad = int(np.ceil(20 * 2 * np.pi / (_BAND_CUTOFF * params.band()) / h))
+    n = int(np.ceil(duration_s / h)) + pad
+    noise = np.random.default_rng(params.seed).standard_normal(n)
+    y = held_noise_samples(params, airspeed_m_per_s, noise)            # y[k] at k h
+    y = sosfiltfilt(sos, np.concatenate([np.zeros(pad), y]), padtype=None)[pad:]
+    m = int(round(band_knot_period(params) / h))
+    yk = y[::m]
+    t = h * m * np.arange(len(yk))
+    return PiecewisePolynomial.CubicWithContinuousSecondDerivatives(t, yk.reshape(1, -1),
+                                                                     True), t, yk
+
+
 def add_turbulence(builder, params: Turbulence, airspeed_m_per_s: float, name: str = "turbulence",
                    duration_s: float = None):
     """Add the gust source; returns its OutputPort (1: lateral gust velocity, m/s). The smooth
@@ -173,10 +258,12 @@ def add_turbulence(builder, params: Turbulence, airspeed_m_per_s: float, name: s
         return builder.AddNamedSystem(f"{name}_zero", ConstantVectorSource([0.0])).get_output_port()
     require(airspeed_m_per_s > 0, "turbulence.airspeed_m_per_s",
             f"must be > 0, got {airspeed_m_per_s}")
-    if params.realization == "smooth":
+    if params.realization in ("smooth", "band_limited"):
         require(duration_s is not None and duration_s > 0, "turbulence.realization",
-                "smooth needs the run's duration (add_turbulence(..., duration_s=...))")
-        pp, _, _ = smooth_gust(params, airspeed_m_per_s, duration_s)
+                f"{params.realization} needs the run's duration "
+                f"(add_turbulence(..., duration_s=...))")
+        gust = smooth_gust if params.realization == "smooth" else band_limited_gust
+        pp, _, _ = gust(params, airspeed_m_per_s, duration_s)
         src = builder.AddNamedSystem(f"{name}_gust", TrajectorySource(pp, 0, True))
         src._yaw_trajectory = pp          # for integrators outside Drake (engine.flatten)
         return src.get_output_port()
