@@ -254,7 +254,7 @@ def bench(case: str = "kick_and_rest", json: bool = False, duration_s: float = N
         target = max(err_tight, 1e-12)
         out["peers"] = {}
         free = sc.turbulence.__class__.__name__ == "NoTurbulence" or \
-            getattr(sc.turbulence, "realization", "smooth") == "smooth"
+            getattr(sc.turbulence, "realization", "smooth") != "held_noise"
         if free:
             lsoda, rungs = ladder(lambda r: lsoda_figures(sc, r, r * 1e-3), LSODA_RTOLS,
                                   lambda f: rudder_error_deg(f, tight), target, "lsoda")
