@@ -299,8 +299,9 @@ class _Tagged(dict):
         self.tag = tag
 
 
-class _Loader(yaml.SafeLoader):
-    pass
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """PyYAML's safe loader, on libyaml where PyYAML has it (the same nodes, ~10x faster than
+    the pure-Python parser: a study loads a scenario per run)."""
 
 
 def _construct_tagged(loader, suffix, node):
