@@ -3,10 +3,12 @@ values (the parsed Jacobian and logging tapes, the finalized linkage plant of th
 the compiled code): a run through those caches is the same run to the bit as one built from
 nothing. No timing asserted."""
 import numpy as np
+import yaml
 
-from yaw_drake.model import linkage, simulate
+from yaw_drake.model import config, linkage, simulate
 from yaw_drake.model.config import load_scenario
-from yaw_drake.engine import tape
+from yaw_drake.engine import ode as engine_ode, tape
+from yaw_drake.systems import turbulence
 
 BASE = ["simulation.duration_s=0.6"]
 A = BASE + ["rods.front.clearance_m=7.1e-5", "cables.pretension_N=420.0"]
@@ -17,6 +19,8 @@ B = BASE + ["rods.front.clearance_m=5.3e-5", "cables.pretension_N=510.0",
 def _clear_caches():
     tape._PARSED.clear()
     linkage._SHARED_PLANTS.clear()
+    turbulence._gust.cache_clear()
+    engine_ode._SEGMENTS.clear()
 
 
 def _odes(monkeypatch):
@@ -52,5 +56,34 @@ def test_second_run_through_the_caches_equals_a_fresh_build(monkeypatch):
     assert ode_fresh._jac.code is not ode_a._jac.code
     assert ode_b._jac._v is not ode_a._jac._v              # each tape its own slots
     assert ode_b._f is ode_a._f                            # one compiled function
+    # one gust spline read once (the realization depends on the turbulence alone)
+    assert ode_b._splines[0][3] is ode_a._splines[0][3]
+    assert ode_fresh._splines[0][3] is not ode_a._splines[0][3]
+    assert np.array_equal(ode_fresh._pack, ode_b._pack)
     _same(run_b, fresh_b)
     assert not np.array_equal(run_a["rudder_deg"][-5:], run_b["rudder_deg"][-5:])
+
+
+class _PurePythonLoader(yaml.SafeLoader):
+    pass
+
+
+_PurePythonLoader.add_multi_constructor("!", config._construct_tagged)
+
+
+def _plain(v):
+    """A parsed mapping with its tags kept as keys, for comparison."""
+    if isinstance(v, dict):
+        return (getattr(v, "tag", None), {k: _plain(x) for k, x in v.items()})
+    if isinstance(v, list):
+        return [_plain(x) for x in v]
+    return v
+
+
+def test_libyaml_parses_the_scenarios_as_the_python_parser_does():
+    """The scenario loader on libyaml (where PyYAML has it) gives the pure-Python parser's
+    mapping, tags and values, for every package scenario."""
+    text = config.SCENARIOS_FILE.read_text()
+    fast = config.parse_yaml(text, "scenarios")
+    slow = yaml.load(text, Loader=_PurePythonLoader)
+    assert _plain(fast) == _plain(slow) and len(fast) > 5

@@ -94,6 +94,9 @@ def bench(study="monte_carlo", samples=None, workers=2, out_dir="out/doe_bench",
            "duration_s": mean("duration_s"), "wall_total_s": total,
            "wall_connect_s": summary["wall_connect_s"], "wall_runs_s": summary["wall_runs_s"],
            "runs_per_minute": rate,
+           # everything a run costs a worker (build, responses, scheduling): what issue 25
+           # holds against the bench run's wall_s
+           "wall_per_run_per_worker_s": workers * 60.0 / rate if rate else None,
            "mean_run": {"steps": mean("steps"), "derivative_evals": mean("derivative_evals"),
                         "wall_s": mean("wall_s"), "build_s": mean("build_s")},
            "projected_minutes_for_1000_runs": (summary["wall_connect_s"] + full / rate * 60) / 60

@@ -21,6 +21,7 @@ clearances (made rigid in the twin) and static friction (off in the twin).
 """
 import dataclasses as dc
 
+from ..engine.ode import identity_memo
 from ..model.build import Recording
 from ..model.kick import kick_config, run_reference
 from ..model.simulate import run
@@ -75,13 +76,7 @@ _REFERENCE_RESULTS: dict = {}
 
 
 def _reference_result(payload: dict):
-    hit = _REFERENCE_RESULTS.get(id(payload))
-    if hit is None or hit[0] is not payload:
-        if len(_REFERENCE_RESULTS) >= 4:
-            _REFERENCE_RESULTS.pop(next(iter(_REFERENCE_RESULTS)))
-        hit = (payload, result_of(payload))
-        _REFERENCE_RESULTS[id(payload)] = hit
-    return hit[1]
+    return identity_memo(_REFERENCE_RESULTS, payload, result_of, size=4)
 
 
 def kick_run(sc, reference: dict):

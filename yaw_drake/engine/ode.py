@@ -85,9 +85,31 @@ def _scatter(vals, rows, cols, J):
         J[rows[k], cols[k]] = vals[k]
 
 
+# (trajectory, its _cubic_segments) by the trajectory's identity: the runs of a study share
+# one gust spline (systems.turbulence), read once; the trajectory is kept, so its id is not
+# reused while it is here
+_SEGMENTS: dict = {}
+
+
 def _cubic_segments(pp):
     """(breaks, coefs[segment, row, power]) of a PiecewisePolynomial of degree <= 3 with one
     column, or None."""
+    return identity_memo(_SEGMENTS, pp, _read_cubic_segments)
+
+
+def identity_memo(cache: dict, obj, make, size: int = 8):
+    """``make(obj)``, kept in ``cache`` by the identity of ``obj`` (held with it, so that the id
+    is not reused while it is there); the oldest of ``size`` entries dropped first."""
+    hit = cache.get(id(obj))
+    if hit is None or hit[0] is not obj:
+        if len(cache) >= size:
+            cache.pop(next(iter(cache)))
+        hit = (obj, make(obj))
+        cache[id(obj)] = hit
+    return hit[1]
+
+
+def _read_cubic_segments(pp):
     n = pp.get_number_of_segments()
     if pp.cols() != 1 or any(pp.getSegmentPolynomialDegree(i) > 3 for i in range(n)):
         return None

@@ -52,6 +52,7 @@ the smooth form equals the held-noise filter driven by the same w_k
 """
 
 import dataclasses as dc
+import functools
 import typing
 
 import numpy as np
@@ -249,6 +250,16 @@ def band_limited_gust(params: VonKarmanLateral, airspeed_m_per_s: float, duratio
                                                                      True), t, yk
 
 
+@functools.lru_cache(maxsize=8)
+def _gust(fields: tuple, airspeed_m_per_s: float, duration_s: float):
+    """The smooth or band_limited realization's spline, one per (parameters, airspeed,
+    duration) in a process: the runs of a study that share them share one object (read only:
+    a TrajectorySource keeps its own copy, the compiled ODE reads its segments)."""
+    params = VonKarmanLateral(*fields)
+    gust = smooth_gust if params.realization == "smooth" else band_limited_gust
+    return gust(params, airspeed_m_per_s, duration_s)[0]
+
+
 def add_turbulence(builder, params: Turbulence, airspeed_m_per_s: float, name: str = "turbulence",
                    duration_s: float = None):
     """Add the gust source; returns its OutputPort (1: lateral gust velocity, m/s). The smooth
@@ -262,8 +273,7 @@ def add_turbulence(builder, params: Turbulence, airspeed_m_per_s: float, name: s
         require(duration_s is not None and duration_s > 0, "turbulence.realization",
                 f"{params.realization} needs the run's duration "
                 f"(add_turbulence(..., duration_s=...))")
-        gust = smooth_gust if params.realization == "smooth" else band_limited_gust
-        pp, _, _ = gust(params, airspeed_m_per_s, duration_s)
+        pp = _gust(dc.astuple(params), float(airspeed_m_per_s), float(duration_s))
         src = builder.AddNamedSystem(f"{name}_gust", TrajectorySource(pp, 0, True))
         src._yaw_trajectory = pp          # for integrators outside Drake (engine.flatten)
         return src.get_output_port()
