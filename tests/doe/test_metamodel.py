@@ -24,10 +24,10 @@ def _test_q2(meta, f, dim, rng):
 
 def test_pce_on_ishigami_cross_validation_predicts_the_test_error():
     rng = np.random.default_rng(0)
-    U = rng.random((400, 3))
+    U = rng.random((300, 3))
     meta = mm.fit(U, ishigami(U))
     q2, rmse = _test_q2(meta, ishigami, 3, rng)
-    assert meta.kind == "pce" and meta.n == 400
+    assert meta.kind == "pce" and meta.n == 300
     assert meta.q2 > 0.95 and q2 > 0.95
     assert abs(meta.q2 - q2) < 0.03
     assert meta.residual_sd == pytest.approx(rmse, rel=0.35)

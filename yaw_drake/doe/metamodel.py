@@ -8,7 +8,8 @@ function of ``U``, never of the physical values.
 
 * ``kind="pce"`` (the default): a sparse polynomial chaos expansion, Legendre polynomials
   orthonormal for Uniform(0, 1), a hyperbolic (q-norm) truncation of the candidate basis
-  (``q`` 0.5: interactions of high order are admitted only at low degree), the terms chosen by
+  beyond 4 inputs (``q`` 0.5: interactions of high order are admitted only at low degree;
+  the full total-degree basis, q 1, up to 4 inputs), the terms chosen by
   LARS with the corrected leave-one-out error (``LeastSquaresMetaModelSelectionFactory``), and
   the total degree chosen by K-fold cross-validation: degrees 1, 2, ... are tried until the
   cross-validated Q2 has not improved for two degrees running, and the best is kept. Each fold
@@ -40,7 +41,10 @@ from ..errors import require
 log = logging.getLogger(__name__)
 
 KINDS = ("pce", "kriging")
-Q_NORM = 0.5          # hyperbolic truncation; assumed: 0.5 measured best on a 14-d test (above)
+Q_NORM = 0.5          # hyperbolic truncation beyond FULL_BASIS_DIMS inputs; measured (above)
+FULL_BASIS_DIMS = 4   # up to this many inputs the full total-degree basis (q 1) is affordable;
+#                       q 0.5 there biased Ishigami's ST(x1) to 0.545 (exact 0.558): it admits
+#                       x1 * x3**4 only from degree 9 and x1**3 * x3**4 from 14
 FOLDS = 5             # K-fold cross-validation; assumed: the usual 5 (bias/variance compromise)
 MAX_DEGREE = 12       # the last total degree tried (Ishigami needs 10-12 at a few hundred runs)
 SCALE_BOUNDS = (0.05, 2.0)    # Kriging length scales; assumed: below 0.05 of a tolerance's
@@ -94,10 +98,11 @@ def _clean(U, y, where):
     return U, y
 
 
-def fit_pce(U, y, degree, q=Q_NORM):
+def fit_pce(U, y, degree, q=None):
     """Sparse PCE of total degree ``degree`` (hyperbolic q-norm truncation, LARS with the
     corrected leave-one-out error). Returns the OpenTURNS ``FunctionalChaosResult``."""
     k = U.shape[1]
+    q = default_q(k) if q is None else q
     dist = ot.JointDistribution([ot.Uniform(0.0, 1.0)] * k)
     enum = ot.HyperbolicAnisotropicEnumerateFunction(k, q)
     basis = ot.OrthogonalProductPolynomialFactory([ot.LegendreFactory()] * k, enum)
@@ -155,9 +160,15 @@ def _scores(y, pred):
     return 1.0 - sse / float(np.sum((y - y.mean()) ** 2)), float(np.sqrt(sse / len(y)))
 
 
-def fit(U, y, kind="pce", seed=0, max_degree=MAX_DEGREE, q=Q_NORM) -> Metamodel:
+def default_q(k) -> float:
+    """The PCE's q-norm for k inputs: 1 (full total-degree basis) up to FULL_BASIS_DIMS."""
+    return 1.0 if k <= FULL_BASIS_DIMS else Q_NORM
+
+
+def fit(U, y, kind="pce", seed=0, max_degree=MAX_DEGREE, q=None) -> Metamodel:
     """Fit a metamodel of ``y`` over the unit-cube coordinates ``U`` (n, k); NaN rows are
-    dropped. ``seed`` sets the folds. See the module docstring for the settings."""
+    dropped. ``seed`` sets the folds; ``q`` the PCE's q-norm (None: ``default_q(k)``). See
+    the module docstring for the settings."""
     where = "metamodel.fit"
     require(kind in KINDS, where, f"kind must be one of {KINDS}, got {kind!r}")
     U, y = _clean(U, y, where)
@@ -169,6 +180,7 @@ def fit(U, y, kind="pce", seed=0, max_degree=MAX_DEGREE, q=Q_NORM) -> Metamodel:
         settings = {"dimension": k, "covariance": str(cov), "trend": "constant",
                     "folds": FOLDS, "cv": "hyperparameters of the full fit reused per fold"}
         return Metamodel("kriging", n, q2, sd, settings, res)
+    q = default_q(k) if q is None else float(q)
     history, best = [], None
     for degree in range(1, int(max_degree) + 1):
         q2_d, sd_d = _scores(y, _cv(U, y, seed, lambda a, b: fit_pce(a, b, degree, q)))
