@@ -7,7 +7,7 @@ import yaml
 
 from yaw_drake.model import config, linkage, simulate
 from yaw_drake.model.config import load_scenario
-from yaw_drake.engine import ode as engine_ode, tape
+from yaw_drake.engine import ode as engine_ode, structure, tape
 from yaw_drake.systems import turbulence
 
 BASE = ["simulation.duration_s=0.6"]
@@ -21,6 +21,7 @@ def _clear_caches():
     linkage._SHARED_PLANTS.clear()
     turbulence._gust.cache_clear()
     engine_ode._SEGMENTS.clear()
+    structure._PLANS.clear()
 
 
 def _odes(monkeypatch):
@@ -60,6 +61,10 @@ def test_second_run_through_the_caches_equals_a_fresh_build(monkeypatch):
     assert ode_b._splines[0][3] is ode_a._splines[0][3]
     assert ode_fresh._splines[0][3] is not ode_a._splines[0][3]
     assert np.array_equal(ode_fresh._pack, ode_b._pack)
+    # B's parameters read from A's plan are those the writers give B's fresh build
+    assert len(structure._PLANS) == 1
+    for k in ("_p_rhs", "_p_jac", "_p_log"):
+        assert np.array_equal(getattr(ode_b, k), getattr(ode_fresh, k)), k
     _same(run_b, fresh_b)
     assert not np.array_equal(run_a["rudder_deg"][-5:], run_b["rudder_deg"][-5:])
 

@@ -81,6 +81,8 @@ class _Writer:
     def __init__(self, dag: Dag, names: dict):
         self.dag, self.names = dag, names          # variable id -> source (x[3], t)
         self.lines, self.params, self._local = [], [], {}
+        self.origins = []        # per parameter: (DAG node id, position of the literal
+                                 # among its args, or -1: the node is the constant)
         # shapes depend on the DAG and the names alone: kept on the DAG for the next writer
         # of the same model (the derivatives, their Jacobian, the logged signals)
         memo = dag.__dict__.setdefault("_writer_shapes", {})
@@ -119,8 +121,8 @@ class _Writer:
             # equal constants one node, and values coincide by chance (a v/(r g) with r g one
             # to the last bit equals v for some v and not for others), which renumbered the
             # parameters and made a new function to compile for a run of a tolerance study
-            return self.const(float(self.dag._leaf_expr[i].Evaluate()))
-        src = self.node(n)
+            return self.const(float(self.dag._leaf_expr[i].Evaluate()), (i, -1))
+        src = self.node(n, i)
         name = f"n{len(self.lines)}"
         self.lines.append(f"    {name} = {src}")
         self._local[i] = name
@@ -130,11 +132,17 @@ class _Writer:
         """The sources of ``roots`` (the writer's lines computing them appended)."""
         return [self.ref(r) for r in roots]
 
-    def const(self, c: float) -> str:
+    def const(self, c: float, origin=None) -> str:
         if c in _LITERALS:
             return repr(c)
         self.params.append(c)
+        self.origins.append(origin)
         return f"p[{len(self.params) - 1}]"
+
+    def lit(self, i, x) -> str:
+        """``const`` of the literal ``x``, an argument of node i."""
+        pos = next(k for k, a in enumerate(self.dag.nodes[i].args) if a is x)
+        return self.const(float(x.value), (i, pos))
 
     def _ordered(self, n):
         """The node's operands, commutative ones by shape (leading constant term kept first)."""
@@ -146,9 +154,8 @@ class _Writer:
         rest.sort(key=lambda a: self.shape(a) if not isinstance(a, _Lit) else "")
         return head + rest
 
-    def node(self, n) -> str:
-        a = [self.const(float(x.value)) if isinstance(x, _Lit) else self.ref(x)
-             for x in self._ordered(n)]
+    def node(self, n, i) -> str:
+        a = [self.lit(i, x) if isinstance(x, _Lit) else self.ref(x) for x in self._ordered(n)]
         k = n.kind
         if n.is_expr:
             if k == _EK.Add:

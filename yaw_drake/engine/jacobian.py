@@ -111,7 +111,7 @@ class _JacobianWriter(_Writer):
         if k == _EK.Add:
             return self._linear([("1.0", g) for g in grads])
         if k == _EK.Mul:
-            coef = [self.const(float(a.value)) for a in args if isinstance(a, _Lit)]
+            coef = [self.lit(i, a) for a in args if isinstance(a, _Lit)]
             pairs = []
             for m, g in enumerate(grads):
                 if not g:
@@ -161,17 +161,18 @@ class _JacobianWriter(_Writer):
 
 
 def generate_jacobian(name: str, args: str, names: dict, roots, state_vars,
-                      bindings: dict = None, dag=None):
+                      bindings: dict = None, dag=None, writers: list = None):
     """Source of ``def name(<args>)`` writing the structural non-zeros of d roots / d
     state_vars into ``out`` in compressed-sparse-column order; returns (source, parameters,
-    rows, cols). ``names``/``bindings``/``dag`` as ``compiled.generate_function``."""
+    rows, cols). ``names``/``bindings``/``dag`` as ``compiled.generate_function``; the writer
+    is appended to ``writers`` if given (its parameters' ``origins``)."""
     index = {v.get_id(): j for j, v in enumerate(state_vars)}
-    holder = {}
+    holder = writers if writers is not None else []
 
     def writer(dag, nm):
-        holder["w"] = _JacobianWriter(dag, nm, index)
-        return holder["w"]
+        holder.append(_JacobianWriter(dag, nm, index))
+        return holder[-1]
     src, params = generate_function(name, args, names, roots, bindings, writer=writer,
                                     dag=dag)
-    w = holder["w"]
+    w = holder[-1]
     return src, params, np.array(w.rows, dtype=np.int64), np.array(w.cols, dtype=np.int64)

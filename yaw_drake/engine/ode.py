@@ -27,13 +27,11 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import Simulator
 
-from .compiled import compile_functions, generate_function
+from .compiled import compile_functions
 from .cse import Dag, _deep_recursion
 from .flatten import FlatOde, NotFlattenable
-from .jacobian import generate_jacobian
+from .structure import code_plan
 from .tape import Tape
-
-_ARGS = "t, x, w, p, out"
 
 
 @numba.njit(cache=True, nogil=True)
@@ -142,13 +140,11 @@ class CompiledOde:
         log_roots = [e for k in self.log_names for e in flat.logged[k]]
         with _deep_recursion():        # one DAG for the three functions (shared signals once)
             dag = Dag(list(flat.xdot) + log_roots, flat.bindings)
-        xdot_ids, log_ids = dag.roots[:self.n], dag.roots[self.n:]
-        rhs_src, self._p_rhs = generate_function(f"ode_rhs_{tag}", _ARGS, names, xdot_ids,
-                                                 dag=dag)
-        jac_src, self._p_jac, self.rows, self.cols = generate_jacobian(
-            f"ode_jac_{tag}", _ARGS, names, xdot_ids, flat.x, dag=dag)
-        log_src, self._p_log = generate_function(f"ode_logged_{tag}", _ARGS, names, log_ids,
-                                                 dag=dag)
+            # the code of this structure (written once per process), the values of this model
+            plan, (self._p_rhs, self._p_jac, self._p_log) = code_plan(
+                dag, names, dag.roots[:self.n], dag.roots[self.n:], flat.x, tag)
+        rhs_src, jac_src, log_src = plan.rhs_src, plan.jac_src, plan.log_src
+        self.rows, self.cols = plan.rows, plan.cols
         self._f = compile_functions({f"ode_rhs_{tag}": rhs_src})[f"ode_rhs_{tag}"]
         nx, nw = self.n, len(flat.w)
         if compiled_jacobian:
