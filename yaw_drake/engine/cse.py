@@ -16,6 +16,8 @@ import pydrake.symbolic as sym
 
 _EK = sym.ExpressionKind
 _LEAF = (_EK.Var, _EK.Constant)
+_VAR, _CONST = _EK.Var, _EK.Constant
+_EXPR, _FORMULA = sym.Expression, sym.Formula
 
 
 @contextmanager
@@ -56,39 +58,44 @@ class Dag:
             self.roots = [self._intern(r) for r in roots]
 
     def _intern(self, e) -> int:
-        is_expr = isinstance(e, sym.Expression)
+        # ~7.8k calls for the ~1k nodes of the closed loop (pydrake gives a shared subtree no
+        # identity, so each occurrence is walked): kept lean, type checks by identity
         kind = e.get_kind()
-        if is_expr and kind == _EK.Var:
+        is_expr = type(e) is _EXPR
+        ids = self._ids
+        if is_expr and kind == _CONST:
+            key = ("c", float(e.Evaluate()).hex())
+        elif is_expr and kind == _VAR:
             vid = e.Unapply()[1][0].get_id()
             key = ("v", vid)
-            if vid in self._bindings and key not in self._ids:
-                self._ids[key] = self._intern(self._bindings[vid])
-        elif is_expr and kind == _EK.Constant:
-            key = ("c", float(e.Evaluate()).hex())
+            if vid in self._bindings and key not in ids:
+                ids[key] = self._intern(self._bindings[vid])
         else:
-            key = None
-        if key is not None:
-            if key not in self._ids:
-                self._ids[key] = len(self.nodes)
-                self._leaf_expr[len(self.nodes)] = e
-                self.nodes.append(_Node(True, kind, None, [], 1))
-            return self._ids[key]
-        func, raw = e.Unapply()
-        args, ckey, size = [], [], 1
-        for a in raw:
-            if isinstance(a, (sym.Expression, sym.Formula)):
-                i = self._intern(a)
-                args.append(i)
-                ckey.append(i)
-                size += self.nodes[i].size
-            else:
-                args.append(_Lit(a))
-                ckey.append(("lit", repr(a)))
-        key = (is_expr, kind, tuple(ckey))
-        if key not in self._ids:
-            self._ids[key] = len(self.nodes)
-            self.nodes.append(_Node(is_expr, kind, func, args, size))
-        return self._ids[key]
+            func, raw = e.Unapply()
+            nodes = self.nodes
+            args, ckey, size = [], [], 1
+            for a in raw:
+                t = type(a)
+                if t is _EXPR or t is _FORMULA:
+                    i = self._intern(a)
+                    args.append(i)
+                    ckey.append(i)
+                    size += nodes[i].size
+                else:
+                    args.append(_Lit(a))
+                    ckey.append(("lit", repr(a)))
+            key = (is_expr, kind, tuple(ckey))
+            i = ids.get(key)
+            if i is None:
+                i = ids[key] = len(nodes)
+                nodes.append(_Node(is_expr, kind, func, args, size))
+            return i
+        i = ids.get(key)
+        if i is None:
+            i = ids[key] = len(self.nodes)
+            self._leaf_expr[i] = e
+            self.nodes.append(_Node(True, kind, None, [], 1))
+        return i
 
     def is_leaf(self, i):
         n = self.nodes[i]
