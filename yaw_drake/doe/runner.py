@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..runtime.parallel import Runner
 from .execute import execute
+from .fleet import run_fleet
 from .plan import make_plan
 from .report import write_report
 from .store import Store
@@ -19,6 +20,9 @@ def run_study(study, out_dir, workers=2, scheduler=None, overrides=(), progress=
     ``client``: an existing Dask client to use (tests share one); else ``scheduler`` or a
     LocalCluster of ``workers``. Returns the docs/interfaces.md summary."""
     study = load_study(study) if isinstance(study, (str, Path)) else study
+    if study.fleet is not None:
+        return _fleet(study, out_dir, workers, scheduler, overrides, progress, retry_failed,
+                      client)
     plan = make_plan(study, overrides)
     gc.collect()     # free the checked scenarios (pydrake objects) here, in the main thread,
                      # not later in one of the Dask client's threads
@@ -44,3 +48,18 @@ def run_study(study, out_dir, workers=2, scheduler=None, overrides=(), progress=
         if report:
             summary["summary"] = write_report(plan, store, rows, runner)
         return summary
+
+
+def _fleet(study, out_dir, workers, scheduler, overrides, progress, retry_failed, client):
+    """A study with a ``fleet:`` block: its stages (``doe.fleet``), each a store under
+    ``out_dir``; the summary's counts are over every stage's runs."""
+    make_plan(study, overrides)       # every level checked before a cluster starts
+    gc.collect()
+    with Runner(None if client is not None else scheduler, workers, progress, client) as runner:
+        s = run_fleet(study, out_dir, runner, overrides, retry_failed=retry_failed)
+    stages = s["cost"]["stages"]
+    return {"study": study.name, "runs_total": sum(t["runs"] for t in stages),
+            "runs_done": sum(t["runs_succeeded"] + t["runs_failed"] for t in stages),
+            "runs_succeeded": sum(t["runs_succeeded"] for t in stages),
+            "runs_computed_now": s["cost"]["runs_computed_now"],
+            "out": str(out_dir), "summary": s}
