@@ -78,23 +78,26 @@ factors:
       new: {type: uniform, low: 4.4038, high: 6.0052}
       limit: {side: upper, from: 6.0052, floor: 4.6, unit: lbf}
       source: "new: sec. 4.3.2 (0.9 lbf) x sec. 5.3.2's ratio range; acceptance limit: assumed"
-  # Part properties no inspection sees (their spread only).
+  # Part properties no inspection sees (their spread only). The friction law's transition
+  # velocity and pre-sliding are held by chapter 5 at the values sec. 5.3.2.1 chose; here they
+  # vary over the fleet about those values (the monte_carlo study spans Table 5.2's whole test
+  # range instead, which is what the law could be, not how aircraft differ).
   - name: transition_velocity
     paths: [friction.forward_cable.transition_velocity, friction.aft_cable.transition_velocity,
             friction.pedal.transition_velocity, friction.summing.transition_velocity,
             friction.input_link.transition_velocity, actuator.friction.transition_velocity_m_per_s]
     unit: m/s
     fleet:
-      new: {type: loguniform, low: 1.016e-5, high: 1.016e-2}
-      source: "Table 5.2's levels 4e-4 and 0.4 in/s, log-uniform between (assumed)"
+      new: {type: lognormal, median: 1.016e-2, p95: 2.032e-2}
+      source: "sec. 5.3.2.1 fixes 0.4 in/s for chapter 5; its spread over the fleet assumed: a factor 2 at 95 % (lubricant and temperature). Table 5.2's 4e-4..0.4 in/s is a test range of the friction law, not a fleet's spread"
   - name: pre_sliding
     paths: [friction.forward_cable.max_stiction_deformation, friction.aft_cable.max_stiction_deformation,
             friction.pedal.max_stiction_deformation, friction.summing.max_stiction_deformation,
             friction.input_link.max_stiction_deformation, actuator.friction.max_stiction_deformation_m]
     unit: m
     fleet:
-      new: {type: uniform, low: 1.0e-6, high: 5.08e-6}
-      source: "Table 5.2's 0.0002 in and below (assumed uniform)"
+      new: {type: uniform, low: 2.54e-6, high: 5.08e-6}
+      source: "sec. 5.3.2.1 fixes 0.0002 in (5.08 um) for chapter 5; assumed: the fleet's parts between half of it and it"
   - name: cable_installation_factor
     paths: [cables.installation_factor]
     fleet:
