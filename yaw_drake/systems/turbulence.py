@@ -22,18 +22,19 @@ at h = 0.01 s); the Dutch roll (2 rad/s) and the aircraft modes lie far below.
 Three realizations of that same process (``realization``):
 * ``band_limited`` (default): the exact samples below, low-passed without phase (Butterworth
   of order 8 forward and backward, corner 1.4 x the band: the PSD within 1 % up to the band,
-  -12 dB at the corner), kept every ``band_knot_period`` (the knots' Nyquist frequency 3x
+  -6 dB at the corner), kept every ``band_knot_period`` (the knots' Nyquist frequency 3x
   the corner) and joined by a C2 cubic. The band (``band_rad_per_s``) defaults to 20 rad/s,
   or to pi / (4.2 h) where the sample period h does not allow it (kick_and_rest's 0.05 s:
   15 rad/s). Why 20 rad/s: what the gust drives lies below it, the Dutch roll (~2 rad/s), the
-  roll mode (2.6 rad/s) and the yaw damper's loop; above it the Von Karman spectrum holds 4 %
-  of sigma^2 (its -5/3 tail): measured on
-  ch5_kick_closed_loop 30 s, bands of 10, 20 and 40 rad/s give the same steps (21.5-23k) and
+  roll mode (2.6 rad/s cruise, 4.3 yaw-kick case) and the yaw damper's loop; above it the
+  Von Karman spectrum holds 4 % of sigma^2 (its -5/3 tail): measured on ch5_kick_closed_loop
+  30 s, bands of 10, 20 and 40 rad/s give the same steps (21.5-23k) and
   the rudder's peaks of 20 and 40 rad/s agree to 1e-5 deg (docs/performance.md). The step
   size is no longer the gust's: the spline through the raw samples has a third derivative
   that jumps at every knot by as much as the signal's own (its content up to the samples'
-  Nyquist frequency), which a variable-order BDF cannot step over at its higher orders; the
-  band-limited signal's jumps are smaller by (band x knot period)^k. Its variance is the
+  Nyquist frequency), which a variable-order BDF cannot step over at its higher orders; a
+  band-limited signal's spline has jumps as small as its content near the knots' Nyquist
+  frequency, which the low-pass has removed. Its variance is the
   band's, sigma^2 less the tail cut (0.967 sigma^2 at 20 rad/s and h = 10 ms).
 * ``smooth``: the exact samples x_{k+1} = Phi x_k + Gamma w_k of the held-noise filter
   (Phi = e^{A h}, Gamma = int_0^h e^{A s} ds B; numpy's generator, ``seed``) are computed
