@@ -81,8 +81,8 @@ class _Writer:
     def __init__(self, dag: Dag, names: dict):
         self.dag, self.names = dag, names          # variable id -> source (x[3], t)
         self.lines, self.params, self._local = [], [], {}
-        self.origins = []        # per parameter: (DAG node id, position of the literal
-                                 # among its args, or -1: the node is the constant)
+        self.origins = []        # per parameter where it was read: (the node whose operand it
+                                 # is, the operand's position in _ordered), (-1, root index)
         # shapes depend on the DAG and the names alone: kept on the DAG for the next writer
         # of the same model (the derivatives, their Jacobian, the logged signals)
         memo = dag.__dict__.setdefault("_writer_shapes", {})
@@ -105,7 +105,9 @@ class _Writer:
         self._shape[i] = key
         return key
 
-    def ref(self, i) -> str:
+    def ref(self, i, at=None) -> str:
+        """The source of node i; ``at`` (parent node, operand position) where it is read, the
+        origin of a constant's parameter."""
         if i in self._local:
             return self._local[i]
         n = self.dag.nodes[i]
@@ -121,7 +123,7 @@ class _Writer:
             # equal constants one node, and values coincide by chance (a v/(r g) with r g one
             # to the last bit equals v for some v and not for others), which renumbered the
             # parameters and made a new function to compile for a run of a tolerance study
-            return self.const(float(self.dag._leaf_expr[i].Evaluate()), (i, -1))
+            return self.const(float(self.dag._leaf_expr[i].Evaluate()), at)
         src = self.node(n, i)
         name = f"n{len(self.lines)}"
         self.lines.append(f"    {name} = {src}")
@@ -130,7 +132,7 @@ class _Writer:
 
     def outputs(self, roots) -> list:
         """The sources of ``roots`` (the writer's lines computing them appended)."""
-        return [self.ref(r) for r in roots]
+        return [self.ref(r, (-1, k)) for k, r in enumerate(roots)]
 
     def const(self, c: float, origin=None) -> str:
         if c in _LITERALS:
@@ -139,10 +141,9 @@ class _Writer:
         self.origins.append(origin)
         return f"p[{len(self.params) - 1}]"
 
-    def lit(self, i, x) -> str:
-        """``const`` of the literal ``x``, an argument of node i."""
-        pos = next(k for k, a in enumerate(self.dag.nodes[i].args) if a is x)
-        return self.const(float(x.value), (i, pos))
+    def lit(self, i, k, x) -> str:
+        """``const`` of the literal ``x``, operand k of node i (in ``_ordered``)."""
+        return self.const(float(x.value), (i, k))
 
     def _ordered(self, n):
         """The node's operands, commutative ones by shape (leading constant term kept first)."""
@@ -155,7 +156,8 @@ class _Writer:
         return head + rest
 
     def node(self, n, i) -> str:
-        a = [self.lit(i, x) if isinstance(x, _Lit) else self.ref(x) for x in self._ordered(n)]
+        a = [self.lit(i, k, x) if isinstance(x, _Lit) else self.ref(x, (i, k))
+             for k, x in enumerate(self._ordered(n))]
         k = n.kind
         if n.is_expr:
             if k == _EK.Add:

@@ -40,15 +40,15 @@ class _JacobianWriter(_Writer):
         self.grad = {}                        # node id -> {column: source}
         self.rows, self.cols = [], []
 
-    def ref(self, i) -> str:
-        src = super().ref(i)
+    def ref(self, i, at=None) -> str:
+        src = super().ref(i, at)
         if i not in self.grad:
             self.grad[i] = self._gradient(i, src)
         return src
 
     def outputs(self, roots) -> list:
-        for r in roots:
-            self.ref(r)
+        for k, r in enumerate(roots):
+            self.ref(r, (-1, k))
         entries = sorted((j, row) for row, r in enumerate(roots) for j in self.grad[r])
         self.rows = [row for _, row in entries]
         self.cols = [j for j, _ in entries]
@@ -102,16 +102,16 @@ class _JacobianWriter(_Writer):
         if n.kind == _EK.Constant or n.kind in _PIECEWISE_CONSTANT:
             return {}
         args = self._ordered(n)
-        kids = [a for a in args if not isinstance(a, _Lit)]
-        grads = [self.grad[a] for a in kids]
+        kids = [(k, a) for k, a in enumerate(args) if not isinstance(a, _Lit)]
+        grads = [self.grad[a] for _, a in kids]
         if not any(grads):
             return {}
-        src = [self.ref(a) for a in kids]
+        src = [self.ref(a, (i, k)) for k, a in kids]
         k = n.kind
         if k == _EK.Add:
             return self._linear([("1.0", g) for g in grads])
         if k == _EK.Mul:
-            coef = [self.lit(i, a) for a in args if isinstance(a, _Lit)]
+            coef = [self.lit(i, k, a) for k, a in enumerate(args) if isinstance(a, _Lit)]
             pairs = []
             for m, g in enumerate(grads):
                 if not g:
