@@ -11,6 +11,7 @@ import socket
 import time
 import traceback
 
+import dask
 import numpy as np
 
 from ..errors import InputError, RunError
@@ -18,6 +19,15 @@ from .energy import energy_breakdown
 from .payload import check_finite, payload_of, scenario_of
 from .protocols import reference_function, run_function
 from .responses import ResponseSpec, compute
+
+# Dask's workers sample every task thread's stack every 10 ms for the dashboard's profile
+# (``distributed.worker.profile``); a run walks its expression DAG by deep recursion, and the
+# sampling cost a Monte Carlo run ~0.1 s of CPU (0.48 -> 0.38 s a run, docs/performance.md).
+# Off for the workers of a LocalCluster started from a process that imported this (the
+# driver: its Nannies hand their workers its config), unless the environment says otherwise;
+# workers started separately take DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False.
+if "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED" not in os.environ:
+    dask.config.set({"distributed.worker.profile.enabled": False})
 
 
 def reference_task(task: dict) -> dict:
