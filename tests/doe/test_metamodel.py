@@ -89,3 +89,21 @@ def test_p_exceed_counts_the_scatter():
 def test_bad_input(U, y, kind):
     with pytest.raises(InputError):
         mm.fit(U, y, kind=kind)
+
+
+def test_local_scatter_follows_heteroscedastic_noise():
+    """Noise whose sd grows fivefold across x0: the scatter model says so, and P(exceed)
+    counts the local scatter (more where it is large) rather than one average."""
+    rng = np.random.default_rng(11)
+    U = rng.random((600, 3))
+    sd = 0.02 + 0.08 * U[:, 0]
+    y = U[:, 1] + sd * rng.standard_normal(600)
+    meta = mm.fit(U, y)
+    lo, hi = meta.predict_sd(np.array([[0.05, 0.5, 0.5], [0.95, 0.5, 0.5]]))
+    assert 2.5 < hi / lo < 10 and abs(hi - 0.096) < 0.03
+    # exceedances of 1.05 happen only where x1 ~ 1: mostly where x0 is large (more scatter)
+    Ut = rng.random((4000, 3))
+    yt = Ut[:, 1] + (0.02 + 0.08 * Ut[:, 0]) * rng.standard_normal(4000)
+    truth = float(np.mean(yt > 1.05))
+    p = mm.p_exceed(meta, Ut, 1.05, two_sided=False)
+    assert abs(p - truth) < 4 * np.sqrt(truth / 4000) + 0.002

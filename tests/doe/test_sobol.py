@@ -3,7 +3,7 @@ indices (a = 7, b = 0.1; Sobol' and Levitan 1999)."""
 import numpy as np
 import pytest
 
-from yaw_drake.doe import sobol
+from yaw_drake.doe import metamodel, sobol
 from yaw_drake.errors import InputError
 
 A, B = 7.0, 0.1
@@ -71,3 +71,21 @@ def test_too_few_runs_is_not_converged():
 def test_bad_input():
     with pytest.raises(InputError):
         sobol.sobol_indices(np.random.default_rng(0).random((50, 3)), np.zeros(50), ["a", "b"])
+
+
+def test_indices_of_coefficients_equal_openturns_and_basis_refit_covers():
+    U = np.random.default_rng(5).random((300, 3))
+    y = ishigami(U)
+    meta = metamodel.fit(U, y)
+    s1, st = sobol._indices(meta.result, 3)
+    psi, multi = sobol._basis(meta.result, U)
+    coef = np.linalg.lstsq(psi, y, rcond=None)[0]
+    a1, at = sobol.indices_of(coef, multi)
+    assert np.allclose(a1, s1, atol=1e-6) and np.allclose(at, st, atol=1e-6)
+    res = sobol.sobol_indices(U, y, ["x1", "x2", "x3"], bootstrap=60, seed=2, meta=meta,
+                              refit="basis")
+    assert res["refit"] == "basis" and "coefficients" in res["method"]
+    for name, (t1, tt) in analytic().items():
+        d = res["indices"][name]
+        assert d["S1_ci95"][0] - 0.01 <= t1 <= d["S1_ci95"][1] + 0.01
+        assert d["ST_ci95"][0] - 0.01 <= tt <= d["ST_ci95"][1] + 0.01

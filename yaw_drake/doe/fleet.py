@@ -245,9 +245,13 @@ def manual_round(f, value, digits=3):
     return min(max(v, lo), hi)
 
 
-def _allocate(study, spec, u, y, thr, aim, seed):
+def _allocate(study, spec, u, y, thr, aim, seed, meta=None):
     ok = np.isfinite(y)
-    meta = metamodel.fit(u[ok], y[ok], kind=spec.metamodel, seed=seed)
+    if meta is None:
+        w0 = time.perf_counter()
+        meta = metamodel.fit(u[ok], y[ok], kind=spec.metamodel, seed=seed)
+        log.info("fleet: %s metamodel on %d runs, q2 %.3f, %.0f s", meta.kind, meta.n, meta.q2,
+                 time.perf_counter() - w0)
     alloc = Allocator(study, meta, thr, spec.two_sided)
     bounds = {f.name: (f.tolerance.limit.from_, f.tolerance.limit.floor)
               for f in study.factors if f.tolerance.limited}
@@ -292,9 +296,13 @@ def run_fleet(study, out_dir, runner, overrides=(), retry_failed=False) -> dict:
     conv = reliability.convergence(ex)
     sampled = write_report(plan, store, rows, runner)
     ok = np.isfinite(y)
+    w0 = time.perf_counter()
+    meta = metamodel.fit(u[ok], y[ok], kind="pce", seed=study.design.seed)
+    log.info("fleet: PCE on the survey's %d runs, degree %d, q2 %.3f, %.0f s", meta.n,
+             meta.settings["degree"], meta.q2, time.perf_counter() - w0)
     sob = sobol.sobol_indices(u[ok], y[ok], [f.name for f in study.factors],
                               bootstrap=int(spec.sobol.get("bootstrap", 100)),
-                              seed=study.design.seed)
+                              seed=study.design.seed, meta=meta)
 
     # 2-4. allocate, refine, verify
     n_verify = int(spec.verify["samples"])
@@ -303,7 +311,8 @@ def run_fleet(study, out_dir, runner, overrides=(), retry_failed=False) -> dict:
     U, Y = [u], [y]
     seed = study.design.seed
     rounds = []
-    alloc = _allocate(study, spec, u, y, thr["value"], aim, seed)
+    alloc = _allocate(study, spec, u, y, thr["value"], aim, seed,
+                      meta if spec.metamodel == "pce" else None)
     for i in range(int(spec.refine.get("rounds", 0))):
         n = int(spec.refine.get("samples", 0))
         if not n or not alloc["feasible"]:

@@ -47,6 +47,14 @@ FULL_BASIS_DIMS = 4   # up to this many inputs the full total-degree basis (q 1)
 #                       x1 * x3**4 only from degree 9 and x1**3 * x3**4 from 14
 FOLDS = 5             # K-fold cross-validation; assumed: the usual 5 (bias/variance compromise)
 MAX_DEGREE = 12       # the last total degree tried (Ishigami needs 10-12 at a few hundred runs)
+MAX_DEGREE_MANY = 5   # ... beyond MANY_DIMS inputs: measured on the fleet survey (1,000 runs,
+MANY_DIMS = 8         # 14 inputs, q 0.5): one LARS fit 1.7 s at degree 4, 11 s at 5, 20 s at
+#                       8; 5-fold Q2 0.768 / 0.774 / 0.820 at 4 / 5 / 8, a search to degree
+#                       10 took 740 s. The scatter model (below) carries what degree 5 misses.
+SCATTER_DEGREE = 2    # the PCE of the squared cross-validated residuals (local scatter)
+SCATTER_FLOOR = 0.1   # its variance kept >= this share of the mean squared residual; assumed:
+#                       nowhere is a stick-slip response predicted to better than ~30 % of
+#                       its average error
 SCALE_BOUNDS = (0.05, 2.0)    # Kriging length scales; assumed: below 0.05 of a tolerance's
 #                               range a fitted wiggle is the scatter, not the linkage
 NUGGET_BOUNDS = (1e-8, 10.0)  # nugget factor (noise variance over the amplitude's); assumed
@@ -64,6 +72,18 @@ class Metamodel:
     settings: dict            # what was chosen (degree, q-norm, terms; or the covariance)
     result: object            # the OpenTURNS result (FunctionalChaosResult or KrigingResult)
     cv_history: list = dataclasses.field(default_factory=list)   # [{"degree", "q2"}] for pce
+    scatter: object = None    # FunctionalChaosResult of the squared CV residuals, or None
+    scatter_floor: float = 0.0
+
+    def predict_sd(self, U) -> np.ndarray:
+        """The local scatter at ``U``: the cross-validated residual's RMS where it is
+        measured to vary (a low-degree PCE of the squared residuals), ``residual_sd``
+        everywhere otherwise."""
+        U = _unit(U, "metamodel.predict_sd", self.result_dim)
+        if self.scatter is None:
+            return np.full(len(U), float(self.residual_sd))
+        v = np.asarray(self.scatter.getMetaModel()(ot.Sample(U))).ravel()
+        return np.sqrt(np.maximum(v, self.scatter_floor))
 
     def predict(self, U) -> np.ndarray:
         U = _unit(U, "metamodel.predict", self.result_dim)
@@ -165,7 +185,7 @@ def default_q(k) -> float:
     return 1.0 if k <= FULL_BASIS_DIMS else Q_NORM
 
 
-def fit(U, y, kind="pce", seed=0, max_degree=MAX_DEGREE, q=None) -> Metamodel:
+def fit(U, y, kind="pce", seed=0, max_degree=None, q=None) -> Metamodel:
     """Fit a metamodel of ``y`` over the unit-cube coordinates ``U`` (n, k); NaN rows are
     dropped. ``seed`` sets the folds; ``q`` the PCE's q-norm (None: ``default_q(k)``). See
     the module docstring for the settings."""
@@ -181,20 +201,28 @@ def fit(U, y, kind="pce", seed=0, max_degree=MAX_DEGREE, q=None) -> Metamodel:
                     "folds": FOLDS, "cv": "hyperparameters of the full fit reused per fold"}
         return Metamodel("kriging", n, q2, sd, settings, res)
     q = default_q(k) if q is None else float(q)
+    if max_degree is None:
+        max_degree = MAX_DEGREE if k <= MANY_DIMS else MAX_DEGREE_MANY
     history, best = [], None
     for degree in range(1, int(max_degree) + 1):
-        q2_d, sd_d = _scores(y, _cv(U, y, seed, lambda a, b: fit_pce(a, b, degree, q)))
+        pred = _cv(U, y, seed, lambda a, b: fit_pce(a, b, degree, q))
+        q2_d, sd_d = _scores(y, pred)
         history.append({"degree": degree, "q2": q2_d})
         if best is None or q2_d > best[1]:
-            best = (degree, q2_d, sd_d)
+            best = (degree, q2_d, sd_d, pred)
         elif degree - best[0] >= PATIENCE:
             break
-    degree, q2, sd = best
+    degree, q2, sd, pred = best
     res = fit_pce(U, y, degree, q)
+    r2 = (y - pred) ** 2
+    scatter = fit_pce(U, r2, SCATTER_DEGREE, q) if n >= 50 else None
     settings = {"dimension": k, "degree": degree, "q_norm": q, "basis": "Legendre",
                 "selection": "LARS, corrected leave-one-out", "folds": FOLDS,
-                "terms": int(res.getIndices().getSize())}
-    return Metamodel("pce", n, q2, sd, settings, res, history)
+                "terms": int(res.getIndices().getSize()), "max_degree": int(max_degree),
+                "scatter": None if scatter is None else
+                f"PCE degree {SCATTER_DEGREE} of the squared CV residuals"}
+    return Metamodel("pce", n, q2, sd, settings, res, history, scatter,
+                     SCATTER_FLOOR * float(np.mean(r2)))
 
 
 def p_exceed(meta: Metamodel, U, threshold, two_sided=True) -> float:
@@ -205,10 +233,10 @@ def p_exceed(meta: Metamodel, U, threshold, two_sided=True) -> float:
     error and the run's own scatter (stick-slip), so a smooth surface does not claim the
     fleet is cleaner than the runs showed. With a residual of 0 this is the plain share."""
     mu = meta.predict(U)
-    s = float(meta.residual_sd)
-    if s <= 0.0:
+    if float(meta.residual_sd) <= 0.0:
         hit = (np.abs(mu) > threshold) if two_sided else (mu > threshold)
         return float(np.mean(hit))
+    s = meta.predict_sd(U)
     p = stats.norm.sf((threshold - mu) / s)
     if two_sided:
         p = p + stats.norm.cdf((-threshold - mu) / s)
