@@ -31,7 +31,9 @@ Stages, each a resumable store under ``--out`` (a stage already run computes not
 3. ``refine_<i>``: runs drawn at that allocation, added to the metamodel's data, allocation
    again (the tail the survey saw only sparsely is then seen where it matters).
 4. ``verify_<i>``: a fresh Monte Carlo at the allocated limits (its own seed); it passes when
-   its exact two-sided 95 % upper bound is under the target. A failed verification's runs join
+   its exact two-sided 95 % upper bound is under the target. Where no limits within the
+   floors meet the aim, the floors are verified all the same (what the tightest limits
+   allowed buy, measured), ``feasible`` false. A failed verification's runs join
    the metamodel's data and the allocation is made again (``verify.rounds``).
 
 A run that failed (integrator) is neither an exceedance nor a pass: it is reported and left
@@ -315,8 +317,8 @@ def run_fleet(study, out_dir, runner, overrides=(), retry_failed=False) -> dict:
                       meta if spec.metamodel == "pce" else None)
     for i in range(int(spec.refine.get("rounds", 0))):
         n = int(spec.refine.get("samples", 0))
-        if not n or not alloc["feasible"]:
-            break
+        if not n:
+            break           # infeasible or not, the allocation's limits are where to look
         design = dc.replace(study.design, samples=n, seed=seed + 101 + i)
         p2, _, r2, _ = stage(f"refine_{i + 1}", limits=alloc["limits"], design=design)
         u2, _, y2 = _arrays(p2, r2, study, spec.response)
@@ -328,8 +330,6 @@ def run_fleet(study, out_dir, runner, overrides=(), retry_failed=False) -> dict:
         alloc = _allocate(study, spec, np.vstack(U), np.concatenate(Y), thr["value"], aim, seed)
     verified = None
     for i in range(int(spec.verify["rounds"])):
-        if not alloc["feasible"]:
-            break
         design = dc.replace(study.design, type="latin_hypercube", samples=n_verify,
                             seed=int(spec.verify.get("seed", seed + 1000)) + i)
         pv, _, rv, _ = stage(f"verify_{i + 1}", limits=alloc["limits"], design=design)
@@ -339,8 +339,8 @@ def run_fleet(study, out_dir, runner, overrides=(), retry_failed=False) -> dict:
                     "predicted_p": alloc["p"], "passed": bool(est["ci95"][1] < spec.target_p),
                     "convergence": reliability.convergence(exv)}
         rounds.append(verified)
-        if verified["passed"]:
-            break
+        if verified["passed"] or not alloc["feasible"]:
+            break           # met; or these were the floors: nothing tighter to try
         U.append(uv)
         Y.append(yv)
         aim_now = aim * 0.5 ** (i + 1)            # the metamodel was optimistic: aim lower
