@@ -91,3 +91,15 @@ def test_bad_input():
         allocation.allocate(lambda lim: 0.0, {"a": (1.0, 1.0)}, 0.01)
     with pytest.raises(InputError):
         allocation.allocate(lambda lim: float("nan"), {"a": (1.0, 0.0)}, 0.01)
+
+
+def test_loosening_skips_a_barrier_in_a_non_monotone_p():
+    """Only both limits together lower p (so the search takes both to their floors), and p is
+    high for a between 0.25 and 0.8 but low again at ``from`` (a metamodel between two regions
+    the runs saw): loosening takes a back to ``from`` across that barrier, not to its edge."""
+    def p(lim):
+        return 0.5 if (0.25 < lim["a"] < 0.8 or lim["b"] > 0.25) else 0.0
+
+    res = allocation.allocate(p, {"a": (1.0, 0.0), "b": (1.0, 0.0)}, 0.1, steps=10)
+    assert res["feasible"] and res["p"] <= 0.1
+    assert res["limits"]["a"] == pytest.approx(1.0) and res["limits"]["b"] == pytest.approx(0.2)

@@ -12,8 +12,9 @@ The search (greedy, then a loosening pass):
 1. from all limits at ``from``, take one grid step on the factor that lowers p most per unit
    of added cost, until p <= target (where no single step lowers p, the step that does is a
    factor's whole remaining range, the one best per unit cost);
-2. then loosen each factor, most tightened first, one step at a time while p stays under the
-   target, until no factor can be loosened.
+2. then loosen each factor, most tightened first, to the loosest grid level (scanned from
+   ``from``) at which p stays under the target, until no factor can be loosened (p need not
+   be monotone in one limit, so the scan does not stop at the first level that fails).
 For a p that is additive over factors and linear in each limit this reaches the optimum of the
 linear programme (tighten the factors by p per unit cost, best first); in general it is a
 local optimum on the grid. When even all floors do not meet the target, ``feasible`` is False
@@ -114,14 +115,16 @@ def allocate(p_of_limits, bounds: dict, target: float, steps=20, cost=None) -> d
     while changed:
         changed = False
         for f in sorted(names, key=lambda g: -level[g]):
-            while level[f] > 0:
-                trial = {**level, f: level[f] - 1}
-                if p_at(trial) > target:
+            # the loosest level that keeps p under the target, scanned from "from": p need
+            # not be monotone in one limit (a metamodel between regions the runs saw)
+            for lv in range(level[f]):
+                trial = {**level, f: lv}
+                if p_at(trial) <= target:
+                    level, changed = trial, True
+                    p = p_at(level)
+                    path.append({"move": f"loosen {f}", "limits": limits_of(level), "p": p,
+                                 "cost": cost_of(limits_of(level))})
                     break
-                level, changed = trial, True
-                p = p_at(level)
-                path.append({"move": f"loosen {f}", "limits": limits_of(level), "p": p,
-                             "cost": cost_of(limits_of(level))})
     return _result(limits_of(level), p, cost_of(limits_of(level)), path, True, names, p_at,
                    level, p0, target)
 

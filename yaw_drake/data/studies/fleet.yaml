@@ -15,7 +15,7 @@ fleet:
   two_sided: true
   threshold: {lateral_g: 0.01, rise_s: 2.0}    # sec. 1.2's "about 0.01 g", a 2 s rise (sec. 5.3)
   target_p: 0.01
-  refine: {samples: 300, rounds: 1}
+  refine: {samples: 300, rounds: 2}
   verify: {samples: 1000, rounds: 2, pass_probability: 0.9}
   metamodel: pce
   sobol: {bootstrap: 100}
