@@ -107,3 +107,19 @@ def test_local_scatter_follows_heteroscedastic_noise():
     truth = float(np.mean(yt > 1.05))
     p = mm.p_exceed(meta, Ut, 1.05, two_sided=False)
     assert abs(p - truth) < 4 * np.sqrt(truth / 4000) + 0.002
+
+
+def test_terms_evaluate_the_expansion_as_openturns_does():
+    rng = np.random.default_rng(3)
+    U = rng.random((400, 5))
+    y = np.sin(3 * U[:, 0]) + U[:, 1] ** 3 * U[:, 2] + (0.02 + 0.1 * U[:, 3]) * \
+        rng.standard_normal(400)
+    meta = mm.fit(U, y)
+    Ut = rng.random((500, 5))
+    for result, want in ((meta.result, meta.predict(Ut)),
+                         (meta.scatter, np.asarray(meta.scatter.getMetaModel()(Ut)).ravel())):
+        terms = mm.Terms(result)
+        got = terms.evaluate([terms.univariate(Ut[:, i]) for i in range(5)])
+        assert np.allclose(got, want, atol=1e-10)
+    p = mm.exceed_probability(meta.predict(Ut), meta.predict_sd(Ut), 1.2)
+    assert mm.p_exceed(meta, Ut, 1.2) == pytest.approx(float(np.mean(p)))

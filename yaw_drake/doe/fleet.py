@@ -204,27 +204,47 @@ class Allocator:
     """P(exceed) of limits by the metamodel on common random numbers (one fixed Latin
     hypercube of the probability coordinates): a limit changes the values drawn at those
     coordinates (``tolerances.ppf``), which the metamodel reads in the survey's coordinates
-    (``tolerances.cdf`` at the limits in force)."""
+    (``tolerances.cdf`` at the limits in force). A PCE is evaluated term by term from each
+    column's univariate values (``metamodel.Terms``), computed once per factor and limit."""
 
     def __init__(self, study, meta, thr, two_sided, seed=CRN_SEED, n=CRN_SAMPLES):
         self.study, self.meta, self.thr, self.two_sided = study, meta, thr, two_sided
         self.u = qmc.LatinHypercube(d=len(study.factors), seed=seed).random(n)
         self._cols = {}
+        self.terms = None
+        if meta.kind == "pce":
+            self.terms = (metamodel.Terms(meta.result),
+                          None if meta.scatter is None else metamodel.Terms(meta.scatter))
 
     def _column(self, j, f, limit):
         key = (j, None if limit is None else float(limit))
         if key not in self._cols:
             x = f.tolerance.ppf(self.u[:, j], limit)
-            self._cols[key] = f.tolerance.cdf(x)
+            u = f.tolerance.cdf(x)
+            vals = None
+            if self.terms is not None:
+                vals = [t.univariate(u) if t is not None else None for t in self.terms]
+            self._cols[key] = (u, vals)
         return self._cols[key]
 
     def coordinates(self, limits):
-        return np.column_stack([self._column(j, f, limits.get(f.name))
+        return np.column_stack([self._column(j, f, limits.get(f.name))[0]
                                 for j, f in enumerate(self.study.factors)])
 
     def p(self, limits) -> float:
-        return float(metamodel.p_exceed(self.meta, self.coordinates(limits), self.thr,
-                                        self.two_sided))
+        if self.terms is None:
+            return float(metamodel.p_exceed(self.meta, self.coordinates(limits), self.thr,
+                                            self.two_sided))
+        cols = [self._column(j, f, limits.get(f.name))[1]
+                for j, f in enumerate(self.study.factors)]
+        mean, scatter = self.terms
+        mu = mean.evaluate([c[0] for c in cols])
+        if scatter is None:
+            sd = np.full(len(mu), float(self.meta.residual_sd))
+        else:
+            sd = np.sqrt(np.maximum(scatter.evaluate([c[1] for c in cols]),
+                                    self.meta.scatter_floor))
+        return float(np.mean(metamodel.exceed_probability(mu, sd, self.thr, self.two_sided)))
 
 
 def factor_of(study, name):

@@ -34,7 +34,7 @@ import logging
 
 import numpy as np
 import openturns as ot
-from scipy import stats
+from scipy import special, stats
 
 from ..errors import require
 
@@ -225,6 +225,41 @@ def fit(U, y, kind="pce", seed=0, max_degree=None, q=None) -> Metamodel:
                      SCATTER_FLOOR * float(np.mean(r2)))
 
 
+class Terms:
+    """A PCE of ``fit_pce`` as its terms (coefficients, multi-indices), evaluated from each
+    input's univariate orthonormal Legendre values (sqrt(2n+1) P_n(2u - 1): the basis of
+    ``fit_pce`` for Uniform(0, 1) inputs). Where the inputs change one column at a time (the
+    allocation moving one limit), each column's values are computed once and the prediction
+    is a sum of products: milliseconds where the OpenTURNS function takes most of a second."""
+
+    def __init__(self, result):
+        self.coef = np.asarray(result.getCoefficients()).ravel()
+        enum = result.getOrthogonalBasis().getEnumerateFunction()
+        self.multi = np.array([list(enum(int(i))) for i in result.getIndices()], dtype=int)
+        self.degree = int(self.multi.max()) if self.multi.size else 0
+
+    def univariate(self, u) -> np.ndarray:
+        z = 2.0 * np.asarray(u, float) - 1.0
+        return np.column_stack([np.sqrt(2 * n + 1) * special.eval_legendre(n, z)
+                                for n in range(self.degree + 1)])
+
+    def evaluate(self, columns) -> np.ndarray:
+        """The expansion at the points whose inputs' univariate values are ``columns``."""
+        out = np.zeros(len(columns[0]))
+        for c, alpha in zip(self.coef, self.multi):
+            t = np.full(len(out), c)
+            for i in np.flatnonzero(alpha):
+                t = t * columns[i][:, alpha[i]]
+            out += t
+        return out
+
+
+def exceed_probability(mu, sd, threshold, two_sided=True) -> np.ndarray:
+    """P(|y| > threshold) (or P(y > threshold)) for y ~ N(mu, sd^2), elementwise."""
+    p = stats.norm.sf((threshold - mu) / sd)
+    return p + stats.norm.cdf((-threshold - mu) / sd) if two_sided else p
+
+
 def p_exceed(meta: Metamodel, U, threshold, two_sided=True) -> float:
     """P(exceed) over the sample ``U`` (the fleet, as probability coordinates) by the
     metamodel, its error counted: at each x the response is taken as
@@ -236,8 +271,4 @@ def p_exceed(meta: Metamodel, U, threshold, two_sided=True) -> float:
     if float(meta.residual_sd) <= 0.0:
         hit = (np.abs(mu) > threshold) if two_sided else (mu > threshold)
         return float(np.mean(hit))
-    s = meta.predict_sd(U)
-    p = stats.norm.sf((threshold - mu) / s)
-    if two_sided:
-        p = p + stats.norm.cdf((-threshold - mu) / s)
-    return float(np.mean(p))
+    return float(np.mean(exceed_probability(mu, meta.predict_sd(U), threshold, two_sided)))
