@@ -160,3 +160,20 @@ def test_bar_only_where_someone_watches(monkeypatch, caplog, tty, level, progres
     logged = [r.getMessage() for r in caplog.records if r.name == parallel.__name__]
     assert logged == (["stage: 3/3 runs, 1 failed, " + logged[0].split(", ")[-1]] if line
                       else [])
+
+
+def _memory_settings(dask_worker):
+    import dask
+    return (dask.config.get("distributed.worker.memory.pause"),
+            dask.config.get("distributed.worker.memory.terminate"),
+            dask_worker.memory_manager.memory_limit)
+
+
+def test_local_workers_restart_rather_than_pause_on_memory(runner):
+    """A worker whose memory grows run by run must be restarted by its nanny, never paused
+    (a paused worker waits for memory that a leak never gives back: the study stops)."""
+    settings = runner.client.run(_memory_settings)
+    assert len(settings) == 2
+    for pause, terminate, limit in settings.values():
+        assert pause is False and terminate == 0.95
+        assert 0 < limit <= parallel.WORKER_MEMORY_LIMIT

@@ -40,6 +40,21 @@ CONNECT_TIMEOUT_S = 10       # s: a scheduler on a loaded machine still answers;
 log = logging.getLogger(__name__)
 
 
+# A worker's memory grows ~4-6 MB a run (measured 2026-12-25 on the fleet study: each run's
+# Drake diagram stays alive, held where the garbage collector cannot see it; 4.7 GB after
+# ~1,250 runs a worker). Dask's default pauses a worker at 80 % of its limit and waits for
+# memory that never comes back: a long study then stops. Here a worker is never paused and
+# its nanny restarts it at 95 % of a limit of at most WORKER_MEMORY_LIMIT (its in-flight run
+# goes to another worker; a restart costs a few seconds, about every 600 runs). Workers
+# started by hand take the same settings from DASK_DISTRIBUTED__WORKER__MEMORY__PAUSE=False
+# and `dask worker --memory-limit 3GB` (docs/doe.md).
+WORKER_MEMORY_LIMIT = 3 * 2 ** 30
+WORKER_MEMORY_CONFIG = {"distributed.worker.memory.target": False,
+                        "distributed.worker.memory.spill": False,
+                        "distributed.worker.memory.pause": False,
+                        "distributed.worker.memory.terminate": 0.95}
+
+
 def connect_scheduler(address: str):
     """A client of the Dask scheduler at ``address``; one that does not answer within
     ``CONNECT_TIMEOUT_S`` (or a malformed address) is bad input, named."""
@@ -59,8 +74,13 @@ def connect(workers: int = 2, scheduler: str = None):
         return connect_scheduler(scheduler), None
     if workers < 1:
         raise InputError("--workers", f"must be >= 1, got {workers}")
+    import psutil
+    limit = min(psutil.virtual_memory().total // workers, WORKER_MEMORY_LIMIT)
+    import dask
+    dask.config.set(WORKER_MEMORY_CONFIG)       # this process' nannies hand it to their workers
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", silence_logs=logging.CRITICAL)
+                           dashboard_address=":0", silence_logs=logging.CRITICAL,
+                           memory_limit=limit)
     # CRITICAL: a worker's own ERROR lines are its heartbeat failing while the cluster shuts
     # down (a traceback per worker after every study); the driver reports lost and failed runs
     return Client(cluster), cluster
