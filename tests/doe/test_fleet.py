@@ -68,6 +68,9 @@ def test_fleet_study_counts_allocates_verifies_and_resumes(tmp_path, dask_client
     res = run_study(str(study), out, client=dask_client, progress=False)
     s = res["summary"]
     r, a = s["reliability"], s["allocation"]
+    assert set(res) >= {"runs_total", "runs_done", "runs_succeeded", "runs_computed_now",
+                        "results_path"} and res["runs_total"] == 50
+    assert s["kick_deg_max"] >= s["kick_deg_min"]
     assert set(r) >= {"response", "threshold", "p_exceed", "ci95", "runs", "method"}
     # the survey's P is the exceedances counted in its store, with the exact interval
     survey = [x for x in rows(out / "survey" / "results.parquet") if x["status"] == "done"]

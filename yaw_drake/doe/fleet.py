@@ -413,6 +413,7 @@ def _summary(study, spec, thr, survey, conv, alloc, verified, rounds, sob, sampl
                                   for r in rounds]},
         "sobol": sob["indices"],
         "sobol_detail": {k: v for k, v in sob.items() if k != "indices"},
+        "kick_deg_max": sampled.get("kick_deg_max"), "kick_deg_min": sampled.get("kick_deg_min"),
         "survey": {"distribution": sampled.get("distribution"),
                    "sensitivity": sampled.get("sensitivity"),
                    "plots": sampled.get("plots", [])},

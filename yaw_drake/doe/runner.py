@@ -62,4 +62,5 @@ def _fleet(study, out_dir, workers, scheduler, overrides, progress, retry_failed
             "runs_done": sum(t["runs_succeeded"] + t["runs_failed"] for t in stages),
             "runs_succeeded": sum(t["runs_succeeded"] for t in stages),
             "runs_computed_now": s["cost"]["runs_computed_now"],
+            "results_path": str(Path(out_dir) / "survey" / "results.parquet"),
             "out": str(out_dir), "summary": s}
