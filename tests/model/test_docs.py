@@ -92,7 +92,7 @@ def test_nothing_cites_a_path_outside_the_repository():
 
 
 # markdown files the commands write into their --out folders (not pages of the repository)
-WRITTEN_PAGES = {"report.md", "summary.md", "compare.md"}
+WRITTEN_PAGES = {"report.md", "summary.md", "compare.md", "fleet_report.md"}
 
 
 def test_every_cited_test_file_and_markdown_page_exists():
