@@ -63,7 +63,6 @@ def test_lumped_joints_sum_and_lower_side_drifts_down():
 
 def test_the_population_is_a_fixed_function_of_the_spec():
     a = tl.parse(CLEARANCE, "same", "f").ppf([0.1, 0.9])
-    tl._population.cache_clear()
     b = tl.parse(dict(CLEARANCE), "same", "f").ppf([0.1, 0.9])
     assert np.array_equal(a, b)
 

@@ -40,6 +40,7 @@ A run that failed (integrator) is neither an exceedance nor a pass: it is report
 out of the counts (the summary says how many).
 """
 import dataclasses as dc
+import gc
 import json
 import logging
 import math
@@ -59,7 +60,7 @@ from ..units import si_factor
 from . import allocation, fleet_report, metamodel, reliability, sobol
 from .execute import execute
 from .plan import make_plan
-from .report import write_report
+from .report import _column, write_report
 from .store import Store
 
 log = logging.getLogger(__name__)
@@ -161,9 +162,12 @@ def threshold_of(study, spec: FleetSpec, overrides=()) -> dict:
 
 # --- stages -------------------------------------------------------------------------------
 def _stage(study, name, out, runner, overrides, limits=None, design=None, retry_failed=False):
-    """Run (or resume) one stage's Monte Carlo into ``out/name``; (plan, store, rows, stats)."""
+    """Run (or resume) one stage's Monte Carlo into ``out/name``; (plan, store, rows, stats).
+    Its plan is checked before anything is written or a cluster started (``runner`` starts on
+    its first task)."""
     s = study if design is None else dc.replace(study, design=design)
     plan = make_plan(s, overrides, limits)
+    gc.collect()     # the checked scenarios' pydrake objects freed here (as run_study does)
     store = Store(Path(out) / name)
     store.clean_partial()
     store.save_plan(plan)
@@ -174,22 +178,13 @@ def _stage(study, name, out, runner, overrides, limits=None, design=None, retry_
 
 
 def _arrays(plan, rows, study, column):
-    """(U in the fleet's probability coordinates at the limits in force, values, y) of the
-    finished runs; failed runs are NaN in y."""
-    by_id = {r["run_id"]: r for r in rows}
+    """(U in the fleet's probability coordinates at the limits in force, y) of a stage's runs;
+    y is NaN where a run did not finish (``report._column``)."""
     names = [f.name for f in study.factors]
-    x = np.array([[plan.runs[i].values[n] for n in names] for i in range(len(plan.runs))])
-    y = np.array([_num(by_id.get(r.run_id, {}).get(column)) for r in plan.runs])
+    x = np.array([[r.values[n] for n in names] for r in plan.runs])
+    y = _column({r["run_id"]: r for r in rows}, plan, column)
     u = np.column_stack([f.tolerance.cdf(x[:, j]) for j, f in enumerate(study.factors)])
-    return u, x, y
-
-
-def _num(v):
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return math.nan
-    return v
+    return u, y
 
 
 def _estimate(y, thr, two_sided):
@@ -251,14 +246,21 @@ def factor_of(study, name):
     return next(f for f in study.factors if f.name == name)
 
 
+def manual_unit(f):
+    """(unit, SI per unit) of a factor's limit as the manual writes it: the limit's ``unit``
+    where the study names one (and the factor's SI unit), else the factor's own unit, 1."""
+    lim = f.tolerance.limit
+    if lim is None or not (lim.unit and f.unit):
+        return f.unit or "", 1.0
+    return lim.unit, si_factor(lim.unit, f.unit, f"factors.{f.name}.fleet.limit.unit")[0]
+
+
 def manual_round(f, value, digits=3):
     """A limit as a maintenance manual writes it: ``digits`` significant figures in the
     limit's unit, rounded toward the tighter side (never looser than the allocation found),
     kept within [floor, from]."""
     lim = f.tolerance.limit
-    k = 1.0
-    if lim.unit and f.unit:
-        k, _ = si_factor(lim.unit, f.unit, f"factors.{f.name}.fleet.limit.unit")
+    _, k = manual_unit(f)
     v = value / k
     e = 10.0 ** (math.floor(math.log10(abs(v))) - digits + 1) if v else 1.0
     v = (math.floor(v / e) if lim.side == "upper" else math.ceil(v / e)) * e
@@ -310,7 +312,7 @@ def run_fleet(study, out_dir, runner, overrides=(), retry_failed=False) -> dict:
 
     # 1. survey at the limits in force
     plan, store, rows, _ = stage("survey")
-    u, x, y = _arrays(plan, rows, study, spec.response)
+    u, y = _arrays(plan, rows, study, spec.response)
     survey, ex = _estimate(y, thr["value"], spec.two_sided)
     survey.update(response=spec.response, threshold=thr["value"],
                   threshold_unit="deg" if spec.response.endswith("_deg") else "",
@@ -341,7 +343,7 @@ def run_fleet(study, out_dir, runner, overrides=(), retry_failed=False) -> dict:
             break           # infeasible or not, the allocation's limits are where to look
         design = dc.replace(study.design, samples=n, seed=seed + 101 + i)
         p2, _, r2, _ = stage(f"refine_{i + 1}", limits=alloc["limits"], design=design)
-        u2, _, y2 = _arrays(p2, r2, study, spec.response)
+        u2, y2 = _arrays(p2, r2, study, spec.response)
         est2, _ = _estimate(y2, thr["value"], spec.two_sided)
         rounds.append({"stage": f"refine_{i + 1}", "limits": alloc["limits"],
                        "predicted_p": alloc["p"], **est2})
@@ -353,7 +355,7 @@ def run_fleet(study, out_dir, runner, overrides=(), retry_failed=False) -> dict:
         design = dc.replace(study.design, type="latin_hypercube", samples=n_verify,
                             seed=int(spec.verify.get("seed", seed + 1000)) + i)
         pv, _, rv, _ = stage(f"verify_{i + 1}", limits=alloc["limits"], design=design)
-        uv, _, yv = _arrays(pv, rv, study, spec.response)
+        uv, yv = _arrays(pv, rv, study, spec.response)
         est, exv = _estimate(yv, thr["value"], spec.two_sided)
         verified = {**est, "stage": f"verify_{i + 1}", "limits": dict(alloc["limits"]),
                     "predicted_p": alloc["p"], "passed": bool(est["ci95"][1] < spec.target_p),
@@ -428,12 +430,8 @@ def _summary(study, spec, thr, survey, conv, alloc, verified, rounds, sob, sampl
 def _plots(out, study, spec, s, conv, verified, sob, alloc):
     labels = {}
     for f in study.factors:
-        lim = f.tolerance.limit
-        if lim is not None and lim.unit and f.unit:
-            k, _ = si_factor(lim.unit, f.unit, f"{study.where}: factors.{f.name}.fleet.limit.unit")
-            labels[f.name] = (f.name, lim.unit, 1.0 / k)
-        else:
-            labels[f.name] = (f.name, f.unit or "")
+        unit, k = manual_unit(f)
+        labels[f.name] = (f.name, unit, 1.0 / k)
     event = f"|{spec.response}| > {s['reliability']['threshold']:.3g} deg"
     paths = [fleet_plots.convergence_plot(conv, spec.target_p, f"survey: {event}",
                                           out / "fleet_convergence_survey.png")]

@@ -53,8 +53,6 @@ def run_study(study, out_dir, workers=2, scheduler=None, overrides=(), progress=
 def _fleet(study, out_dir, workers, scheduler, overrides, progress, retry_failed, client):
     """A study with a ``fleet:`` block: its stages (``doe.fleet``), each a store under
     ``out_dir``; the summary's counts are over every stage's runs."""
-    make_plan(study, overrides)       # every level checked before a cluster starts
-    gc.collect()
     with Runner(None if client is not None else scheduler, workers, progress, client) as runner:
         s = run_fleet(study, out_dir, runner, overrides, retry_failed=retry_failed)
     stages = s["cost"]["stages"]

@@ -37,7 +37,6 @@ Distributions (``new``, ``wear``): ``uniform {low, high}``, ``loguniform {low, h
 ``triangular {low, mode, high}``. Values are SI, as the factor's paths take them.
 """
 import dataclasses as dc
-import functools
 import math
 import zlib
 
@@ -132,6 +131,8 @@ class Tolerance:
     limit: Limit = None
     source: str = ""
     spec: dict = dc.field(default_factory=dict)    # as written (the report and the hash)
+    # populations by limit: the allocation asks for the same ones many times
+    _pops: dict = dc.field(default_factory=dict, repr=False, compare=False)
 
     @property
     def limited(self) -> bool:
@@ -143,7 +144,10 @@ class Tolerance:
     def population(self, limit=None) -> np.ndarray:
         """The fleet's values (sorted) at ``limit`` (default the limit in force)."""
         limit = self.default_limit() if limit is None else float(limit)
-        return _population(self.name, _key(self.spec), limit)
+        if limit not in self._pops:
+            rng = np.random.default_rng([SEED, zlib.crc32(self.name.encode())])
+            self._pops[limit] = np.sort(simulate_population(self, limit, POPULATION, rng))
+        return self._pops[limit]
 
     def ppf(self, u, limit=None) -> np.ndarray:
         """Values at probabilities ``u`` (the empirical quantile function of the population)."""
@@ -159,21 +163,6 @@ class Tolerance:
     def support(self, limit=None):
         pop = self.population(limit)
         return float(pop[0]), float(pop[-1])
-
-
-# populations by (factor, its spec, limit): the allocation asks for the same ones many times
-_SPECS: dict = {}
-
-
-def _key(spec: dict) -> str:
-    return repr(sorted((str(a), repr(b)) for a, b in spec.items()))
-
-
-@functools.lru_cache(maxsize=512)
-def _population(name, key, limit):
-    tol = _SPECS[key]
-    rng = np.random.default_rng([SEED, zlib.crc32(name.encode())])
-    return np.sort(simulate_population(tol, limit, POPULATION, rng))
 
 
 def _draw_new(tol: Tolerance, limit, n, rng):
@@ -257,6 +246,4 @@ def parse(spec, name: str, where: str) -> Tolerance:
     if wear is not None and wear.support()[0] < 0:
         raise InputError(f"{where}.wear", "drift per interval must be non-negative "
                          "(side says its direction)")
-    tol = Tolerance(name, new, wear, joints, limit, str(spec.get("source", "")), dict(spec))
-    _SPECS[_key(tol.spec)] = tol
-    return tol
+    return Tolerance(name, new, wear, joints, limit, str(spec.get("source", "")), dict(spec))
