@@ -188,10 +188,22 @@ def cmd_diagnose(args):
     opts = Options(nuisance=args.nuisance, input_mode=args.input, max_effects=args.max_effects,
                    workers=args.workers, scheduler=args.scheduler, baseline_sets=args.set,
                    thresholds=args.thresholds, channel_map=args.map, dialect=_dialect(args),
-                   next_test=not args.no_next_test)
+                   next_test=not args.no_next_test,
+                   run_budget=args.run_budget if args.run_budget > 0 else None)
     result = run_diagnosis(args.files, out=args.out, options=opts)
     print_summary(result.report)
     return result.report
+
+
+def _positive_or_zero(text: str) -> int:
+    """A count of 0 or more (argparse type: a bad one exits 2 with its reason)."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"must be 0 or more, not {n}")
+    return n
 
 
 def _dialect(args):
@@ -481,6 +493,10 @@ def parser() -> argparse.ArgumentParser:
                    "diagnosis-calibrate wrote (default: the packaged thresholds)")
     p.add_argument("--no-next-test", action="store_true", help="no next_test: skip designing "
                    "the test that would tell an ambiguity set apart (its runs)")
+    p.add_argument("--run-budget", type=_positive_or_zero, default=50, metavar="N",
+                   help="simulations of each record the diagnosis may spend, next test aside "
+                   "(default 50; 0: no cap); the searches it cuts short are in "
+                   "report.json cost.budget")
     _record_arguments(p)
     p = add("diagnosis-suite", cmd_diagnosis_suite, "N records drawn from a seed, diagnosed and "
             "scored (resumable)",

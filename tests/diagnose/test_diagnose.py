@@ -75,6 +75,10 @@ def test_two_effects_both_named_and_the_report_written(tmp_path, client):  # noq
     rep, _ = run_diagnosis(tmp_path, client, "pedal_release", [a, b], seed=31, out=out)
     assert rep["verdict"] == "named"
     assert {e["name"] for e in rep["missing_effects"]} == {"joint_friction", "valve_deadband"}
+    # a pair inside the run budget: baseline, signatures, two rounds, backward pass, intervals
+    cost = rep["cost"]
+    assert cost["model_runs"] <= cost["budget"]["run_budget"] == 50
+    assert cost["budget"]["spent"] == cost["model_runs"]
     # the directory: report with the interface keys, a loadable augmented scenario, plots
     data = json.loads((out / "report.json").read_text())
     for k in ("verdict", "missing_effects", "gap_before", "gap_after", "gap_metric", "windows",
@@ -99,6 +103,7 @@ def test_decoy_is_unexplained_not_forced_onto_a_name(tmp_path, client):  # noqa:
                            sets=[f"feel.breakout_N={base.feel.breakout_N * 1.5!r}"])
     assert rep["verdict"] == "unexplained" and rep["missing_effects"] == []
     assert rep["unexplained_where"]
+    assert rep["cost"]["model_runs"] <= 50
 
 
 @pytest.mark.slow

@@ -380,6 +380,8 @@ def fit_joint(task: JointTask) -> dict:
     def f(u):
         u = clip(u)
         key = tuple(round(x, 4) for x in u)
+        if key not in pts and len(pts) >= task.budget:
+            return 1e300        # the budget is spent: the simplex's last steps are not run
         if key not in pts:
             model = tuple((e, loc, math.exp(x)) for (e, loc, _), x in zip(task.model, u))
             outs = [run_job(c.job(model)) for c in task.cases]

@@ -296,8 +296,10 @@ def build(d: DiagnosisResult, next_test: bool = True) -> dict:
         "rounds": [{"screened": r["screened"], "fitted": r["candidates"], "best": r["best"]}
                    for r in d.rounds],
         "cost": {"model_runs": d.model_runs, "derivative_evals": d.derivative_evals,
-                 "wall_s": d.wall_s,
-                 "note": "derivative evaluations of runs made now (memoized runs count 0)"},
+                 "wall_s": d.wall_s, "budget": d.budget,
+                 "note": "derivative evaluations of runs made now (memoized runs count 0); "
+                         "budget: simulations of each record allowed (next test aside), "
+                         "spent, and the searches it cut short or left out"},
     }
     rep["next_test"] = NT.build(d, rep) if next_test else None
     return jsonable(rep)

@@ -54,6 +54,8 @@ class DiagnosisResult:
                                           # the augmented model's runs)
     report: typing.Optional[dict] = None  # report.json's dict (``report.build``), once built
     nuisance_stated: bool = False         # the nuisance F was the user's (--nuisance)
+    budget: typing.Optional[dict] = None  # the run budget, what was spent, what it left out
+                                          # (``workflow.Budget.as_dict``)
 
     @property
     def nuisance(self) -> float:

@@ -82,7 +82,7 @@ P_EFFECTS = {0: 0.22, 1: 0.5, 2: 0.18}    # the rest (0.1): a decoy
 P_DECOY = 0.10
 MANEUVERS = ("pedal_release", "static_sweep", "rudder_doublet@8")
 MAGNITUDE = (0.5, 5.0)
-RUN_BUDGET = 50           # simulations of the record per diagnosis (the cost target)
+RUN_BUDGET = Options.run_budget   # simulations of the record per diagnosis
 CLAIM = P.CLAIM          # a location is claimed at location_confidence >= CLAIM (posterior)
 BINS = 10                # equal-width probability bins of the calibration error
 

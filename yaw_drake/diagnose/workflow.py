@@ -46,6 +46,16 @@ from .result import DiagnosisResult
 
 log = logging.getLogger(__name__)
 
+ROUND_TWO_HOLD = 8    # model runs the first round leaves for a second (its fits: two at 3 runs
+                      # and a polish)
+BACKWARD_HOLD = 5     # ... and for the backward pass of two effects (each dropped; the first
+                      # refitted beside the second)
+ROUND_TWO_ROOM = 12   # model runs a second round's fits need beside its own signatures' runs:
+                      # with less left, its candidates are screened by superposition
+POLISH_SHARE = 0.5    # of the runs left, what a polish may take
+JOINT_LEAST = 6       # the fewest runs a joint search of two sizes is worth (a start, a
+                      # Sobol pair, a simplex of three)
+
 VOCAB_COLUMNS = tuple(f"{k}_{u}" for k, u in measured.CHANNELS.items())
 
 
@@ -62,6 +72,8 @@ class Options:
     polish_budget: int = 6        # more runs for a named effect that leaves more than a right
                                   # one would (``_polish``)
     joint_budget: int = 16        # runs of the joint search of two named effects (``_joint``)
+    run_budget: int = 50          # simulations of each record per diagnosis, next test aside
+                                  # (``Budget``; None: no cap)
     workers: int = 2              # LocalCluster workers (0: in this process)
     scheduler: str = None         # address of an existing Dask scheduler
     nuisance_draws: int = U.DRAWS  # perturbed runs of the augmented model for the intervals
@@ -82,6 +94,57 @@ def unresolved(fit) -> bool:
     around it give the profile its curvature, or move the size to a better optimum."""
     pts = fit.get("points") or []
     return bool(pts) and interval(pts, fit["size"])["flat"]
+
+
+class Budget:
+    """The simulations of each record a diagnosis may spend (``Options.run_budget``), counted
+    in model runs (one run per record each), and what it left out to stay inside them.
+
+    What every diagnosis needs is paid first: the baseline, the candidates' signatures, and
+    at the end the augmented model with its uncertainty runs (``reserve``: the nuisance draws
+    and one sensitivity run per effect, for as many effects as may be named, plus the final
+    run). The searches share the rest in the order of what they are worth: the first round's
+    fits, its polish, the second round, the ambiguity group's and the other locations' fits,
+    the backward pass, the joint search. A stage is given at most ``share`` of what is left
+    when it starts, so that a stage late in that order still has something; while a second
+    effect may be looked for, the first round leaves ``ROUND_TWO_HOLD`` runs for it (``hold``);
+    a stage that cannot have its minimum is left out, and said (``trimmed``)."""
+
+    def __init__(self, total, reserve: int):
+        self.total = None if total is None else int(total)
+        self.reserve = int(reserve)
+        self.spent = 0
+        self.hold = 0                 # runs kept back for a later stage (the second round)
+        self.trimmed = []
+
+    def left(self) -> float:
+        """Model runs the searches may still spend (inf without a cap)."""
+        if self.total is None:
+            return math.inf
+        return max(self.total - self.spent - self.reserve - self.hold, 0)
+
+    def afford(self, tasks: list, per_task: int, label: str, share: float = 1.0,
+               least: int = 2) -> tuple:
+        """(tasks kept, runs each) inside ``share`` of what is left: every task at
+        ``per_task`` runs when that fits, else fewer runs each down to ``least``, then fewer
+        tasks (the first ones kept: callers order them best first)."""
+        if not tasks:
+            return [], per_task
+        room = self.left() if share >= 1.0 else math.floor(share * self.left())
+        if room >= len(tasks) * per_task:
+            return list(tasks), per_task
+        per = max(least, min(per_task, int(room // len(tasks)))) if room >= least else 0
+        keep = int(min(len(tasks), room // per)) if per else 0
+        if keep < len(tasks):
+            self.trimmed.append(f"{label}: {keep} of {len(tasks)}"
+                                + (f" at {per} runs" if keep else ""))
+        elif per < per_task:
+            self.trimmed.append(f"{label}: {per} of {per_task} runs each")
+        return list(tasks[:keep]), per
+
+    def as_dict(self) -> dict:
+        return {"run_budget": self.total, "spent": self.spent, "reserve": self.reserve,
+                "trimmed": list(self.trimmed)}
 
 
 class Diagnosis:
@@ -114,6 +177,8 @@ class Diagnosis:
                                                  self.calibration) for r in self.recs]
         self.runs = 0
         self.model_evals = 0
+        self.budget = Budget(opts.run_budget, opts.nuisance_draws + opts.max_effects + 1)
+        self._seen = {}               # a model (its effects in order) -> its outputs per case
 
     # ------------------------------------------------------------------
     def _map(self, fn, items, label):
@@ -125,9 +190,41 @@ class Diagnosis:
         """Per model: the outputs of every case."""
         jobs = [c.job(m, extra=extra) for m in models for c in self.cases]
         outs = self._map(run_job, jobs, label)
-        self.runs += len(jobs)
+        self._count(len(models))
         n = len(self.cases)
-        return [outs[i * n:(i + 1) * n] for i in range(len(models))]
+        per = [outs[i * n:(i + 1) * n] for i in range(len(models))]
+        if not extra:
+            for m, o in zip(models, per):
+                self._keep(m, o)
+        return per
+
+    def _hold(self, rnd, rnd_info):
+        """The runs the rest of round ``rnd`` leaves: for another round and the backward pass
+        where the best fit leaves a residual above the clean threshold and above the noise
+        floor on some record (a second effect is looked for and could be supported: ``_rank``
+        counts only such records), for the backward pass in a later round."""
+        best = rnd_info["best"]
+        more = (rnd < self.opts.max_effects - 1 and best is not None and any(
+            e > t and math.sqrt(max(e, 0.0)) > p.noise_floor()     # what a second effect
+            for e, t, p in zip(rnd_info["results"][best]["excess"], self.tau,  # may explain
+                               self.problems)))
+        self.budget.hold = (ROUND_TWO_HOLD + BACKWARD_HOLD if more
+                            else BACKWARD_HOLD if rnd > 0 else 0)
+
+    def _count(self, model_runs: int):
+        """``model_runs`` runs of the model, one per record each, spent."""
+        self.runs += int(model_runs) * len(self.cases)
+        self.budget.spent += int(model_runs)
+
+    def _keep(self, model, outs):
+        """Remember the outputs of ``model`` (a run already paid for is not made again)."""
+        if outs is not None and all("error" not in o for o in outs):
+            self._seen[tuple(sorted(model))] = outs
+
+    def _outputs(self, model, label):
+        """The outputs of ``model`` on every record: those of a run made before, else run."""
+        hit = self._seen.get(tuple(sorted(model)))
+        return hit if hit is not None else self._run_models([model], label)[0]
 
     def _residuals(self, outs):
         return [p.residuals(o["y"]) for p, o in zip(self.problems, outs)]
@@ -183,6 +280,9 @@ class Diagnosis:
         for e, loc in keys:
             self.kinds.setdefault(e, []).append(loc)
         for rnd in range(opts.max_effects if detected else 0):
+            # a round's own fits first; the stages after them leave the next round and the
+            # backward pass their minimum (``_hold``)
+            self.budget.hold = BACKWARD_HOLD if rnd > 0 else 0
             if rnd > 0:
                 # a candidate the channels cannot tell from a named effect is that effect's
                 # size again, split over two places (a summing-lever clearance fitted at the
@@ -190,13 +290,19 @@ class Diagnosis:
                 taken = {g for m in model for g in isolability.group_of(self.iso,
                                                                         E.key_of(*m[:2]))}
                 remaining = [k for k in keys if E.key_of(*k) not in taken]
-                sig = self._signatures(model, remaining, f"round {rnd + 1}: candidates")
+                if self.budget.left() >= len(remaining) + ROUND_TWO_ROOM:
+                    sig = self._signatures(model, remaining, f"round {rnd + 1}: candidates")
+                else:
+                    sig = self._superposed(cur, remaining)
             ranked = self._screen(cur, sig, cur_E)
             fin = self._finalists(ranked)
             log.log(self.level, "  round %d: screened %d, fitting %s", rnd + 1, len(ranked),
                     ", ".join(E.key_of(*k) for k in fin))
-            results = self._fit(model, fin, ranked, sig, f"round {rnd + 1}: fits")
+            # the last round's fits may take all that the backward pass leaves
+            results = self._fit(model, fin, ranked, sig, f"round {rnd + 1}: fits",
+                                share=0.6 if rnd < opts.max_effects - 1 else 1.0, least=3)
             rnd_info = self._rank(cur, cur_E, results, ranked, model)
+            self._hold(rnd, rnd_info)
             best = rnd_info["best"]
             if best is not None and rnd_info["candidates"][best]["supported"]:
                 # the members of its ambiguity group, fitted too: their parameters differ
@@ -209,7 +315,8 @@ class Diagnosis:
                     # sizes: a 2 mm clearance at the summing lever screened at 1.45 mm)
                     starts = self._starts_from(ranked, rnd_info, best, more)
                     results += self._fit(model, more, starts, sig,
-                                         f"round {rnd + 1}: its ambiguity group")
+                                         f"round {rnd + 1}: its ambiguity group",
+                                         share=0.5 if self.budget.hold else 0.8)
                     rnd_info = self._rank(cur, cur_E, results, ranked, model)
             best = rnd_info["best"]
             if (best is not None and rnd_info["candidates"][best]["supported"]
@@ -226,7 +333,8 @@ class Diagnosis:
                 if same:
                     starts = self._starts_from(ranked, rnd_info, best, same)
                     results += self._fit(model, same, starts, sig,
-                                         f"round {rnd + 1}: {eff} at its other locations")
+                                         f"round {rnd + 1}: {eff} at its other locations",
+                                         share=0.5)
                     rnd_info = self._rank(cur, cur_E, results, ranked, model)
             rnd_info["on_top"] = [E.key_of(*m[:2]) for m in model]     # for the posterior
             rnd_info["current_excess"] = list(cur_E)
@@ -248,11 +356,12 @@ class Diagnosis:
             # allowance of the verdict would hide a second, smaller effect behind a large one)
             if all(e <= t for e, t in zip(cur_E, self.tau)):
                 break
+        self.budget.hold = 0
         if len(model) >= 2:
             model, cur, cur_E, named_fits = self._backward(model, named_fits)
         self.model = model
         self.named_fits = named_fits
-        final = self._run_models([model], "augmented model")[0] if model else base
+        final = self._outputs(model, "augmented model") if model else base
         self.final = final
         self.uncertainty = self._uncertainty(model, final) if model else None
         return self._result(final)
@@ -272,8 +381,8 @@ class Diagnosis:
                 jobs.append(Job.make(c.drive.scenario_name, ovs + pert, c.drive.duration_s,
                                      c.problem.t, c.channels))
         outs = self._map(run_job, jobs, "uncertainty (nuisance draws)")
-        self.runs += len(jobs)
         n = len(self.cases)
+        self._count(len(jobs) // n)
         groups = [outs[i * n:(i + 1) * n] for i in range(len(jobs) // n)]
         ok = lambda g: all("error" not in o for o in g)  # noqa: E731
         sens_o, draws = groups[:len(model)], groups[len(model):]
@@ -337,19 +446,49 @@ class Diagnosis:
             lo, hi = e.size_bounds
             alpha = min(max(q["alpha"], 0.1), 10.0) if q["alpha"] > 0 else 1.0
             start = min(max(ref * alpha, lo), hi)
-            q.update({"ref": ref, "start": start})
+            q.update({"ref": ref, "start": start,
+                      "superposed": any(o.get("superposed") for o in outs)})
             out[k] = q
         return dict(sorted(out.items(), key=lambda kv: -kv[1]["explained"]))
 
-    def _fit(self, model, keys, ranked, sig, label, budget=None):
+    def _fit(self, model, keys, ranked, sig, label, budget=None, share=1.0, least=2):
+        """The fits of ``keys`` on top of ``model`` in parallel, inside ``share`` of the runs
+        left (``Budget.afford``: the first keys kept); a signature run on top of ``model``
+        is a known point of its fit, a superposed one (``_superposed``) is not."""
+        keys, per = self.budget.afford(list(keys), budget or self.opts.fit_budget, label,
+                                       share, least)
+        if not keys:
+            return []
         results = self._map(fit_candidate, [FitTask(self.cases, model, k[0], k[1],
                                                     ranked[k]["start"],
-                                                    known=[(ranked[k]["ref"], sig[k])],
-                                                    budget=budget or self.opts.fit_budget)
+                                                    known=([] if ranked[k].get("superposed")
+                                                           else [(ranked[k]["ref"], sig[k])]),
+                                                    budget=per)
                                             for k in keys], label)
-        self.runs += sum(r["runs"] * len(self.cases) for r in results)
+        self._count(sum(r["runs"] for r in results))
+        for r in results:
+            self._keep(tuple(model) + ((r["effect"], r["location"], r["size"]),), r["outputs"])
         log.log(self.level, "  %s: %d runs", label, sum(r["runs"] for r in results))
         return results
+
+    def _superposed(self, cur, keys) -> dict:
+        """Each candidate's first-round signature added to the current outputs, as if the
+        effects added up: the second round screened without running its signatures (the
+        budget's; the fits then run the candidates on top of the named effects)."""
+        out = {}
+        for k in keys:
+            sig0 = self.signatures0.get(k)
+            if sig0 is None or any("error" in o for o in sig0):
+                continue
+            outs = []
+            for co, so, bo in zip(cur, sig0, self.base):
+                y = {ch: (np.asarray(v) + np.asarray(so["y"][ch]) - np.asarray(bo["y"][ch])
+                          if ch in so["y"] and ch in bo["y"]
+                          and np.shape(v) == np.shape(so["y"][ch]) else v)
+                     for ch, v in co["y"].items()}
+                outs.append({"y": y, "superposed": True})
+            out[k] = outs
+        return out
 
     def _polish(self, model, r, label, reuse=True):
         """The named candidate's size searched again around its optimum with finer steps (a
@@ -358,10 +497,15 @@ class Diagnosis:
         The better of the two fits is kept, with every evaluation for its interval."""
         known = ([(r["size"], r["outputs"])] + ([r["neighbour"]] if r.get("neighbour") else [])
                  if reuse else [])          # reuse only runs made with the same fixed effects
+        kept, per = self.budget.afford([r], self.opts.polish_budget, label, POLISH_SHARE)
+        if not kept:
+            return r
         task = FitTask(self.cases, model, r["effect"], r["location"], r["size"], known=known,
-                       budget=self.opts.polish_budget, step=math.log(1.25))
+                       budget=per, step=math.log(1.25))
         new = self._map(fit_candidate, [task], label)[0]
-        self.runs += new["runs"] * len(self.cases)
+        self._count(new["runs"])
+        self._keep(tuple(model) + ((new["effect"], new["location"], new["size"]),),
+                   new["outputs"])
         log.log(self.level, "  %s: %d runs, size %.4g -> %.4g", label, new["runs"], r["size"],
                 new["size"])
         # r's J rescored where its runs had these fixed effects: the round reset N_eff from its
@@ -445,7 +589,11 @@ class Diagnosis:
         """Drop each named effect and re-test; refit each with the others fixed."""
         opts = self.opts
         log.log(self.level, "  backward pass over %s", ", ".join(E.key_of(*m[:2]) for m in model))
-        full = self._run_models([model], "backward: full model")[0]
+        if self.budget.left() < len(model):
+            self.budget.trimmed.append("backward pass: left out")
+            outs = self._outputs(model, "named model")
+            return model, outs, self._excess(outs), named_fits
+        full = self._outputs(model, "backward: full model")
         full_E = self._excess(full)
         without = self._run_models([tuple(x for x in model if x is not m) for m in model],
                                    "backward: each dropped")
@@ -461,17 +609,31 @@ class Diagnosis:
         model = tuple(keep)
         if not model:
             return (), self.base, list(self.E0), {}
-        tasks = [FitTask(self.cases, tuple(x for x in model if x is not m), m[0], m[1], m[2],
-                         budget=max(4, opts.fit_budget - 2)) for m in model]
-        results = self._map(fit_candidate, tasks, "backward: refit each") if len(model) > 1 \
-            else [named_fits[model[0][:2]]]
-        self.runs += sum(r.get("runs", 0) * len(self.cases) for r in results if len(model) > 1)
+        if len(model) == 1:
+            results = [named_fits[model[0][:2]]]
+        else:
+            # the refits and the refitted model's run, or the named sizes as they are
+            # the last named effect was fitted beside the others already: under a budget
+            # the earlier ones are refitted beside it
+            redo = list(model) if self.budget.total is None else list(model[:-1])
+            kept, per = self.budget.afford(redo, max(4, opts.fit_budget - 2),
+                                           "backward: refit each", 1.0, least=3)
+            kept = kept if len(kept) == len(redo) else []
+            tasks = [FitTask(self.cases, tuple(x for x in model if x is not m), m[0], m[1],
+                             m[2], budget=per) for m in kept]
+            results = self._map(fit_candidate, tasks, "backward: refit each") if tasks else []
+            self._count(sum(r.get("runs", 0) for r in results))
+            for m, r in zip(kept, results):
+                self._keep(tuple(x for x in model if x is not m) + ((m[0], m[1], r["size"]),),
+                           r["outputs"])
+            redone = {m[:2]: r for m, r in zip(kept, results)}
+            results = [redone.get(m[:2], dict(named_fits[m[:2]], size=m[2])) for m in model]
         new, fits = [], {}
         for m, r in zip(model, results):
             new.append((m[0], m[1], r["size"]))
             fits[m[:2]] = r
         model = tuple(new)
-        outs = self._run_models([model], "backward: refitted model")[0]
+        outs = self._outputs(model, "backward: refitted model")
         exc = self._excess(outs)
         if len(model) > 1 and not self._explained(exc):
             model, outs, exc, fits = self._joint(model, outs, exc, fits)
@@ -510,13 +672,18 @@ class Diagnosis:
             others = tuple(x for k, x in enumerate(model) if k != i)
             r = dict(fits.get(m[:2], {"effect": m[0], "location": m[1], "points": []}),
                      size=m[2], J=math.inf, runs=0)
+            if math.floor(POLISH_SHARE * self.budget.left()) < 2:   # no polish affordable:
+                # the joint sizes as found
+                self.budget.trimmed.append(f"backward: polish {E.key_of(*m[:2])}: left out")
+                new[m[:2]] = dict(r, J=best["J"])
+                continue
             r = self._polish(others, r, f"backward: polish {E.key_of(*m[:2])}", reuse=False)
             if math.isfinite(r["J"]):
                 model = others[:i] + ((m[0], m[1], r["size"]),) + others[i:]
                 new[m[:2]] = r
         if len(new) < len(model):
             return fallback, outs, exc, fits
-        outs2 = self._run_models([model], "backward: jointly fitted model")[0]
+        outs2 = self._outputs(model, "backward: jointly fitted model")
         exc2 = self._excess(outs2)
         if sum(exc2) < sum(exc):
             return model, outs2, exc2, new
@@ -524,9 +691,16 @@ class Diagnosis:
 
     def _joint_search(self, starts, label, span=JOINT_SPAN) -> dict:
         """``fit_joint`` from each start model in parallel; the best, with its model."""
-        res = self._map(fit_joint, [JointTask(self.cases, m, budget=self.opts.joint_budget,
-                                              span=span) for m in starts], label)
-        self.runs += sum(r["runs"] for r in res) * len(self.cases)
+        starts, per = self.budget.afford(list(starts), self.opts.joint_budget, label,
+                                         least=JOINT_LEAST)
+        if not starts:
+            return {"J": math.inf, "excess": [math.inf] * len(self.cases), "model": None}
+        res = self._map(fit_joint, [JointTask(self.cases, m, budget=per, span=span)
+                                    for m in starts], label)
+        self._count(sum(r["runs"] for r in res))
+        for m, r in zip(starts, res):
+            self._keep(tuple((e, loc, s) for (e, loc, _), s in zip(m, r["sizes"])),
+                       r["outputs"])
         i = min(range(len(res)), key=lambda k: res[k]["J"])
         r = dict(res[i])
         r["model"] = tuple((m[0], m[1], s) for m, s in zip(starts[i], r["sizes"]))
@@ -567,7 +741,8 @@ class Diagnosis:
             windows=self.windows, isolability=self.iso, rounds=self.rounds, model=self.model,
             named_fits=self.named_fits, uncertainty=self.uncertainty, verdict=verdict,
             model_runs=self.runs, derivative_evals=self.model_evals,
-            wall_s=time.perf_counter() - self.wall0, nuisance_stated=self.opts.nuisance is not None)
+            wall_s=time.perf_counter() - self.wall0, nuisance_stated=self.opts.nuisance is not None,
+            budget=self.budget.as_dict())
 
 
 def run_diagnosis(files, out=None, options: Options = None) -> DiagnosisResult:
