@@ -27,6 +27,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import Demultiplexer, PassThrough
 
 from .compiled import add_compiled_system, add_state_function
+from .lifetime import SystemMeta, weak_callback
 
 
 class Inputs:
@@ -46,7 +47,7 @@ class Inputs:
         return self._cache[name]
 
 
-class Block(LeafSystem):
+class Block(LeafSystem, metaclass=SystemMeta):
     """A LeafSystem defined by its port sizes, its state size and two math methods.
 
     Subclasses call ``super().__init__(inputs=..., outputs=..., num_states=...)``
@@ -100,16 +101,17 @@ class Block(LeafSystem):
         return context.get_continuous_state_vector().CopyToVector()
 
     def _make_output_calc(self, name):
+        # Drake keeps the callback in C++: it must not hold the Block (engine.lifetime)
         size, feedthrough = self.output_specs[name]
+        return weak_callback(self, type(self)._calc_output, name, size, feedthrough)
 
-        def calc(context, output):
-            if feedthrough:
-                u = self._inputs(context)
-            else:
-                u = Inputs(lambda port: _no_input(self, name, port))
-            y = self.output(name, context.get_time(), self._state(context), u)
-            output.SetFromVector(np.asarray(y, dtype=float).reshape(size))
-        return calc
+    def _calc_output(self, name, size, feedthrough, context, output):
+        if feedthrough:
+            u = self._inputs(context)
+        else:
+            u = Inputs(lambda port: _no_input(self, name, port))
+        y = self.output(name, context.get_time(), self._state(context), u)
+        output.SetFromVector(np.asarray(y, dtype=float).reshape(size))
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         if not self.num_states:

@@ -34,6 +34,7 @@ from pydrake.systems.framework import LeafSystem
 from pydrake.systems.primitives import Demultiplexer, Integrator, MatrixGain, Multiplexer
 
 from .cse import Dag, _Lit, _deep_recursion
+from .lifetime import SystemMeta, weak_callback
 
 _EK, _FK = sym.ExpressionKind, sym.FormulaKind
 _UNARY = {_EK.Log: "math.log", _EK.Abs: "abs", _EK.Exp: "math.exp", _EK.Sqrt: "math.sqrt",
@@ -247,7 +248,7 @@ def compile_functions(sources: dict) -> dict:
     return {n: getattr(mod, n) for n in sources}
 
 
-class CompiledVectorSystem(LeafSystem):
+class CompiledVectorSystem(LeafSystem, metaclass=SystemMeta):
     """Stateless: input ``u`` (values of the Variables ``inputs``, in order), output ``y`` =
     ``roots`` (Expressions of ``t`` and ``inputs``) by the compiled code; y feeds through
     from u. The expressions are kept for tests and profiling (``_yaw_exprs``)."""
@@ -263,7 +264,9 @@ class CompiledVectorSystem(LeafSystem):
         self._yaw_t, self._yaw_inputs = t, inputs         # for yaw_drake.engine.flatten
         self._nu, self._ny = len(inputs), len(roots)
         self._u = self.DeclareVectorInputPort("u", self._nu) if inputs else None
-        self.DeclareVectorOutputPort("y", self._ny, self._calc)
+        # Drake keeps the callback in C++: it must not hold the system (engine.lifetime)
+        self.DeclareVectorOutputPort("y", self._ny,
+                                     weak_callback(self, type(self)._calc))
 
     def code(self):
         """(compiled function, parameter array) of the expressions, written on first use."""
