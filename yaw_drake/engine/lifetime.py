@@ -4,8 +4,9 @@ Without the two measures here, every Python ``LeafSystem`` of a run stays alive 
 ``gc.collect()``, and with it the run's whole ``Diagram`` (its systems and their builder are
 tied together by pydrake's reference cycles, ``_pydrake_internal_ref_cycle_peers``). Measured
 on ``ch5_kick_closed_loop``: one Diagram and 52 leaf systems left a run, ~3.7 MB of resident
-memory a run (docs/performance.md, "Memory"). There are two independent causes, both outside this
-project's code (pydrake 1.51 on CPython 3.11). Either one alone keeps the systems alive:
+memory a run (docs/performance.md, "Memory per run"). There are two independent causes, both
+outside this project's code (pydrake 1.51 on CPython 3.11). Either one alone keeps the systems
+alive:
 
 1. **The instance ``__dict__`` visited twice.** pydrake's classes keep their instance attributes
    in a CPython-managed dict (``Py_TPFLAGS_MANAGED_DICT``, ``__dictoffset__ == 0``). A Python

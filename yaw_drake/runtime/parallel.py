@@ -40,14 +40,15 @@ CONNECT_TIMEOUT_S = 10       # s: a scheduler on a loaded machine still answers;
 log = logging.getLogger(__name__)
 
 
-# A worker's memory grows ~4-6 MB a run (measured 2026-12-25 on the fleet study: each run's
-# Drake diagram stays alive, held where the garbage collector cannot see it; 4.7 GB after
-# ~1,250 runs a worker). Dask's default pauses a worker at 80 % of its limit and waits for
-# memory that never comes back: a long study then stops. Here a worker is never paused and
-# its nanny restarts it at 95 % of a limit of at most WORKER_MEMORY_LIMIT (its in-flight run
-# goes to another worker; a restart costs a few seconds, about every 600 runs). Workers
-# started by hand take the same settings from DASK_DISTRIBUTED__WORKER__MEMORY__PAUSE=False
-# and `dask worker --memory-limit 3GB` (docs/doe.md).
+# A worker's memory grew ~4-6 MB a run until commit 1c28cf8 (measured 2026-12-25 on the fleet
+# study: each run's Drake diagram stayed alive, 4.7 GB after ~1,250 runs a worker; the causes
+# and their fix: yaw_drake/engine/lifetime.py; now ~0.15 MB a run, docs/performance.md). These
+# settings stay as a safety net. Dask's default pauses a worker at 80 % of its limit and waits
+# for memory that may never come back: a long study then stops. Here a worker is never paused
+# and its nanny restarts it at 95 % of a limit of at most WORKER_MEMORY_LIMIT (its in-flight
+# run goes to another worker; a restart costs a few seconds). Workers started by hand take the
+# same settings from DASK_DISTRIBUTED__WORKER__MEMORY__PAUSE=False and
+# `dask worker --memory-limit 3GB` (docs/doe.md).
 WORKER_MEMORY_LIMIT = 3 * 2 ** 30
 WORKER_MEMORY_CONFIG = {"distributed.worker.memory.target": False,
                         "distributed.worker.memory.spill": False,
