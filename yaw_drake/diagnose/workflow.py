@@ -662,7 +662,9 @@ class Diagnosis:
                 if other["J"] < best["J"]:
                     best = other
         if not best["J"] < J0:
-            log.log(self.level, "  backward: joint fit found no better sizes (-2 log L %.6g)", J0)
+            if best["model"] is not None:       # (None: the budget left no joint search)
+                log.log(self.level, "  backward: joint fit found no better sizes (-2 log L "
+                        "%.6g)", J0)
             return fallback, outs, exc, fits
         log.log(self.level, "  backward: joint fit -> %s", ", ".join(
             f"{E.key_of(*m[:2])} {m[2]:.4g}" for m in best["model"]))
