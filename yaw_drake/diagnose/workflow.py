@@ -52,6 +52,8 @@ BACKWARD_HOLD = 5     # ... and for the backward pass of two effects (each dropp
                       # refitted beside the second)
 ROUND_TWO_ROOM = 12   # model runs a second round's fits need beside its own signatures' runs:
                       # with less left, its candidates are screened by superposition
+DRAWS_LEAST = 6       # the fewest nuisance draws of the intervals (``_uncertainty``): what the
+                      # budget keeps for them; more where the searches leave runs (up to 10)
 POLISH_SHARE = 0.5    # of the runs left, what a polish may take
 JOINT_LEAST = 6       # the fewest runs a joint search of two sizes is worth (a start, a
                       # Sobol pair, a simplex of three)
@@ -101,14 +103,15 @@ class Budget:
     in model runs (one run per record each), and what it left out to stay inside them.
 
     What every diagnosis needs is paid first: the baseline, the candidates' signatures, and
-    at the end the augmented model with its uncertainty runs (``reserve``: the nuisance draws
-    and one sensitivity run per effect, for as many effects as may be named, plus the final
-    run). The searches share the rest in the order of what they are worth: the first round's
-    fits, its polish, the second round, the ambiguity group's and the other locations' fits,
-    the backward pass, the joint search. A stage is given at most ``share`` of what is left
-    when it starts, so that a stage late in that order still has something; while a second
-    effect may be looked for, the first round leaves ``ROUND_TWO_HOLD`` runs for it (``hold``);
-    a stage that cannot have its minimum is left out, and said (``trimmed``)."""
+    at the end the augmented model with its uncertainty runs (``reserve``: ``DRAWS_LEAST``
+    nuisance draws, up to 10 where the searches leave runs, and one sensitivity run per effect,
+    for as many effects as may be named, plus the final run). The searches share the rest in
+    the order of what they are worth: the first round's fits, its polish, the second round, the
+    ambiguity group's and the other locations' fits, the backward pass, the joint search. A
+    stage is given at most ``share`` of what is left when it starts, so that a stage late in
+    that order still has something; while a second effect may be looked for, the first round
+    leaves ``ROUND_TWO_HOLD`` runs for it (``hold``); a stage that cannot have its minimum is
+    left out, and said (``trimmed``)."""
 
     def __init__(self, total, reserve: int):
         self.total = None if total is None else int(total)
@@ -177,7 +180,8 @@ class Diagnosis:
                                                  self.calibration) for r in self.recs]
         self.runs = 0
         self.model_evals = 0
-        self.budget = Budget(opts.run_budget, opts.nuisance_draws + opts.max_effects + 1)
+        self.budget = Budget(opts.run_budget, min(opts.nuisance_draws, DRAWS_LEAST)
+                             + opts.max_effects + 1)
         self._seen = {}               # a model (its effects in order) -> its outputs per case
 
     # ------------------------------------------------------------------
@@ -368,12 +372,22 @@ class Diagnosis:
 
     def _uncertainty(self, model, final):
         """The nuisance spread of the named sizes (``uncertainty``): sensitivity runs and
-        ``nuisance_draws`` perturbed runs of the augmented model, in one batch."""
+        ``nuisance_draws`` perturbed runs of the augmented model, in one batch; under a budget
+        as many draws as it leaves, at least ``DRAWS_LEAST`` (its reserve: fewer draws give
+        fewer degrees of freedom, so a wider Student's t, not a narrower interval)."""
         f = self.thr[0].nuisance
         sens = [tuple((e, loc, s * math.exp(U.DU)) if i == j else (e, loc, s)
                       for j, (e, loc, s) in enumerate(model)) for i in range(len(model))]
         jobs = [c.job(m) for m in sens for c in self.cases]
-        for j in range(self.opts.nuisance_draws):
+        draws = self.opts.nuisance_draws
+        b = self.budget
+        if b.total is not None:
+            room = b.total - b.spent - len(sens)
+            draws = min(draws, max(min(draws, DRAWS_LEAST), room))
+            if draws < self.opts.nuisance_draws:
+                b.trimmed.append(f"uncertainty: {draws} of {self.opts.nuisance_draws} "
+                                 f"nuisance draws")
+        for j in range(draws):
             for c in self.cases:
                 ovs = overrides_for(c.drive, model, c.ref)
                 sc = load_scenario(c.drive.scenario_name, overrides=ovs)
