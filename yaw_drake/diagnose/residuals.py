@@ -96,6 +96,11 @@ class Problem:
     def excess(self, res: dict) -> float:
         return max(self.raw_gap(res) ** 2 - self.noise_floor() ** 2, 0.0)
 
+    def above_floor(self, excess: float) -> bool:
+        """Whether the gap an ``excess`` stands for (``gap``: its square root) is above the
+        noise floor: a difference the noise does not hide."""
+        return math.sqrt(max(excess, 0.0)) > self.noise_floor()
+
     def channel_gaps(self, res: dict) -> dict:
         return {c: float(math.sqrt(np.mean(res[c] ** 2)) / self.spans[c]) for c in self.channels}
 

@@ -55,6 +55,7 @@ ROUND_TWO_ROOM = 12   # model runs a second round's fits need beside its own sig
 DRAWS_LEAST = 6       # the fewest nuisance draws of the intervals (``_uncertainty``): what the
                       # budget keeps for them; more where the searches leave runs (up to 10)
 POLISH_SHARE = 0.5    # of the runs left, what a polish may take
+POLISH_LEAST = 2      # ... and the fewest runs it is worth
 JOINT_LEAST = 6       # the fewest runs a joint search of two sizes is worth (a start, a
                       # Sobol pair, a simplex of three)
 
@@ -126,6 +127,10 @@ class Budget:
             return math.inf
         return max(self.total - self.spent - self.reserve - self.hold, 0)
 
+    def room(self, share: float = 1.0):
+        """Model runs a stage given ``share`` of what is left may spend."""
+        return self.left() if share >= 1.0 else math.floor(share * self.left())
+
     def afford(self, tasks: list, per_task: int, label: str, share: float = 1.0,
                least: int = 2) -> tuple:
         """(tasks kept, runs each) inside ``share`` of what is left: every task at
@@ -133,7 +138,7 @@ class Budget:
         tasks (the first ones kept: callers order them best first)."""
         if not tasks:
             return [], per_task
-        room = self.left() if share >= 1.0 else math.floor(share * self.left())
+        room = self.room(share)
         if room >= len(tasks) * per_task:
             return list(tasks), per_task
         per = max(least, min(per_task, int(room // len(tasks)))) if room >= least else 0
@@ -209,9 +214,8 @@ class Diagnosis:
         counts only such records), for the backward pass in a later round."""
         best = rnd_info["best"]
         more = (rnd < self.opts.max_effects - 1 and best is not None and any(
-            e > t and math.sqrt(max(e, 0.0)) > p.noise_floor()     # what a second effect
-            for e, t, p in zip(rnd_info["results"][best]["excess"], self.tau,  # may explain
-                               self.problems)))
+            e > t and p.above_floor(e)          # what a second effect may explain
+            for e, t, p in zip(rnd_info["results"][best]["excess"], self.tau, self.problems)))
         self.budget.hold = (ROUND_TWO_HOLD + BACKWARD_HOLD if more
                             else BACKWARD_HOLD if rnd > 0 else 0)
 
@@ -224,6 +228,10 @@ class Diagnosis:
         """Remember the outputs of ``model`` (a run already paid for is not made again)."""
         if outs is not None and all("error" not in o for o in outs):
             self._seen[tuple(sorted(model))] = outs
+
+    def _keep_fit(self, fixed, r):
+        """Remember a fit's best outputs: those of ``fixed`` with its effect at its size."""
+        self._keep(tuple(fixed) + ((r["effect"], r["location"], r["size"]),), r["outputs"])
 
     def _outputs(self, model, label):
         """The outputs of ``model`` on every record: those of a run made before, else run."""
@@ -277,7 +285,7 @@ class Diagnosis:
         self.rounds, self.fits, named_fits = [], {}, {}
         # a gap below the noise floor on every record names nothing, whatever the thresholds
         # say (an understated nuisance lowers them): the traces show no difference to explain
-        self.below_noise = all(p.gap(r) <= p.noise_floor() for p, r in zip(self.problems, res0))
+        self.below_noise = not any(p.above_floor(e) for p, e in zip(self.problems, self.E0))
         detected = (any(e > t for e, t in zip(self.E0, self.tau)) and not self.below_noise)
         self.scales = posterior.scales(self.calibration, self.recs, self.thr, self.E0, self.tau)
         self.kinds = {}
@@ -481,7 +489,7 @@ class Diagnosis:
                                             for k in keys], label)
         self._count(sum(r["runs"] for r in results))
         for r in results:
-            self._keep(tuple(model) + ((r["effect"], r["location"], r["size"]),), r["outputs"])
+            self._keep_fit(model, r)
         log.log(self.level, "  %s: %d runs", label, sum(r["runs"] for r in results))
         return results
 
@@ -511,15 +519,15 @@ class Diagnosis:
         The better of the two fits is kept, with every evaluation for its interval."""
         known = ([(r["size"], r["outputs"])] + ([r["neighbour"]] if r.get("neighbour") else [])
                  if reuse else [])          # reuse only runs made with the same fixed effects
-        kept, per = self.budget.afford([r], self.opts.polish_budget, label, POLISH_SHARE)
+        kept, per = self.budget.afford([r], self.opts.polish_budget, label, POLISH_SHARE,
+                                       POLISH_LEAST)
         if not kept:
             return r
         task = FitTask(self.cases, model, r["effect"], r["location"], r["size"], known=known,
                        budget=per, step=math.log(1.25))
         new = self._map(fit_candidate, [task], label)[0]
         self._count(new["runs"])
-        self._keep(tuple(model) + ((new["effect"], new["location"], new["size"]),),
-                   new["outputs"])
+        self._keep_fit(model, new)
         log.log(self.level, "  %s: %d runs, size %.4g -> %.4g", label, new["runs"], r["size"],
                 new["size"])
         # r's J rescored where its runs had these fixed effects: the round reset N_eff from its
@@ -584,7 +592,7 @@ class Diagnosis:
                 # gap the noise hides is nothing left to explain (a spurious 0.09 mm summing
                 # clearance took up the sweep's 0.0058 under its 0.0103 floor)
                 vis = [i for i, (e, p) in enumerate(zip(cur_E, self.problems))
-                       if math.sqrt(max(e, 0.0)) > p.noise_floor()]
+                       if p.above_floor(e)]
                 sup = bool(vis) and posterior.adds(
                     [self.scales[i] for i in vis], on_top + [key], [cur_E[i] for i in vis],
                     [r["excess"][i] for i in vis], self.kinds)
@@ -626,9 +634,9 @@ class Diagnosis:
         if len(model) == 1:
             results = [named_fits[model[0][:2]]]
         else:
-            # the refits and the refitted model's run, or the named sizes as they are
-            # the last named effect was fitted beside the others already: under a budget
-            # the earlier ones are refitted beside it
+            # each refitted beside the others, or its size kept when the budget leaves no
+            # refit; under a budget only the effects named before the last (which was
+            # fitted beside them already)
             redo = list(model) if self.budget.total is None else list(model[:-1])
             kept, per = self.budget.afford(redo, max(4, opts.fit_budget - 2),
                                            "backward: refit each", 1.0, least=3)
@@ -637,9 +645,8 @@ class Diagnosis:
                              m[2], budget=per) for m in kept]
             results = self._map(fit_candidate, tasks, "backward: refit each") if tasks else []
             self._count(sum(r.get("runs", 0) for r in results))
-            for m, r in zip(kept, results):
-                self._keep(tuple(x for x in model if x is not m) + ((m[0], m[1], r["size"]),),
-                           r["outputs"])
+            for task, r in zip(tasks, results):
+                self._keep_fit(task.fixed, r)
             redone = {m[:2]: r for m, r in zip(kept, results)}
             results = [redone.get(m[:2], dict(named_fits[m[:2]], size=m[2])) for m in model]
         new, fits = [], {}
@@ -688,7 +695,7 @@ class Diagnosis:
             others = tuple(x for k, x in enumerate(model) if k != i)
             r = dict(fits.get(m[:2], {"effect": m[0], "location": m[1], "points": []}),
                      size=m[2], J=math.inf, runs=0)
-            if math.floor(POLISH_SHARE * self.budget.left()) < 2:   # no polish affordable:
+            if self.budget.room(POLISH_SHARE) < POLISH_LEAST:   # no polish affordable:
                 # the joint sizes as found
                 self.budget.trimmed.append(f"backward: polish {E.key_of(*m[:2])}: left out")
                 new[m[:2]] = dict(r, J=best["J"])
